@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(longstream_vk VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LONGSTREAM_BUILD_TESTS "Build the test suites" ON)
+option(LONGSTREAM_BUILD_CLI "Build the longstream CLI (needs OpenCV)" ON)
+option(LONGSTREAM_BUILD_BENCHMARKS "Build the benchmark harness" ON)
+option(LONGSTREAM_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(LONGSTREAM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+set(LONGSTREAM_GOLDEN_DIR "${CMAKE_SOURCE_DIR}/../shared/golden" CACHE PATH
+    "Golden reference tensors (never copied into the project)")
+
+if(LONGSTREAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings as errors on project code only (applied per target).
+add_library(longstream_warnings INTERFACE)
+target_compile_options(longstream_warnings INTERFACE -Wall -Wextra -Werror)
+
+find_package(Vulkan REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
+
+include(cmake/EmbedShaders.cmake)
+
+add_subdirectory(shaders)
+add_subdirectory(runtime)
+add_subdirectory(graph)
+add_subdirectory(engine)
+if(LONGSTREAM_BUILD_CLI)
+  add_subdirectory(cli)
+endif()
+if(LONGSTREAM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(LONGSTREAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,5 @@
+#pragma once
+namespace longstream {
+// Project version, from CMake's project(VERSION).
+const char* version();
+}  // namespace longstream

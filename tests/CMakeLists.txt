@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared test support: golden-file paths and tensor comparison.
+file(GLOB support_sources CONFIGURE_DEPENDS support/*.cpp)
+add_library(longstream_test_support STATIC ${support_sources})
+target_include_directories(longstream_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(longstream_test_support PUBLIC longstream_host GTest::gtest PRIVATE longstream_warnings)
+target_compile_definitions(longstream_test_support PUBLIC
+  LONGSTREAM_GOLDEN_DIR_DEFAULT="${LONGSTREAM_GOLDEN_DIR}"
+  LONGSTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  LONGSTREAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# One executable per folder; a folder with no tests yet adds nothing.
+function(longstream_test_suite name folder)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${folder}/*.cpp")
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE longstream_test_support GTest::gtest_main
+                        longstream_warnings ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "LONGSTREAM_VALIDATION=1")
+endfunction()
+
+longstream_test_suite(host_tests host)
+longstream_test_suite(runtime_tests runtime longstream_runtime)
+longstream_test_suite(op_tests ops longstream_graph longstream_op_reference)
+longstream_test_suite(model_tests model longstream_engine longstream_op_reference)
+if(LONGSTREAM_BUILD_CLI)
+  longstream_test_suite(cli_tests cli)
+endif()
