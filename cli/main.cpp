@@ -11,11 +11,6 @@
 
 namespace longstream::cli {
 
-std::vector<Command>& commands() {
-  static std::vector<Command> registry;
-  return registry;
-}
-
 namespace {
 
 void print_overview(std::ostream& out) {
