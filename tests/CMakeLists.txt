@@ -11,6 +11,16 @@ target_compile_definitions(longstream_test_support PUBLIC
   LONGSTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LONGSTREAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# Plain C++ reference implementations of every kernel, used only by tests.
+file(GLOB reference_sources CONFIGURE_DEPENDS reference/*.cpp)
+if(reference_sources)
+  add_library(longstream_op_reference STATIC ${reference_sources})
+  target_include_directories(longstream_op_reference PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(longstream_op_reference PRIVATE longstream_warnings)
+else()
+  add_library(longstream_op_reference INTERFACE)
+endif()
+
 # One executable per folder; a folder with no tests yet adds nothing.
 function(longstream_test_suite name folder)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${folder}/*.cpp")
@@ -24,7 +34,7 @@ function(longstream_test_suite name folder)
                        PROPERTIES ENVIRONMENT "LONGSTREAM_VALIDATION=1")
 endfunction()
 
-longstream_test_suite(host_tests host)
+longstream_test_suite(host_tests host longstream_op_reference)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference)
 longstream_test_suite(model_tests model longstream_engine longstream_op_reference)
