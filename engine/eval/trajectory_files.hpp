@@ -1,0 +1,30 @@
+#pragma once
+// Reading trajectories for evaluation. Formats:
+//   w2c   : the official poses/abs_pose.txt: "i r00 r01 r02 r10 r11 r12 r20 r21 r22 t0 t1 t2"
+//           (world-to-camera); a line of 12 values (no index) takes its row number.
+//   kitti : 12 values per line, row-major [R | t] camera-to-world; index = row number.
+//   tum   : "timestamp tx ty tz qx qy qz qw" camera-to-world; index = row number.
+// Blank lines and lines starting with '#' are skipped. Any other malformed line is an
+// error naming the file and line.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/eval/trajectory_metrics.hpp"
+
+namespace longstream::eval {
+
+enum class TrajectoryFormat { W2C, Kitti, Tum };
+
+// "w2c" | "kitti" | "tum"; throws std::invalid_argument otherwise.
+TrajectoryFormat parse_trajectory_format(const std::string& name);
+
+struct TrajectoryEntry {
+  int64_t index = 0;     // frame index used for matching
+  double timestamp = 0;  // TUM timestamp, else the index
+  PoseC2W c2w;           // float64; for w2c input: R^T and -R^T t
+};
+
+std::vector<TrajectoryEntry> read_trajectory(const std::string& path, TrajectoryFormat format);
+
+}  // namespace longstream::eval
