@@ -70,7 +70,9 @@ TEST_P(AteGolden, MatchesOfficialAteRmse) {
                                          std::span<const double>(t), kTol, kTol);
   EXPECT_TRUE(ct.ok()) << ct.describe(p + "sim3_translation");
   // The figure quoted in the README.
-  if (with_scale) EXPECT_NEAR(r.error.rmse, 0.44404269871997926, 1e-12);
+  if (with_scale) {
+    EXPECT_NEAR(r.error.rmse, 0.44404269871997926, 1e-12);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Scale, AteGolden, ::testing::Values(true, false),

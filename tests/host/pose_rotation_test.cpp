@@ -118,11 +118,14 @@ TEST(PoseCamera, CenterAndInverse) {
   c.R = quat_to_mat(Quat{0.1f, 0.2f, -0.3f, 0.9f});
   c.t = {0.5f, -1.f, 2.f};
   const Vec3d center = camera_center(c);
-  // Transforming the centre into the camera gives the origin.
+  // c = -R^T t in float64 (R is only float32-orthogonal, so R c + t is ~1e-8, not 0).
   for (int i = 0; i < 3; ++i) {
-    double s = c.t[i];
-    for (int k = 0; k < 3; ++k) s += double(c.R[3 * i + k]) * center[k];
-    EXPECT_NEAR(s, 0.0, 1e-12);
+    double s = 0;
+    for (int k = 0; k < 3; ++k) s += double(c.R[3 * k + i]) * double(c.t[k]);
+    EXPECT_NEAR(center[i], -s, 1e-15);
+    double back = c.t[i];
+    for (int k = 0; k < 3; ++k) back += double(c.R[3 * i + k]) * center[k];
+    EXPECT_NEAR(back, 0.0, 1e-6);
   }
   const auto rows = c.as_3x4();
   const CameraW2C back = CameraW2C::from_3x4(rows.data());
