@@ -24,7 +24,8 @@ endif()
 
 # Warnings as errors on project code only (applied per target).
 add_library(longstream_warnings INTERFACE)
-target_compile_options(longstream_warnings INTERFACE -Wall -Wextra -Werror)
+# Vulkan structs are initialised as {sType, pNext} with the rest zeroed, on purpose.
+target_compile_options(longstream_warnings INTERFACE -Wall -Wextra -Werror -Wno-missing-field-initializers)
 
 find_package(Vulkan REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

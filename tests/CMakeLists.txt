@@ -1,15 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Shared test support: golden-file paths and tensor comparison.
-file(GLOB support_sources CONFIGURE_DEPENDS support/*.cpp)
-add_library(longstream_test_support STATIC ${support_sources})
-target_include_directories(longstream_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(longstream_test_support PUBLIC longstream_host GTest::gtest PRIVATE longstream_warnings)
-target_compile_definitions(longstream_test_support PUBLIC
-  LONGSTREAM_GOLDEN_DIR_DEFAULT="${LONGSTREAM_GOLDEN_DIR}"
+# Shared test support: tensor comparison (no engine dependency) and golden files.
+add_library(longstream_test_compare STATIC support/compare.cpp)
+target_include_directories(longstream_test_compare PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(longstream_test_compare PUBLIC GTest::gtest PRIVATE longstream_warnings)
+target_compile_definitions(longstream_test_compare PUBLIC
   LONGSTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LONGSTREAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_library(longstream_test_support STATIC support/golden.cpp)
+target_link_libraries(longstream_test_support PUBLIC longstream_test_compare longstream_host PRIVATE longstream_warnings)
+target_compile_definitions(longstream_test_support PUBLIC LONGSTREAM_GOLDEN_DIR_DEFAULT="${LONGSTREAM_GOLDEN_DIR}")
 
 # Plain C++ reference implementations of every kernel, used only by tests.
 file(GLOB reference_sources CONFIGURE_DEPENDS reference/*.cpp)
@@ -28,18 +29,18 @@ function(longstream_test_suite name folder)
     return()
   endif()
   add_executable(${name} ${sources})
-  target_link_libraries(${name} PRIVATE longstream_test_support GTest::gtest_main
+  target_link_libraries(${name} PRIVATE longstream_test_compare GTest::gtest_main
                         longstream_warnings ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "LONGSTREAM_VALIDATION=1")
 endfunction()
 
-longstream_test_suite(host_tests host longstream_op_reference)
+longstream_test_suite(host_tests host longstream_test_support longstream_op_reference)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference)
-longstream_test_suite(model_tests model longstream_engine longstream_op_reference)
+longstream_test_suite(model_tests model longstream_test_support longstream_engine longstream_op_reference)
 if(LONGSTREAM_BUILD_CLI)
-  longstream_test_suite(cli_tests cli longstream_cli_objects)
+  longstream_test_suite(cli_tests cli longstream_test_support longstream_cli_objects)
   if(TARGET cli_tests)
     add_dependencies(cli_tests longstream)
   endif()

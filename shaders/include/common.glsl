@@ -1,5 +1,21 @@
-// Shared declarations for every kernel: buffer references (tensors are addressed by
-// 64-bit device addresses, so no binding range limits apply) and helpers.
+// Shared declarations for every kernel. Tensors are addressed by 64-bit buffer device
+// addresses passed in push constants, so no descriptor binding range limit applies
+// (tensors larger than maxStorageBufferRange work unchanged).
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_buffer_reference2 : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_explicit_arithmetic_types_float16 : require
+#extension GL_EXT_shader_16bit_storage : require
+
+layout(buffer_reference, std430, buffer_reference_align = 4) buffer Floats { float v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer Floats4 { vec4 v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 2) buffer Halfs { float16_t v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 8) buffer Halfs4 { f16vec4 v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 4) buffer Uints { uint v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 4) buffer Ints { int v[]; };
+
+// Linear invocation index over a 2D dispatch (x up to 65535 groups, then y).
+uint flat_invocation() {
+  return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
+}
+uint flat_workgroup() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; }

@@ -1,0 +1,173 @@
+#include "graph/executor.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include "runtime/device.hpp"
+#include "runtime/instance.hpp"
+
+namespace longstream::graph {
+namespace {
+
+struct Range {
+  uint64_t begin, end;
+  bool overlaps(const Range& o) const { return begin < o.end && o.begin < end; }
+};
+
+bool any_overlap(const Range& r, const std::vector<Range>& set) {
+  return std::any_of(set.begin(), set.end(), [&](const Range& o) { return r.overlaps(o); });
+}
+
+}  // namespace
+
+CompiledGraph::CompiledGraph(vk::Context& ctx, Graph graph, ExecutorOptions options)
+    : ctx_(ctx), graph_(std::move(graph)), options_(options), commands_(ctx.device()) {
+  options_.timestamps = options_.timestamps || vk::env_flag("LONGSTREAM_TIMINGS");
+  plan_ = plan_memory(graph_);
+  if (plan_.total_bytes) activations_ = ctx_.device_memory().allocate(plan_.total_bytes);
+  const auto& storages = graph_.storages();
+  for (uint32_t s = 0; s < storages.size(); ++s) {
+    const Storage& st = storages[s];
+    if (st.kind == StorageKind::Input) {
+      device_inputs_[s] = ctx_.device_memory().allocate(st.bytes);
+      staging_in_[s] = ctx_.upload_memory().allocate(st.bytes);
+      std::memset(staging_in_[s].slice().mapped, 0, st.bytes);
+    } else if (st.kind == StorageKind::Params) {
+      params_[s] = ctx_.upload_memory().allocate(st.bytes, 16);
+      std::memset(params_[s].slice().mapped, 0, st.bytes);
+    }
+    if (st.is_output) staging_out_[s] = ctx_.readback_memory().allocate(st.bytes);
+  }
+  for (const auto& node : graph_.nodes()) pipelines_.push_back(ctx_.pipelines().get(node.pipeline));
+  record();
+}
+
+uint64_t CompiledGraph::address_of(const Tensor& t) const {
+  const Storage& st = graph_.storages().at(t.storage);
+  uint64_t base = 0;
+  switch (st.kind) {
+    case StorageKind::Transient:
+      if (plan_.offsets[t.storage] == MemoryPlan::kUnplaced) throw std::logic_error("unplanned tensor");
+      base = activations_.slice().address + plan_.offsets[t.storage];
+      break;
+    case StorageKind::Input: base = device_inputs_.at(t.storage).slice().address; break;
+    case StorageKind::External: base = st.external->slice().address; break;
+    case StorageKind::Params: base = params_.at(t.storage).slice().address; break;
+  }
+  return base + t.offset;
+}
+
+void CompiledGraph::record() {
+  const auto& nodes = graph_.nodes();
+  const auto& storages = graph_.storages();
+  commands_.begin(options_.timestamps ? static_cast<uint32_t>(nodes.size() + 1) : 0);
+  for (const auto& [s, staging] : staging_in_)
+    commands_.copy(staging.slice(), 0, device_inputs_.at(s).slice(), 0, storages[s].bytes);
+  commands_.barrier();
+  barriers_ = 1;
+  commands_.timestamp(0);
+  std::vector<Range> written, read;
+  auto range = [&](const Tensor& t) { uint64_t a = address_of(t); return Range{a, a + t.bytes()}; };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const Node& node = nodes[i];
+    bool hazard = false;
+    for (const auto& t : node.reads) hazard = hazard || any_overlap(range(t), written);
+    for (const auto& t : node.writes) hazard = hazard || any_overlap(range(t), written) || any_overlap(range(t), read);
+    if (hazard) {
+      commands_.barrier();
+      ++barriers_;
+      written.clear();
+      read.clear();
+    }
+    for (const auto& t : node.reads) read.push_back(range(t));
+    for (const auto& t : node.writes) written.push_back(range(t));
+    uint8_t push[vk::kPushConstantBytes] = {};
+    size_t at = 0;
+    for (const auto& t : node.addresses) {
+      uint64_t a = address_of(t);
+      std::memcpy(push + at, &a, 8);
+      at += 8;
+    }
+    std::memcpy(push + at, node.scalars.data(), node.scalars.size());
+    at += node.scalars.size();
+    commands_.dispatch(pipelines_[i], ctx_.pipelines().layout(), push, static_cast<uint32_t>((at + 3) / 4 * 4),
+                       node.groups[0], node.groups[1], node.groups[2]);
+    commands_.timestamp(static_cast<uint32_t>(i + 1));
+  }
+  commands_.barrier();
+  for (const auto& [s, staging] : staging_out_) {
+    Tensor whole;
+    whole.storage = s;
+    const Storage& st = storages[s];
+    uint64_t src_addr = address_of(whole);
+    // Translate the address back to (buffer, offset) of the owning allocation.
+    vk::BufferSlice src;
+    uint64_t offset = 0;
+    switch (st.kind) {
+      case StorageKind::Transient: src = activations_.slice(); offset = plan_.offsets[s]; break;
+      case StorageKind::Input: src = device_inputs_.at(s).slice(); break;
+      case StorageKind::External: src = st.external->slice(); break;
+      case StorageKind::Params: src = params_.at(s).slice(); break;
+    }
+    (void)src_addr;
+    commands_.copy(src, offset, staging.slice(), 0, st.bytes);
+  }
+  commands_.end();
+}
+
+void CompiledGraph::set_input(const Tensor& input, std::span<const float> values) {
+  const Storage& st = graph_.storages().at(input.storage);
+  if (st.kind != StorageKind::Input) throw std::logic_error("set_input on a non-input tensor");
+  if (static_cast<int64_t>(values.size()) != input.numel())
+    throw std::invalid_argument("input '" + st.name + "' " + input.shape.str() + " given " +
+                                std::to_string(values.size()) + " values");
+  uint8_t* dst = staging_in_.at(input.storage).slice().mapped + input.offset;
+  if (input.dtype == DType::F32) {
+    std::memcpy(dst, values.data(), values.size() * 4);
+  } else {
+    auto* h = reinterpret_cast<uint16_t*>(dst);
+    for (size_t i = 0; i < values.size(); ++i) h[i] = float_to_half(values[i]);
+  }
+}
+
+void CompiledGraph::set_params(const Tensor& params, const void* data, size_t bytes) {
+  const Storage& st = graph_.storages().at(params.storage);
+  if (st.kind != StorageKind::Params || bytes + params.offset > st.bytes)
+    throw std::logic_error("set_params: not a params block or too many bytes");
+  std::memcpy(params_.at(params.storage).slice().mapped + params.offset, data, bytes);
+}
+
+void CompiledGraph::run() {
+  commands_.submit_and_wait();
+  timings_.clear();
+  last_gpu_ms_ = 0;
+  if (!options_.timestamps) return;
+  auto ts = commands_.timestamps_ns();
+  if (ts.size() != graph_.nodes().size() + 1) return;
+  for (size_t i = 0; i < graph_.nodes().size(); ++i)
+    timings_.push_back({graph_.nodes()[i].label, (ts[i + 1] - ts[i]) * 1e-6});
+  last_gpu_ms_ = (ts.back() - ts.front()) * 1e-6;
+}
+
+std::vector<float> CompiledGraph::read(const Tensor& t) const {
+  auto it = staging_out_.find(t.storage);
+  if (it == staging_out_.end()) throw std::logic_error("read of a tensor that is not a graph output");
+  std::vector<float> out(static_cast<size_t>(t.numel()));
+  const uint8_t* src = it->second.slice().mapped + t.offset;
+  if (t.dtype == DType::F32) {
+    std::memcpy(out.data(), src, out.size() * 4);
+  } else {
+    const auto* h = reinterpret_cast<const uint16_t*>(src);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = half_to_float(h[i]);
+  }
+  return out;
+}
+
+std::vector<float> CompiledGraph::read(const std::string& name) const {
+  for (const auto& [n, t] : graph_.outputs())
+    if (n == name) return read(t);
+  throw std::logic_error("no graph output named '" + name + "'");
+}
+
+}  // namespace longstream::graph

@@ -1,0 +1,55 @@
+#include "graph/graph.hpp"
+
+#include <stdexcept>
+
+#include "runtime/pipeline.hpp"
+
+namespace longstream::graph {
+
+Tensor Graph::make(StorageKind kind, Shape shape, DType dtype, const std::string& name) {
+  Storage s;
+  s.kind = kind;
+  s.bytes = static_cast<uint64_t>(shape.numel()) * element_size(dtype);
+  s.name = name;
+  storages_.push_back(s);
+  Tensor t;
+  t.storage = static_cast<uint32_t>(storages_.size() - 1);
+  t.shape = shape;
+  t.dtype = dtype;
+  return t;
+}
+
+Tensor Graph::input(const std::string& name, Shape shape, DType dtype) {
+  Tensor t = make(StorageKind::Input, shape, dtype, name);
+  inputs_.emplace_back(name, t);
+  return t;
+}
+
+Tensor Graph::external(const DeviceTensor& tensor) {
+  if (!tensor.valid()) throw std::invalid_argument("external tensor '" + tensor.name() + "' is not allocated");
+  Tensor t = make(StorageKind::External, tensor.shape(), tensor.dtype(), tensor.name());
+  storages_.back().external = &tensor;
+  return t;
+}
+
+Tensor Graph::transient(Shape shape, DType dtype) { return make(StorageKind::Transient, shape, dtype, ""); }
+
+Tensor Graph::params(const std::string& name, uint64_t bytes) {
+  Tensor t = make(StorageKind::Params, Shape{static_cast<int64_t>((bytes + 3) / 4)}, DType::F32, name);
+  return t;
+}
+
+void Graph::output(const Tensor& t, const std::string& name) {
+  storages_.at(t.storage).is_output = true;
+  outputs_.emplace_back(name, t);
+}
+
+void Graph::add(Node node) {
+  if (node.addresses.size() * 8 + node.scalars.size() > vk::kPushConstantBytes)
+    throw std::logic_error("op " + node.label + " needs more than 128 push-constant bytes");
+  for (const auto& t : node.addresses)
+    if (!t.valid() || t.storage >= storages_.size()) throw std::logic_error("op " + node.label + " uses an invalid tensor");
+  nodes_.push_back(std::move(node));
+}
+
+}  // namespace longstream::graph

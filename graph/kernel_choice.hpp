@@ -1,0 +1,19 @@
+#pragma once
+// Which kernel family suits the device. CPU Vulkan (lavapipe) favours register-blocked
+// kernels without shared memory; GPUs favour shared-memory tiles. Overridable for
+// debugging with LONGSTREAM_GEMM=regblock|tiled.
+#include <cstdint>
+
+namespace longstream::vk {
+class Device;
+}
+
+namespace longstream::graph {
+
+enum class GemmStrategy { RegisterBlocked, SharedTiled };
+
+GemmStrategy gemm_strategy(const vk::Device& device);
+// 1D dispatch of `invocations` over (x, y) groups within the device's group-count limits.
+void split_groups(uint64_t invocations, uint32_t workgroup_size, uint32_t groups[3]);
+
+}  // namespace longstream::graph

@@ -1,0 +1,77 @@
+#include "runtime/device.hpp"
+
+#include <cstdlib>
+#include <vector>
+
+#include "runtime/vk_error.hpp"
+
+namespace longstream::vk {
+
+Device::Device(DeviceOptions options) {
+  instance_ = std::make_unique<Instance>(InstanceOptions{options.validation});
+  std::string selector = options.selector;
+  if (selector.empty())
+    if (const char* env = std::getenv("LONGSTREAM_DEVICE")) selector = env;
+  auto devices = query_devices(instance_->handle());
+  caps_ = choose_device(devices, selector);
+  uint32_t count = 0;
+  vkEnumeratePhysicalDevices(instance_->handle(), &count, nullptr);
+  std::vector<VkPhysicalDevice> physical(count);
+  vkEnumeratePhysicalDevices(instance_->handle(), &count, physical.data());
+  physical_ = physical.at(caps_.index);
+
+  if (!caps_.buffer_device_address)
+    throw DeviceUnsupported(caps_.name + " lacks bufferDeviceAddress (required by Vulkan 1.3)");
+
+  use_fp16_ = caps_.shader_float16 && caps_.storage_buffer_16bit && !env_flag("LONGSTREAM_FORCE_FP32");
+  use_subgroups_ = caps_.subgroup_in_compute &&
+                   (caps_.subgroup_ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT) &&
+                   !env_flag("LONGSTREAM_NO_SUBGROUPS");
+
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+  f13.subgroupSizeControl = caps_.subgroup_size_control;
+  f13.computeFullSubgroups = caps_.subgroup_size_control;
+  f13.synchronization2 = VK_TRUE;
+  f13.maintenance4 = VK_TRUE;
+  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
+  f12.bufferDeviceAddress = VK_TRUE;
+  f12.shaderFloat16 = caps_.shader_float16;
+  f12.hostQueryReset = caps_.host_query_reset;
+  f12.storageBuffer8BitAccess = VK_FALSE;
+  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
+  f11.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
+  VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
+  feats.features.shaderInt64 = caps_.shader_int64;
+  if (!caps_.shader_int64) throw DeviceUnsupported(caps_.name + " lacks shaderInt64 (needed for device addresses)");
+
+  float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  queue_info.queueFamilyIndex = caps_.compute_queue_family;
+  queue_info.queueCount = 1;
+  queue_info.pQueuePriorities = &priority;
+  VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &feats};
+  info.queueCreateInfoCount = 1;
+  info.pQueueCreateInfos = &queue_info;
+  check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
+  vkGetDeviceQueue(device_, caps_.compute_queue_family, 0, &queue_);
+  vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
+}
+
+Device::~Device() {
+  if (device_) {
+    vkDeviceWaitIdle(device_);
+    vkDestroyDevice(device_, nullptr);
+  }
+}
+
+uint32_t Device::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
+                                  VkMemoryPropertyFlags preferred) const {
+  for (int pass = 0; pass < 2; ++pass) {
+    VkMemoryPropertyFlags want = pass == 0 ? (required | preferred) : required;
+    for (uint32_t i = 0; i < memory_props_.memoryTypeCount; ++i)
+      if ((type_bits & (1u << i)) && (memory_props_.memoryTypes[i].propertyFlags & want) == want) return i;
+  }
+  throw DeviceUnsupported("no suitable memory type on " + caps_.name);
+}
+
+}  // namespace longstream::vk

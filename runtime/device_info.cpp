@@ -1,0 +1,205 @@
+#include "runtime/device_info.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <sstream>
+
+#include "runtime/vk_error.hpp"
+
+namespace longstream::vk {
+namespace {
+
+int type_rank(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
+  }
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string mib(uint64_t bytes) {
+  std::ostringstream o;
+  o << bytes / (1024 * 1024) << " MiB";
+  return o.str();
+}
+
+}  // namespace
+
+uint64_t DeviceCaps::device_local_bytes() const {
+  uint64_t total = 0;
+  for (const auto& h : heaps)
+    if (h.device_local) total += h.size;
+  return total;
+}
+
+std::string DeviceCaps::type_name() const {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+  }
+}
+
+std::string DeviceCaps::describe() const {
+  std::ostringstream o;
+  o << "[" << index << "] " << name << " (" << type_name() << ")\n"
+    << "    driver: " << driver_name << " " << driver_info << ", Vulkan " << VK_API_VERSION_MAJOR(api_version)
+    << "." << VK_API_VERSION_MINOR(api_version) << "." << VK_API_VERSION_PATCH(api_version) << "\n";
+  for (size_t i = 0; i < heaps.size(); ++i)
+    o << "    memory heap " << i << ": " << mib(heaps[i].size) << (heaps[i].device_local ? " device-local" : "") << "\n";
+  o << "    maxStorageBufferRange: " << max_storage_buffer_range << " (" << mib(max_storage_buffer_range) << ")\n"
+    << "    maxMemoryAllocationSize: " << max_memory_allocation_size << " (" << mib(max_memory_allocation_size) << ")\n"
+    << "    maxBufferSize: " << max_buffer_size << "\n"
+    << "    maxComputeSharedMemorySize: " << max_shared_memory << "\n"
+    << "    maxComputeWorkGroupSize: " << max_workgroup_size[0] << " x " << max_workgroup_size[1] << " x "
+    << max_workgroup_size[2] << ", invocations " << max_workgroup_invocations << "\n"
+    << "    maxComputeWorkGroupCount: " << max_workgroup_count[0] << " x " << max_workgroup_count[1] << " x "
+    << max_workgroup_count[2] << "\n"
+    << "    maxPushConstantsSize: " << max_push_constants << "\n"
+    << "    subgroup size: " << subgroup_size << " (min " << min_subgroup_size << ", max " << max_subgroup_size
+    << ", size control " << (subgroup_size_control ? "yes" : "no") << "), compute: "
+    << (subgroup_in_compute ? "yes" : "no") << ", ops:";
+  const std::pair<VkSubgroupFeatureFlagBits, const char*> ops[] = {
+      {VK_SUBGROUP_FEATURE_BASIC_BIT, "basic"}, {VK_SUBGROUP_FEATURE_VOTE_BIT, "vote"},
+      {VK_SUBGROUP_FEATURE_ARITHMETIC_BIT, "arithmetic"}, {VK_SUBGROUP_FEATURE_BALLOT_BIT, "ballot"},
+      {VK_SUBGROUP_FEATURE_SHUFFLE_BIT, "shuffle"}, {VK_SUBGROUP_FEATURE_SHUFFLE_RELATIVE_BIT, "shuffle-relative"},
+      {VK_SUBGROUP_FEATURE_CLUSTERED_BIT, "clustered"}, {VK_SUBGROUP_FEATURE_QUAD_BIT, "quad"}};
+  for (const auto& [bit, label] : ops)
+    if (subgroup_ops & bit) o << " " << label;
+  o << "\n    shaderFloat16: " << (shader_float16 ? "yes" : "no")
+    << ", 16-bit storage: " << (storage_buffer_16bit ? "yes" : "no")
+    << ", shaderInt64: " << (shader_int64 ? "yes" : "no")
+    << ", bufferDeviceAddress: " << (buffer_device_address ? "yes" : "no") << "\n"
+    << "    cooperative matrix: NV " << (nv_cooperative_matrix ? "yes" : "no") << ", KHR "
+    << (khr_cooperative_matrix ? "yes (not used: Debian 12 glslang cannot compile it)" : "no") << "\n"
+    << "    timestamps: period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " valid bits\n";
+  return o.str();
+}
+
+std::vector<DeviceCaps> query_devices(VkInstance instance) {
+  uint32_t count = 0;
+  check(vkEnumeratePhysicalDevices(instance, &count, nullptr), "vkEnumeratePhysicalDevices");
+  std::vector<VkPhysicalDevice> physical(count);
+  check(vkEnumeratePhysicalDevices(instance, &count, physical.data()), "vkEnumeratePhysicalDevices");
+  std::vector<DeviceCaps> out;
+  for (uint32_t i = 0; i < count; ++i) {
+    VkPhysicalDevice pd = physical[i];
+    DeviceCaps c;
+    c.index = i;
+
+    VkPhysicalDeviceSubgroupSizeControlProperties sgc_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES};
+    VkPhysicalDeviceMaintenance4Properties m4_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES, &sgc_props};
+    VkPhysicalDeviceMaintenance3Properties m3_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES, &m4_props};
+    VkPhysicalDeviceSubgroupProperties sg_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, &m3_props};
+    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES, &sg_props};
+    VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+    vkGetPhysicalDeviceProperties2(pd, &props);
+    const auto& p = props.properties;
+    c.name = p.deviceName;
+    c.type = p.deviceType;
+    c.vendor_id = p.vendorID;
+    c.device_id = p.deviceID;
+    c.api_version = p.apiVersion;
+    c.driver_name = driver.driverName;
+    c.driver_info = driver.driverInfo;
+    c.max_storage_buffer_range = p.limits.maxStorageBufferRange;
+    c.max_memory_allocation_size = m3_props.maxMemoryAllocationSize;
+    c.max_buffer_size = m4_props.maxBufferSize;
+    c.max_shared_memory = p.limits.maxComputeSharedMemorySize;
+    for (int k = 0; k < 3; ++k) {
+      c.max_workgroup_size[k] = p.limits.maxComputeWorkGroupSize[k];
+      c.max_workgroup_count[k] = p.limits.maxComputeWorkGroupCount[k];
+    }
+    c.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
+    c.max_push_constants = p.limits.maxPushConstantsSize;
+    c.subgroup_size = sg_props.subgroupSize;
+    c.subgroup_ops = sg_props.supportedOperations;
+    c.subgroup_in_compute = (sg_props.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) != 0;
+    c.min_subgroup_size = sgc_props.minSubgroupSize ? sgc_props.minSubgroupSize : c.subgroup_size;
+    c.max_subgroup_size = sgc_props.maxSubgroupSize ? sgc_props.maxSubgroupSize : c.subgroup_size;
+    c.timestamp_period_ns = p.limits.timestampPeriod;
+
+    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
+    VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
+    VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
+    vkGetPhysicalDeviceFeatures2(pd, &feats);
+    c.buffer_device_address = f12.bufferDeviceAddress;
+    c.shader_float16 = f12.shaderFloat16;
+    c.storage_buffer_16bit = f11.storageBuffer16BitAccess;
+    c.shader_int64 = feats.features.shaderInt64;
+    c.host_query_reset = f12.hostQueryReset;
+    c.subgroup_size_control = f13.subgroupSizeControl && f13.computeFullSubgroups;
+
+    uint32_t ext_count = 0;
+    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, nullptr);
+    std::vector<VkExtensionProperties> exts(ext_count);
+    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, exts.data());
+    for (const auto& e : exts) {
+      if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) c.nv_cooperative_matrix = true;
+      if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
+    }
+
+    VkPhysicalDeviceMemoryProperties mem;
+    vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+    for (uint32_t h = 0; h < mem.memoryHeapCount; ++h)
+      c.heaps.push_back({mem.memoryHeaps[h].size, (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0});
+
+    uint32_t qf_count = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &qf_count, nullptr);
+    std::vector<VkQueueFamilyProperties> qfs(qf_count);
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &qf_count, qfs.data());
+    // Prefer a compute-only family (async compute on GPUs), else any with compute.
+    for (uint32_t q = 0; q < qf_count; ++q)
+      if ((qfs[q].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(qfs[q].queueFlags & VK_QUEUE_GRAPHICS_BIT) &&
+          qfs[q].timestampValidBits) {
+        c.compute_queue_family = q;
+        break;
+      }
+    if (c.compute_queue_family == UINT32_MAX)
+      for (uint32_t q = 0; q < qf_count; ++q)
+        if (qfs[q].queueFlags & VK_QUEUE_COMPUTE_BIT) {
+          c.compute_queue_family = q;
+          break;
+        }
+    if (c.compute_queue_family != UINT32_MAX) c.timestamp_valid_bits = qfs[c.compute_queue_family].timestampValidBits;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+const DeviceCaps& choose_device(const std::vector<DeviceCaps>& devices, const std::string& selector) {
+  auto list = [&] {
+    std::string s;
+    for (const auto& d : devices) s += (s.empty() ? "" : ", ") + std::to_string(d.index) + ": " + d.name;
+    return s.empty() ? std::string("none") : s;
+  };
+  std::vector<const DeviceCaps*> usable;
+  for (const auto& d : devices)
+    if (d.compute_queue_family != UINT32_MAX) usable.push_back(&d);
+  if (usable.empty()) throw DeviceUnsupported("no Vulkan device with a compute queue (devices: " + list() + ")");
+  if (!selector.empty()) {
+    bool numeric = std::all_of(selector.begin(), selector.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
+    for (const auto* d : usable) {
+      if (numeric ? std::to_string(d->index) == selector : lower(d->name).find(lower(selector)) != std::string::npos)
+        return *d;
+    }
+    throw DeviceUnsupported("no Vulkan device matches '" + selector + "' (devices: " + list() + ")");
+  }
+  const DeviceCaps* best = usable.front();
+  for (const auto* d : usable)
+    if (type_rank(d->type) > type_rank(best->type)) best = d;
+  return *best;
+}
+
+}  // namespace longstream::vk

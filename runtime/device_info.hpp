@@ -1,0 +1,65 @@
+#pragma once
+// What the engine needs to know about a physical device: identity, limits, features.
+// Queried once; the engine's kernels and memory planning read these, never constants.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace longstream::vk {
+
+struct MemoryHeapInfo {
+  uint64_t size = 0;
+  bool device_local = false;
+};
+
+struct DeviceCaps {
+  uint32_t index = 0;
+  std::string name;
+  VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+  uint32_t vendor_id = 0, device_id = 0;
+  std::string driver_name, driver_info;
+  uint32_t api_version = 0;
+
+  uint64_t max_storage_buffer_range = 0;
+  uint64_t max_memory_allocation_size = 0;
+  uint64_t max_buffer_size = 0;
+  uint32_t max_shared_memory = 0;
+  uint32_t max_workgroup_size[3] = {0, 0, 0};
+  uint32_t max_workgroup_invocations = 0;
+  uint32_t max_workgroup_count[3] = {0, 0, 0};
+  uint32_t max_push_constants = 0;
+
+  uint32_t subgroup_size = 0, min_subgroup_size = 0, max_subgroup_size = 0;
+  VkSubgroupFeatureFlags subgroup_ops = 0;
+  bool subgroup_in_compute = false;
+  bool subgroup_size_control = false;
+
+  bool buffer_device_address = false;
+  bool shader_float16 = false;
+  bool storage_buffer_16bit = false;
+  bool shader_int64 = false;
+  bool host_query_reset = false;
+  bool nv_cooperative_matrix = false;   // GL_NV_cooperative_matrix (Debian 12 glslang compiles it)
+  bool khr_cooperative_matrix = false;  // reported only; Debian 12 glslang cannot compile it
+  float timestamp_period_ns = 0;
+  uint32_t timestamp_valid_bits = 0;
+  uint32_t compute_queue_family = UINT32_MAX;
+
+  std::vector<MemoryHeapInfo> heaps;
+
+  uint64_t device_local_bytes() const;
+  std::string type_name() const;
+  // Multi-line human-readable description (for `longstream devices`).
+  std::string describe() const;
+};
+
+std::vector<DeviceCaps> query_devices(VkInstance instance);
+
+// Picks a device: `selector` (from --device or $LONGSTREAM_DEVICE) is an index or a
+// case-insensitive name substring; empty means discrete > integrated > virtual > CPU.
+// Throws DeviceUnsupported naming the available devices if nothing matches.
+const DeviceCaps& choose_device(const std::vector<DeviceCaps>& devices, const std::string& selector);
+
+}  // namespace longstream::vk

@@ -1,0 +1,124 @@
+#include "runtime/pipeline.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <tuple>
+
+#include "runtime/device.hpp"
+#include "runtime/shader_table.hpp"
+#include "runtime/vk_error.hpp"
+
+namespace longstream::vk {
+
+bool PipelineKey::operator<(const PipelineKey& o) const {
+  return std::tie(shader, constants, required_subgroup_size) <
+         std::tie(o.shader, o.constants, o.required_subgroup_size);
+}
+
+std::string cache_directory() {
+  std::filesystem::path base;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) base = xdg;
+  else if (const char* home = std::getenv("HOME"); home && *home) base = std::filesystem::path(home) / ".cache";
+  else return "";
+  std::error_code ec;
+  auto dir = base / "longstream-vk";
+  std::filesystem::create_directories(dir, ec);
+  return ec ? "" : dir.string();
+}
+
+PipelineLibrary::PipelineLibrary(const Device& device) : device_(device) {
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, kPushConstantBytes};
+  if (device.caps().max_push_constants < kPushConstantBytes)
+    throw DeviceUnsupported(device.caps().name + " offers fewer than 128 push-constant bytes");
+  VkPipelineLayoutCreateInfo li{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  li.pushConstantRangeCount = 1;
+  li.pPushConstantRanges = &range;
+  check(vkCreatePipelineLayout(device.handle(), &li, nullptr, &layout_), "vkCreatePipelineLayout");
+
+  // The cache file is per device and driver; the driver validates the header itself.
+  std::vector<char> initial;
+  if (std::string dir = cache_directory(); !dir.empty()) {
+    std::ostringstream name;
+    name << "pipelines_" << std::hex << device.caps().vendor_id << "_" << device.caps().device_id << "_"
+         << std::dec << device.caps().api_version << ".bin";
+    cache_path_ = (std::filesystem::path(dir) / name.str()).string();
+    std::ifstream in(cache_path_, std::ios::binary);
+    if (in) initial.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  VkPipelineCacheCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+  ci.initialDataSize = initial.size();
+  ci.pInitialData = initial.empty() ? nullptr : initial.data();
+  if (vkCreatePipelineCache(device.handle(), &ci, nullptr, &cache_) != VK_SUCCESS) {
+    ci.initialDataSize = 0;  // a stale or corrupt cache file is simply ignored
+    ci.pInitialData = nullptr;
+    check(vkCreatePipelineCache(device.handle(), &ci, nullptr, &cache_), "vkCreatePipelineCache");
+  }
+}
+
+PipelineLibrary::~PipelineLibrary() {
+  save_cache();
+  for (auto& [k, p] : pipelines_) vkDestroyPipeline(device_.handle(), p, nullptr);
+  for (auto& [k, m] : modules_) vkDestroyShaderModule(device_.handle(), m, nullptr);
+  vkDestroyPipelineCache(device_.handle(), cache_, nullptr);
+  vkDestroyPipelineLayout(device_.handle(), layout_, nullptr);
+}
+
+void PipelineLibrary::save_cache() {
+  if (cache_path_.empty() || pipelines_.empty()) return;
+  size_t size = 0;
+  if (vkGetPipelineCacheData(device_.handle(), cache_, &size, nullptr) != VK_SUCCESS || size == 0) return;
+  std::vector<char> data(size);
+  if (vkGetPipelineCacheData(device_.handle(), cache_, &size, data.data()) != VK_SUCCESS) return;
+  std::string tmp = cache_path_ + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out.write(data.data(), static_cast<std::streamsize>(size))) return;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, cache_path_, ec);
+}
+
+VkShaderModule PipelineLibrary::module(const std::string& name) {
+  if (auto it = modules_.find(name); it != modules_.end()) return it->second;
+  for (size_t i = 0; i < shaders::kShaderTableSize; ++i) {
+    const auto& blob = shaders::kShaderTable[i];
+    if (name != blob.name) continue;
+    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    mi.codeSize = blob.word_count * 4;
+    mi.pCode = blob.words;
+    VkShaderModule m;
+    check(vkCreateShaderModule(device_.handle(), &mi, nullptr, &m), ("vkCreateShaderModule " + name).c_str());
+    modules_[name] = m;
+    return m;
+  }
+  throw std::runtime_error("internal: no embedded shader named '" + name + "'");
+}
+
+VkPipeline PipelineLibrary::get(const PipelineKey& key) {
+  if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
+  std::vector<VkSpecializationMapEntry> entries(key.constants.size());
+  for (uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, i * 4, 4};
+  VkSpecializationInfo spec{static_cast<uint32_t>(entries.size()), entries.data(), key.constants.size() * 4,
+                            key.constants.data()};
+  VkPipelineShaderStageRequiredSubgroupSizeCreateInfo sg{
+      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_REQUIRED_SUBGROUP_SIZE_CREATE_INFO};
+  sg.requiredSubgroupSize = key.required_subgroup_size;
+  VkComputePipelineCreateInfo pi{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  pi.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  pi.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  pi.stage.module = module(key.shader);
+  pi.stage.pName = "main";
+  pi.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
+  if (key.required_subgroup_size) pi.stage.pNext = &sg;
+  pi.layout = layout_;
+  VkPipeline p;
+  check(vkCreateComputePipelines(device_.handle(), cache_, 1, &pi, nullptr, &p),
+        ("vkCreateComputePipelines " + key.shader).c_str());
+  pipelines_[key] = p;
+  return p;
+}
+
+}  // namespace longstream::vk

@@ -1,0 +1,63 @@
+#pragma once
+// The op test harness: builds a one-op graph on the device, runs it, and compares with
+// a plain C++ reference at a per-op tolerance, over a table of awkward shapes.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "graph/executor.hpp"
+#include "graph/graph.hpp"
+#include "tests/support/compare.hpp"
+#include "tests/support/device_fixture.hpp"
+
+namespace longstream::testing {
+
+// Builds graphs whose inputs are host vectors; keeps external tensors alive.
+class OpRun {
+ public:
+  explicit OpRun(vk::Context& ctx) : ctx_(ctx), graph_(ctx.device()) {}
+  graph::Graph& graph() { return graph_; }
+  // A per-run input filled with `values`.
+  graph::Tensor input(graph::Shape shape, std::vector<float> values) {
+    graph::Tensor t = graph_.input("in" + std::to_string(inputs_.size()), shape);
+    inputs_.emplace_back(t, std::move(values));
+    return t;
+  }
+  // A persistent device tensor (like a weight), uploaded now.
+  graph::Tensor constant(graph::Shape shape, const std::vector<float>& values, graph::DType dtype = graph::DType::F32) {
+    externals_.push_back(std::make_unique<graph::DeviceTensor>(ctx_, shape, dtype, "const"));
+    externals_.back()->upload(ctx_, values);
+    return graph_.external(*externals_.back());
+  }
+  // Compiles, uploads, runs once and returns the named outputs.
+  std::vector<std::vector<float>> run(const std::vector<graph::Tensor>& outputs) {
+    for (size_t i = 0; i < outputs.size(); ++i) graph_.output(outputs[i], "out" + std::to_string(i));
+    graph::CompiledGraph compiled(ctx_, std::move(graph_));
+    for (const auto& [t, v] : inputs_) compiled.set_input(t, v);
+    compiled.run();
+    std::vector<std::vector<float>> result;
+    for (const auto& t : outputs) result.push_back(compiled.read(t));
+    return result;
+  }
+
+ private:
+  vk::Context& ctx_;
+  graph::Graph graph_;
+  std::vector<std::pair<graph::Tensor, std::vector<float>>> inputs_;
+  std::vector<std::unique_ptr<graph::DeviceTensor>> externals_;
+};
+
+// Values exactly representable in f16 (so f16-weight tests isolate kernel error).
+inline std::vector<float> round_to_half(std::vector<float> v);
+
+}  // namespace longstream::testing
+
+#include "graph/device_tensor.hpp"
+inline std::vector<float> longstream::testing::round_to_half(std::vector<float> v) {
+  for (auto& x : v) x = graph::half_to_float(graph::float_to_half(x));
+  return v;
+}

@@ -1,0 +1,45 @@
+#pragma once
+// One Vulkan context per test process (device creation is slow on lavapipe), with the
+// validation layer always on. Every test fails if any validation message appeared
+// while it ran.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "runtime/context.hpp"
+#include "runtime/instance.hpp"
+
+namespace longstream::testing {
+
+inline vk::Context& shared_context() {
+  static std::unique_ptr<vk::Context> ctx = [] {
+    vk::DeviceOptions options;
+    options.validation = true;
+    return std::make_unique<vk::Context>(options);
+  }();
+  return *ctx;
+}
+
+class DeviceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { before_ = vk::validation_message_count(); }
+  void TearDown() override {
+    EXPECT_EQ(vk::validation_message_count(), before_) << "Vulkan validation reported problems (see stderr)";
+  }
+  vk::Context& ctx() { return shared_context(); }
+
+ private:
+  uint64_t before_ = 0;
+};
+
+inline std::vector<float> random_values(size_t n, uint32_t seed, float scale = 1.0f) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> dist(0.0f, scale);
+  std::vector<float> v(n);
+  for (auto& x : v) x = dist(rng);
+  return v;
+}
+
+}  // namespace longstream::testing
