@@ -1,0 +1,193 @@
+#include "cli/outputs/sequence_writer.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "cli/outputs/image_files.hpp"
+#include "cli/outputs/npy_file.hpp"
+#include "cli/outputs/ply_file.hpp"
+#include "engine/pose/unproject.hpp"
+
+namespace longstream::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* const kOwnedEntries[] = {"poses", "depth", "images", "points", "summary.json"};
+
+void make_dirs(const fs::path& p) {
+  std::error_code ec;
+  fs::create_directories(p, ec);
+  if (ec) throw std::runtime_error("cannot create folder " + p.string() + ": " + ec.message());
+}
+
+void check_len(size_t have, size_t want, const char* field, int64_t index) {
+  if (have != want)
+    throw std::invalid_argument("frame " + std::to_string(index) + ": " + field + " has " + std::to_string(have) +
+                                " values, expected " + std::to_string(want));
+}
+
+// Indices of a uniform random subset of `count` out of n (seeded), in increasing order.
+std::vector<size_t> subset_indices(size_t n, size_t count, uint64_t seed) {
+  std::vector<size_t> idx(n);
+  for (size_t i = 0; i < n; ++i) idx[i] = i;
+  std::mt19937_64 rng(seed);
+  for (size_t i = 0; i < count; ++i) {
+    std::uniform_int_distribution<size_t> pick(i, n - 1);
+    std::swap(idx[i], idx[pick(rng)]);
+  }
+  idx.resize(count);
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+}  // namespace
+
+SequenceWriter::SequenceWriter() = default;
+SequenceWriter::~SequenceWriter() = default;
+
+void SequenceWriter::open(const std::string& out_dir, const OutputOptions& options) {
+  if (open_) throw std::logic_error("SequenceWriter::open called twice");
+  options_ = options;
+  dir_ = out_dir;
+  const fs::path root(out_dir);
+  std::error_code ec;
+  if (fs::exists(root, ec)) {
+    if (!fs::is_directory(root, ec)) throw std::runtime_error("output path " + out_dir + " is not a folder");
+    if (!fs::is_empty(root, ec)) {
+      if (!options.overwrite)
+        throw std::runtime_error("output folder " + out_dir + " is not empty (use --overwrite to replace it)");
+      for (const char* name : kOwnedEntries) {
+        fs::remove_all(root / name, ec);
+        if (ec) throw std::runtime_error("cannot remove " + (root / name).string() + ": " + ec.message());
+      }
+    }
+  }
+  make_dirs(root);
+  if (options.save_poses) {
+    make_dirs(root / "poses");
+    poses_.open((root / "poses").string());
+  }
+  if (options.save_depth) make_dirs(root / "depth" / "dpt");
+  if (options.save_depth_previews) make_dirs(root / "depth" / "dpt_plasma");
+  if (options.save_images) make_dirs(root / "images" / "rgb");
+  if (options.save_frame_points) {
+    make_dirs(root / "points" / "point_head");
+    make_dirs(root / "points" / "dpt_unproj");
+  }
+  if (options.save_merged_points) {
+    make_dirs(root / "points");
+    // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
+    point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 0);
+    dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 1);
+  }
+  open_ = true;
+}
+
+std::string SequenceWriter::frame_path(const std::string& sub, int64_t index, const char* ext) const {
+  char name[64];
+  std::snprintf(name, sizeof(name), "frame_%06lld.%s", static_cast<long long>(index), ext);
+  return (fs::path(dir_) / sub / name).string();
+}
+
+void SequenceWriter::write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
+                                        std::span<const uint8_t> rgb, std::span<const uint8_t> keep) {
+  std::vector<float> pts;
+  std::vector<uint8_t> cols;
+  const size_t n = xyz.size() / 3;
+  for (size_t i = 0; i < n; ++i) {
+    if (!keep.empty() && keep[i] == 0) continue;
+    pts.insert(pts.end(), &xyz[3 * i], &xyz[3 * i] + 3);
+    if (!rgb.empty()) cols.insert(cols.end(), &rgb[3 * i], &rgb[3 * i] + 3);
+  }
+  const size_t m = pts.size() / 3;
+  if (m > options_.max_frame_points) {
+    // Seeded by the frame index like the official per-frame reduction (not its stream).
+    const auto idx = subset_indices(m, options_.max_frame_points, uint64_t(index));
+    std::vector<float> p2;
+    std::vector<uint8_t> c2;
+    for (size_t i : idx) {
+      p2.insert(p2.end(), &pts[3 * i], &pts[3 * i] + 3);
+      if (!cols.empty()) c2.insert(c2.end(), &cols[3 * i], &cols[3 * i] + 3);
+    }
+    pts.swap(p2);
+    cols.swap(c2);
+  }
+  write_ply(frame_path(sub, index, "ply"), pts, cols);
+}
+
+void SequenceWriter::add_frame(const pose::FrameResult& f) {
+  if (!open_) throw std::logic_error("SequenceWriter::add_frame before open");
+  if (f.index < 0) throw std::invalid_argument("frame index must be >= 0");
+  if (f.height <= 0 || f.width <= 0) throw std::invalid_argument("frame " + std::to_string(f.index) + ": no size");
+  const size_t n = size_t(f.height) * size_t(f.width);
+  auto optional_len = [&](size_t have, size_t want, const char* field) {
+    if (have != 0) check_len(have, want, field, f.index);
+  };
+  optional_len(f.depth.size(), n, "depth");
+  optional_len(f.depth_conf.size(), n, "depth_conf");
+  optional_len(f.points_cam.size(), 3 * n, "points_cam");
+  optional_len(f.points_conf.size(), n, "points_conf");
+  optional_len(f.rgb.size(), 3 * n, "rgb");
+  optional_len(f.sky_mask.size(), n, "sky_mask");
+
+  if (options_.save_poses) poses_.add(f);
+
+  std::vector<float> depth_out;
+  if (!f.depth.empty() && (options_.save_depth || options_.save_depth_previews)) {
+    depth_out = f.depth;
+    if (!f.sky_mask.empty())
+      for (size_t p = 0; p < n; ++p)
+        if (f.sky_mask[p] == 0) depth_out[p] = 0;
+    if (options_.save_depth) write_npy_f32(frame_path("depth/dpt", f.index, "npy"), {f.height, f.width}, depth_out);
+    if (options_.save_depth_previews)
+      write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"),
+                    plasma_depth_preview(depth_out, f.height, f.width), f.height, f.width);
+  }
+  if (options_.save_images && !f.rgb.empty())
+    write_rgb_png(frame_path("images/rgb", f.index, "png"), f.rgb, f.height, f.width);
+
+  const bool want_points = options_.save_frame_points || options_.save_merged_points;
+  if (want_points && !f.points_cam.empty()) {
+    const auto world = pose::camera_points_to_world(f.points_cam, f.w2c);
+    if (options_.save_frame_points) write_frame_points("points/point_head", f.index, world, f.rgb, f.sky_mask);
+    if (options_.save_merged_points) point_head_->add(world, f.rgb, f.points_conf, f.sky_mask);
+  }
+  if (want_points && !f.depth.empty()) {
+    const auto world = pose::unproject_depth_to_world(f.depth, f.height, f.width, f.intrinsics, f.w2c);
+    if (options_.save_frame_points) write_frame_points("points/dpt_unproj", f.index, world, f.rgb, f.sky_mask);
+    if (options_.save_merged_points) dpt_unproj_->add(world, f.rgb, f.depth_conf, f.sky_mask);
+  }
+  ++frames_;
+}
+
+void SequenceWriter::finish(const nlohmann::json& summary) {
+  if (!open_) throw std::logic_error("SequenceWriter::finish before open");
+  if (options_.save_poses) poses_.close();
+  nlohmann::json outputs = {{"frames", frames_}};
+  const fs::path root(dir_);
+  if (point_head_ && point_head_->size() > 0) {
+    point_head_->write((root / "points" / "point_head_full").string());
+    outputs["point_head_full_points"] = point_head_->size();
+  }
+  if (dpt_unproj_ && dpt_unproj_->size() > 0) {
+    dpt_unproj_->write((root / "points" / "dpt_unproj_full").string());
+    outputs["dpt_unproj_full_points"] = dpt_unproj_->size();
+  }
+  nlohmann::json doc = summary.is_object() ? summary : nlohmann::json::object();
+  if (!summary.is_object() && !summary.is_null()) doc["summary"] = summary;
+  doc["outputs"] = outputs;
+  const std::string path = (root / "summary.json").string();
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << doc.dump(2) << "\n";
+  if (!out) throw std::runtime_error("write failed: " + path);
+  open_ = false;
+}
+
+}  // namespace longstream::cli
