@@ -114,7 +114,7 @@ TEST(PreprocessResample, KernelShapeFollowsPillow) {
   // Upscaling 240 -> 388 with BICUBIC: the support stays 2 input pixels, ksize 5.
   const AxisKernel up = pil_axis_kernel(240, 388, ResampleFilter::Bicubic);
   EXPECT_EQ(up.taps, 5);
-  EXPECT_EQ(up.count.front(), 3);  // centre 0.309, inputs [0, 3)
+  EXPECT_EQ(up.count.front(), 2);  // centre 0.309: trunc(-1.19) = -1 -> 0, trunc(2.81) = 2
 }
 
 TEST(PreprocessResample, RejectsBadSizes) {
