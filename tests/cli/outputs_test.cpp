@@ -1,0 +1,375 @@
+// SequenceWriter end to end on the golden stream_causal outputs: every file exists and
+// parses back to the values that went in (npy header/shape/values, PLY header/count/
+// records, pose text values), plus the writer's refusal and overwrite rules.
+#include <gtest/gtest.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli/outputs/image_files.hpp"
+#include "cli/outputs/merged_point_cloud.hpp"
+#include "cli/outputs/npy_file.hpp"
+#include "cli/outputs/ply_file.hpp"
+#include "cli/outputs/sequence_writer.hpp"
+#include "engine/pose/pose_chain.hpp"
+#include "engine/pose/unproject.hpp"
+#include "tests/support/compare.hpp"
+#include "tests/support/golden.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace longstream;
+using longstream::testing::golden_file;
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::vector<double>> read_rows(const std::string& path, std::string* header) {
+  std::ifstream in(path);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') {
+      if (header) *header = line;
+      continue;
+    }
+    std::vector<double> row;
+    const char* p = line.data();
+    const char* end = p + line.size();
+    while (p < end) {
+      while (p < end && *p == ' ') ++p;
+      if (p >= end) break;
+      double v;
+      auto r = std::from_chars(p, end, v);
+      EXPECT_EQ(r.ec, std::errc()) << path << ": " << line;
+      if (r.ec != std::errc()) break;
+      row.push_back(v);
+      p = r.ptr;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// The 20 golden frames of stream_causal as the streaming driver would hand them over.
+std::vector<pose::FrameResult> golden_frames() {
+  const auto& io = golden_file("tiny_io.safetensors");
+  const std::string p = "stream_causal/";
+  const auto rel = io.to_f32(p + "rel_pose_enc");
+  const auto kf = io.to_f64("keyframe_indices");
+  const auto depth = io.to_f32(p + "depth");
+  const auto depth_conf = io.to_f32(p + "depth_conf");
+  const auto pts = io.to_f32(p + "world_points");
+  const auto pts_conf = io.to_f32(p + "world_points_conf");
+  const auto images = io.to_f32("images");
+  const int S = 20, H = 56, W = 70;
+  const size_t n = size_t(H) * W;
+  pose::PoseChain chain;
+  std::vector<pose::FrameResult> frames(S);
+  for (int s = 0; s < S; ++s) {
+    auto& f = frames[s];
+    f.index = s;
+    f.timestamp = s;
+    f.height = H;
+    f.width = W;
+    for (int k = 0; k < 9; ++k) f.rel_pose_enc[k] = rel[9 * s + k];
+    const auto abs = chain.add(f.rel_pose_enc, int64_t(kf[s]));
+    f.w2c = pose::extrinsics_from_encoding(abs);
+    f.intrinsics = pose::intrinsics_from_encoding(abs, H, W);
+    f.depth.assign(depth.begin() + s * n, depth.begin() + (s + 1) * n);
+    f.depth_conf.assign(depth_conf.begin() + s * n, depth_conf.begin() + (s + 1) * n);
+    f.points_cam.assign(pts.begin() + 3 * s * n, pts.begin() + 3 * (s + 1) * n);
+    f.points_conf.assign(pts_conf.begin() + s * n, pts_conf.begin() + (s + 1) * n);
+    f.rgb = cli::rgb8_from_model_input(std::span<const float>(images).subspan(3 * s * n, 3 * n), H, W);
+  }
+  return frames;
+}
+
+class OutputsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    frames_ = new std::vector<pose::FrameResult>(golden_frames());
+    dir_ = new std::string(longstream::testing::temp_dir("outputs_seq") + "/seq");
+    cli::SequenceWriter w;
+    w.open(*dir_, cli::OutputOptions{});
+    for (const auto& f : *frames_) w.add_frame(f);
+    w.finish({{"device", "test"}, {"fps", 12.5}});
+  }
+  static void TearDownTestSuite() {
+    delete frames_;
+    delete dir_;
+  }
+  static std::string path(const std::string& rel) { return *dir_ + "/" + rel; }
+  static std::vector<pose::FrameResult>* frames_;
+  static std::string* dir_;
+};
+std::vector<pose::FrameResult>* OutputsTest::frames_ = nullptr;
+std::string* OutputsTest::dir_ = nullptr;
+
+TEST_F(OutputsTest, AbsPoseFileHoldsTheFloat32ExtrinsicsExactly) {
+  std::string header;
+  const auto rows = read_rows(path("poses/abs_pose.txt"), &header);
+  EXPECT_EQ(header, "# w2c");
+  ASSERT_EQ(rows.size(), 20u);
+  const auto ref = golden_file("tiny_io.safetensors").to_f32("stream_causal/extrinsics_w2c");
+  std::vector<float> got;
+  for (size_t s = 0; s < rows.size(); ++s) {
+    ASSERT_EQ(rows[s].size(), 13u);
+    EXPECT_EQ(rows[s][0], double(s));
+    const auto e = (*frames_)[s].w2c.as_3x4();
+    const int order[12] = {0, 1, 2, 4, 5, 6, 8, 9, 10, 3, 7, 11};  // R row-major, then t
+    for (int k = 0; k < 12; ++k) {
+      EXPECT_EQ(rows[s][1 + k], double(e[order[k]])) << "frame " << s << " value " << k;  // repr round-trips
+      got.push_back(float(rows[s][1 + k]));
+    }
+  }
+  // And against the golden extrinsics, in the file's order.
+  std::vector<float> ref_file;
+  for (size_t s = 0; s < 20; ++s) {
+    const int order[12] = {0, 1, 2, 4, 5, 6, 8, 9, 10, 3, 7, 11};
+    for (int k = 0; k < 12; ++k) ref_file.push_back(ref[12 * s + order[k]]);
+  }
+  EXPECT_TENSOR_NEAR(std::span<const float>(got), std::span<const float>(ref_file), 3e-5, 3e-5, "abs_pose.txt");
+}
+
+TEST_F(OutputsTest, IntriAndRelPoseFiles) {
+  std::string header;
+  const auto intri = read_rows(path("poses/intri.txt"), &header);
+  EXPECT_EQ(header, "# fx fy cx cy");
+  ASSERT_EQ(intri.size(), 20u);
+  const auto kref = golden_file("tiny_io.safetensors").to_f32("stream_causal/intrinsics");
+  for (size_t s = 0; s < 20; ++s) {
+    ASSERT_EQ(intri[s].size(), 5u);
+    EXPECT_NEAR(intri[s][1], kref[9 * s + 0], 3e-5 * 120);
+    EXPECT_NEAR(intri[s][2], kref[9 * s + 4], 3e-5 * 120);
+    EXPECT_EQ(intri[s][3], 35.0);
+    EXPECT_EQ(intri[s][4], 28.0);
+  }
+  const auto rel = read_rows(path("poses/rel_pose.txt"), &header);
+  EXPECT_EQ(header, "# tx ty tz qx qy qz qw fov_h fov_w");
+  ASSERT_EQ(rel.size(), 20u);
+  for (size_t s = 0; s < 20; ++s)
+    for (int k = 0; k < 9; ++k) EXPECT_EQ(rel[s][1 + k], double((*frames_)[s].rel_pose_enc[k]));
+  // Lines look like the official str(float) output.
+  const std::string text = read_text(path("poses/intri.txt"));
+  EXPECT_NE(text.find(" 35.0 28.0\n"), std::string::npos);
+}
+
+TEST_F(OutputsTest, TumAndKittiTrajectoriesAreCameraToWorld) {
+  const auto tum = read_rows(path("poses/trajectory_tum.txt"), nullptr);
+  const auto kitti = read_rows(path("poses/trajectory_kitti.txt"), nullptr);
+  ASSERT_EQ(tum.size(), 20u);
+  ASSERT_EQ(kitti.size(), 20u);
+  const auto centers = golden_file("tiny_io.safetensors").to_f64("eval/pred_camera_centers");
+  for (size_t s = 0; s < 20; ++s) {
+    ASSERT_EQ(tum[s].size(), 8u);
+    ASSERT_EQ(kitti[s].size(), 12u);
+    EXPECT_EQ(tum[s][0], double(s));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(tum[s][1 + k], centers[3 * s + k], 1e-12 * (1 + std::fabs(centers[3 * s + k])));
+      EXPECT_EQ(kitti[s][4 * k + 3], tum[s][1 + k]);
+    }
+    const double qn = std::sqrt(tum[s][4] * tum[s][4] + tum[s][5] * tum[s][5] + tum[s][6] * tum[s][6] + tum[s][7] * tum[s][7]);
+    EXPECT_NEAR(qn, 1.0, 1e-6);
+    EXPECT_GE(tum[s][7], 0.0);
+    // KITTI rotation = R_w2c^T.
+    const auto& R = (*frames_)[s].w2c.R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(kitti[s][4 * r + c], double(R[3 * c + r]));
+  }
+}
+
+TEST_F(OutputsTest, DepthNpyHeaderShapeAndValues) {
+  for (int s : {0, 7, 19}) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "depth/dpt/frame_%06d.npy", s);
+    const std::string raw = read_text(path(name));
+    ASSERT_GT(raw.size(), 10u);
+    EXPECT_EQ(raw.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
+    const size_t hlen = uint8_t(raw[8]) | (size_t(uint8_t(raw[9])) << 8);
+    EXPECT_EQ((10 + hlen) % 64, 0u);
+    const std::string dict = raw.substr(10, hlen);
+    EXPECT_NE(dict.find("'descr': '<f4'"), std::string::npos) << dict;
+    EXPECT_NE(dict.find("'fortran_order': False"), std::string::npos);
+    EXPECT_NE(dict.find("'shape': (56, 70)"), std::string::npos);
+    EXPECT_EQ(dict.back(), '\n');
+    EXPECT_EQ(raw.size(), 10 + hlen + 56 * 70 * 4);
+    const auto a = cli::read_npy(path(name));
+    EXPECT_EQ(a.shape, (std::vector<int64_t>{56, 70}));
+    const auto& d = (*frames_)[s].depth;
+    ASSERT_EQ(a.values.size(), d.size());
+    for (size_t i = 0; i < d.size(); ++i) ASSERT_EQ(a.values[i], double(d[i]));
+  }
+}
+
+TEST_F(OutputsTest, FramePlyFilesHaveTheOfficialLayout) {
+  const std::string file = path("points/point_head/frame_000003.ply");
+  const std::string raw = read_text(file);
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3920\nproperty float x\nproperty float y\n"
+      "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  ASSERT_EQ(raw.substr(0, header.size()), header);
+  EXPECT_EQ(raw.size(), header.size() + 3920 * 15);
+  const auto& f = (*frames_)[3];
+  const auto world = pose::camera_points_to_world(f.points_cam, f.w2c);
+  // Record 17 by hand: 3 x f32 then 3 x u8.
+  float xyz[3];
+  std::memcpy(xyz, raw.data() + header.size() + 17 * 15, 12);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(xyz[k], world[3 * 17 + k]);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(uint8_t(raw[header.size() + 17 * 15 + 12 + k]), f.rgb[3 * 17 + k]);
+  const auto cloud = cli::read_ply(file);
+  EXPECT_EQ(cloud.xyz, world);
+  EXPECT_EQ(cloud.rgb, f.rgb);
+  const auto dpt = cli::read_ply(path("points/dpt_unproj/frame_000003.ply"));
+  EXPECT_EQ(dpt.xyz, pose::unproject_depth_to_world(f.depth, 56, 70, f.intrinsics, f.w2c));
+}
+
+TEST_F(OutputsTest, MergedCloudsAreTheConcatenation) {
+  const auto npy = cli::read_npy(path("points/point_head_full.npy"));
+  EXPECT_EQ(npy.shape, (std::vector<int64_t>{20 * 3920, 3}));
+  const auto ply = cli::read_ply(path("points/point_head_full.ply"));
+  ASSERT_EQ(ply.size(), size_t(20 * 3920));
+  size_t off = 0;
+  for (const auto& f : *frames_) {
+    const auto world = pose::camera_points_to_world(f.points_cam, f.w2c);
+    for (size_t i = 0; i < world.size(); ++i) {
+      ASSERT_EQ(npy.values[off + i], double(world[i]));
+      ASSERT_EQ(ply.xyz[off + i], world[i]);
+    }
+    off += world.size();
+  }
+  EXPECT_EQ(cli::read_ply(path("points/dpt_unproj_full.ply")).size(), size_t(20 * 3920));
+}
+
+TEST_F(OutputsTest, ImagesPreviewsAndSummary) {
+  const auto& f = (*frames_)[5];
+  cv::Mat bgr = cv::imread(path("images/rgb/frame_000005.png"), cv::IMREAD_COLOR);
+  ASSERT_FALSE(bgr.empty());
+  ASSERT_EQ(bgr.rows, 56);
+  ASSERT_EQ(bgr.cols, 70);
+  for (int p = 0; p < 56 * 70; ++p)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(bgr.data[3 * p + (2 - c)], f.rgb[3 * p + c]);
+  cv::Mat preview = cv::imread(path("depth/dpt_plasma/frame_000005.png"), cv::IMREAD_COLOR);
+  ASSERT_EQ(preview.rows, 56);
+  // The nearest pixel is the darkest end of plasma (blue-purple), the farthest yellow.
+  const auto& d = f.depth;
+  const size_t near = size_t(std::min_element(d.begin(), d.end()) - d.begin());
+  const size_t far = size_t(std::max_element(d.begin(), d.end()) - d.begin());
+  const uint8_t* pn = preview.data + 3 * near;
+  const uint8_t* pf = preview.data + 3 * far;
+  EXPECT_GT(pn[0], pn[1]);  // B > G at the low end
+  EXPECT_GT(pf[2], 200);    // R high at the top
+  EXPECT_GT(pf[1], 200);    // G high at the top (yellow)
+  for (int s = 0; s < 20; ++s) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "frame_%06d", s);
+    for (const std::string sub : {"depth/dpt/", "depth/dpt_plasma/", "images/rgb/"})
+      EXPECT_TRUE(fs::exists(path(sub + name + (sub == "depth/dpt/" ? ".npy" : ".png")))) << sub << name;
+  }
+  const auto j = nlohmann::json::parse(read_text(path("summary.json")));
+  EXPECT_EQ(j["device"], "test");
+  EXPECT_EQ(j["fps"], 12.5);
+  EXPECT_EQ(j["outputs"]["frames"], 20);
+  EXPECT_EQ(j["outputs"]["point_head_full_points"], 20 * 3920);
+}
+
+TEST(Outputs, RefusesANonEmptyFolderUnlessOverwrite) {
+  const std::string dir = longstream::testing::temp_dir("outputs_refuse");
+  std::ofstream(dir + "/keep_me.txt") << "x";
+  {
+    cli::SequenceWriter w;
+    EXPECT_THROW(w.open(dir, {}), std::runtime_error);
+  }
+  fs::create_directories(dir + "/depth/dpt");
+  std::ofstream(dir + "/depth/dpt/frame_999999.npy") << "stale";
+  cli::OutputOptions o;
+  o.overwrite = true;
+  cli::SequenceWriter w;
+  w.open(dir, o);
+  EXPECT_FALSE(fs::exists(dir + "/depth/dpt/frame_999999.npy"));
+  EXPECT_TRUE(fs::exists(dir + "/keep_me.txt"));
+  pose::FrameResult bad;
+  bad.height = 2;
+  bad.width = 2;
+  bad.depth = {1, 2, 3};
+  EXPECT_THROW(w.add_frame(bad), std::invalid_argument);
+  w.finish(nullptr);
+  EXPECT_TRUE(fs::exists(dir + "/summary.json"));
+}
+
+TEST(Outputs, SkyMaskZeroesDepthAndDropsPoints) {
+  const std::string dir = longstream::testing::temp_dir("outputs_sky") + "/seq";
+  pose::FrameResult f;
+  f.height = 2;
+  f.width = 3;
+  f.intrinsics = {2, 2, 1.5f, 1};
+  f.depth = {1, 2, 3, 4, 5, 6};
+  f.points_cam = std::vector<float>(18, 1.f);
+  f.rgb = std::vector<uint8_t>(18, 100);
+  f.sky_mask = {1, 1, 0, 1, 0, 1};
+  cli::OutputOptions o;
+  o.save_depth_previews = false;
+  cli::SequenceWriter w;
+  w.open(dir, o);
+  w.add_frame(f);
+  w.finish({});
+  const auto d = cli::read_npy(dir + "/depth/dpt/frame_000000.npy");
+  EXPECT_EQ(d.values, (std::vector<double>{1, 2, 0, 4, 0, 6}));
+  EXPECT_EQ(cli::read_ply(dir + "/points/point_head/frame_000000.ply").size(), 4u);
+  EXPECT_EQ(cli::read_ply(dir + "/points/dpt_unproj_full.ply").size(), 4u);
+}
+
+TEST(Outputs, MergedCloudBudgetAndConfidence) {
+  cli::MergedPointCloud m(100, 2.0f, 0);
+  std::vector<float> xyz;
+  std::vector<float> conf;
+  for (int i = 0; i < 1000; ++i) {
+    xyz.insert(xyz.end(), {float(i), 0, 0});
+    conf.push_back(i % 2 ? 3.f : 1.f);  // even points below the threshold
+  }
+  m.add(xyz, {}, conf, {});
+  EXPECT_EQ(m.offered(), 500u);
+  ASSERT_EQ(m.size(), 100u);
+  std::set<int> seen;
+  for (size_t i = 0; i < m.size(); ++i) {
+    const int x = int(m.xyz()[3 * i]);
+    EXPECT_EQ(x % 2, 1);
+    EXPECT_TRUE(seen.insert(x).second);
+  }
+  // Within the budget: exact concatenation in order.
+  cli::MergedPointCloud all(2000, 0.f, 0);
+  all.add(xyz, {}, {}, {});
+  EXPECT_EQ(all.xyz(), xyz);
+}
+
+TEST(Outputs, ExportedRgbTruncatesAndPlyScalesUnitColours) {
+  const std::vector<float> chw{0.f, 0.999f, 1.5f, -1.f, 0.5f, 1.f};  // 3 channels x 1 x 2
+  const auto rgb = cli::rgb8_from_model_input(chw, 1, 2);
+  EXPECT_EQ(rgb, (std::vector<uint8_t>{0, 254, 255, 0, 127, 255}));
+  const std::string dir = longstream::testing::temp_dir("outputs_ply");
+  cli::write_ply(dir + "/c.ply", std::vector<float>{0, 0, 0, 1, 1, 1}, std::vector<uint8_t>{0, 1, 1, 1, 0, 0});
+  EXPECT_EQ(cli::read_ply(dir + "/c.ply").rgb, (std::vector<uint8_t>{0, 255, 255, 255, 0, 0}));
+  cli::write_ply(dir + "/n.ply", std::vector<float>{1, 2, 3}, {});
+  const auto n = cli::read_ply(dir + "/n.ply");
+  EXPECT_EQ(n.xyz, (std::vector<float>{1, 2, 3}));
+  EXPECT_TRUE(n.rgb.empty());
+  std::ofstream(dir + "/bad.ply") << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n";
+  EXPECT_THROW(cli::read_ply(dir + "/bad.ply"), std::runtime_error);
+  std::ofstream(dir + "/bad.npy") << "hello";
+  EXPECT_THROW(cli::read_npy(dir + "/bad.npy"), std::runtime_error);
+}
+
+}  // namespace
