@@ -20,24 +20,22 @@ void main() {
   float acc[TM][TN];
   for (uint i = 0; i < TM; ++i)
     for (uint j = 0; j < TN; ++j) acc[i][j] = 0.0;
-  uint xrow[TM], wrow[TN];
-  for (uint i = 0; i < TM; ++i) xrow[i] = min(m0 + i, p.M - 1) * p.ldx;
+  uint xm[TM], wrow[TN];
+  for (uint i = 0; i < TM; ++i) xm[i] = min(m0 + i, p.M - 1);
   for (uint j = 0; j < TN; ++j) wrow[j] = min(n0 + j, p.N - 1) * p.K;
   if (VEC4) {
-    Floats4 x4 = Floats4(p.x);
     for (uint k = 0; k < p.K; k += 4) {
       vec4 xv[TM];
-      for (uint i = 0; i < TM; ++i) xv[i] = x4.v[(xrow[i] + k) >> 2];
+      for (uint i = 0; i < TM; ++i) xv[i] = load_x4(xm[i], k);
       for (uint j = 0; j < TN; ++j) {
         vec4 wv = load_w4(wrow[j] + k);
         for (uint i = 0; i < TM; ++i) acc[i][j] += dot(xv[i], wv);
       }
     }
   } else {
-    Floats xs = Floats(p.x);
     for (uint k = 0; k < p.K; ++k) {
       float xv[TM];
-      for (uint i = 0; i < TM; ++i) xv[i] = xs.v[xrow[i] + k];
+      for (uint i = 0; i < TM; ++i) xv[i] = load_x(xm[i], k);
       for (uint j = 0; j < TN; ++j) {
         float wv = load_w(wrow[j] + k);
         for (uint i = 0; i < TM; ++i) acc[i][j] += xv[i] * wv;

@@ -29,12 +29,11 @@ void main() {
   float acc[TM][TN];
   for (uint i = 0; i < TM; ++i)
     for (uint j = 0; j < TN; ++j) acc[i][j] = 0.0;
-  Floats xsrc = Floats(p.x);
   for (uint k0 = 0; k0 < p.K; k0 += BK) {
     for (uint e = lid; e < BM * BK; e += nthreads) {
       uint r = e / BK, c = e % BK;
       uint m = bm0 + r, k = k0 + c;
-      xs[c][r] = (m < p.M && k < p.K) ? xsrc.v[m * p.ldx + k] : 0.0;
+      xs[c][r] = (m < p.M && k < p.K) ? load_x(m, k) : 0.0;
     }
     for (uint e = lid; e < BN * BK; e += nthreads) {
       uint r = e / BK, c = e % BK;

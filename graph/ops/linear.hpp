@@ -1,21 +1,19 @@
 #pragma once
-// y = x * W^T + b with an optional fused epilogue (GELU, or residual + LayerScale).
-#include "graph/graph.hpp"
+// y = x * W^T + b (nn.Linear; W stored [N, K], f32 or f16) with an optional fused epilogue.
+#include "graph/ops/gemm.hpp"
 
 namespace longstream::graph::ops {
 
-enum class LinearEpilogue { None, Gelu, ResidualScale };
-
 struct LinearOptions {
-  LinearEpilogue epilogue = LinearEpilogue::None;
-  Tensor residual;  // ResidualScale: y = residual + gamma * (x W^T + b); may alias `out`
-  Tensor gamma;     // [N]
-  Tensor out;       // write here instead of a new tensor (rows x N block)
+  Epilogue epilogue = Epilogue::None;
+  Tensor residual;     // residual epilogues; may alias `out` (in-place residual update)
+  Tensor gamma;        // ResidualScale: [N]
+  Tensor out;          // write here instead of a new tensor (M x N block)
   int64_t out_ld = 0;  // row stride of `out` / `residual` in elements (0: N)
-  int64_t x_ld = 0;    // row stride of x in elements (0: K)
+  int64_t x_ld = 0;    // row stride of x in elements (0: K); x then has shape [M, ...]
 };
 
-// x: [M, K] (any leading dims are flattened into M), w: [N, K] f32 or f16, b: [N] or invalid.
+// x: [M, K] (leading dims are flattened into M), b: [N] or an invalid Tensor for none.
 Tensor linear(Graph& g, const Tensor& x, const Tensor& w, const Tensor& b, const LinearOptions& options = {});
 
 }  // namespace longstream::graph::ops

@@ -14,8 +14,8 @@ layout(buffer_reference, std430, buffer_reference_align = 8) buffer Halfs4 { f16
 layout(buffer_reference, std430, buffer_reference_align = 4) buffer Uints { uint v[]; };
 layout(buffer_reference, std430, buffer_reference_align = 4) buffer Ints { int v[]; };
 
-// Linear invocation index over a 2D dispatch (x up to 65535 groups, then y).
-uint flat_invocation() {
-  return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
-}
-uint flat_workgroup() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; }
+// Linear invocation index over a 2D dispatch (x up to 65535 groups, then y). Macros, not
+// functions: gl_WorkGroupSize must be read after the shader's local_size declaration,
+// or glslang folds it to its default of 1.
+#define flat_workgroup() (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x)
+#define flat_invocation() (flat_workgroup() * gl_WorkGroupSize.x + gl_LocalInvocationID.x)

@@ -1,12 +1,25 @@
-// Push constants, weight loads and the fused epilogue shared by the linear kernels.
-layout(constant_id = 3) const uint EPILOGUE = 0;  // 0: bias, 1: bias + GELU, 2: res + gamma * (bias + acc)
-layout(constant_id = 4) const bool VEC4 = false;  // K, ldx multiples of 4 and 16-byte aligned rows
+// Push constants, operand loads and the fused epilogue shared by the GEMM kernels.
+//
+// One GEMM serves every dense layer of the network:
+//   X_MODE 0: x is a dense [M, K] matrix (row stride ldx)                 - nn.Linear, 1x1 conv
+//   X_MODE 1: x is an HWC feature map read as implicit im2col rows        - k x k conv, stride s, pad p
+//             (W reordered on the host to [Cout, kh, kw, Cin], so k = (ky*kw + kx)*Cin + ci)
+//   OUT_MODE 1: pixel shuffle for a transposed conv with kernel = stride s:
+//             n = (a*s + b)*Cout + o of input pixel m = (i, j) -> out pixel (s*i + a, s*j + b), channel o
+layout(constant_id = 3) const uint EPILOGUE = 0;  // see store_output
+layout(constant_id = 4) const bool VEC4 = false;  // K, ldx (or Cin) multiples of 4, 16-byte aligned rows
+layout(constant_id = 8) const uint X_MODE = 0;
+layout(constant_id = 9) const bool X_RELU = false;  // relu(x) on load (residual conv units)
+layout(constant_id = 10) const uint OUT_MODE = 0;
 
 layout(push_constant) uniform LinearParams {
   uint64_t x, w, b, y, res, gamma;
   uint M, N, K;
   uint ldx, ldy;  // row strides of x and of y / res, in elements
   uint has_bias;
+  uint in_w, in_h, cin, out_w;  // conv geometry (X_MODE 1, OUT_MODE 1)
+  uint kernel;                  // kh | kw << 16
+  uint stride_pad;              // stride | pad << 16
 } p;
 
 #ifdef WEIGHT_F16
@@ -17,10 +30,57 @@ float load_w(uint i) { return Floats(p.w).v[i]; }
 vec4 load_w4(uint i) { return Floats4(p.w).v[i >> 2]; }
 #endif
 
+// Input pixel element index for implicit im2col, or -1 for zero padding.
+int conv_source(uint m, uint k) {
+  uint kw = p.kernel >> 16, stride = p.stride_pad & 0xffffu, pad = p.stride_pad >> 16;
+  uint oy = m / p.out_w, ox = m % p.out_w;
+  uint tap = k / p.cin, ci = k % p.cin;
+  int iy = int(oy * stride + tap / kw) - int(pad), ix = int(ox * stride + tap % kw) - int(pad);
+  if (iy < 0 || ix < 0 || iy >= int(p.in_h) || ix >= int(p.in_w)) return -1;
+  return (iy * int(p.in_w) + ix) * int(p.cin) + int(ci);
+}
+
+float load_x(uint m, uint k) {
+  float v;
+  if (X_MODE == 0) {
+    v = Floats(p.x).v[m * p.ldx + k];
+  } else {
+    int at = conv_source(m, k);
+    v = at < 0 ? 0.0 : Floats(p.x).v[at];
+  }
+  return X_RELU ? max(v, 0.0) : v;
+}
+
+// Four consecutive k starting at a multiple of 4 (VEC4 only).
+vec4 load_x4(uint m, uint k) {
+  vec4 v;
+  if (X_MODE == 0) {
+    v = Floats4(p.x).v[(m * p.ldx + k) >> 2];
+  } else {
+    int at = conv_source(m, k);
+    v = at < 0 ? vec4(0.0) : Floats4(p.x).v[uint(at) >> 2];
+  }
+  return X_RELU ? max(v, vec4(0.0)) : v;
+}
+
+// EPILOGUE: 0 acc+b | 1 gelu(acc+b) | 2 res + gamma*(acc+b) | 3 res + (acc+b)
+//           4 relu(res) + (acc+b) | 5 relu(acc+b)
 void store_output(uint m, uint n, float acc) {
-  float v = acc + (p.has_bias != 0 ? Floats(p.b).v[n] : 0.0);
+  uint bias_index = n, at;
+  if (OUT_MODE == 1) {
+    uint s = p.stride_pad & 0xffffu, cout = p.N / (s * s);
+    uint o = n % cout, ab = n / cout, a = ab / s, b = ab % s;
+    uint i = m / p.in_w, j = m % p.in_w;
+    at = ((s * i + a) * p.out_w + (s * j + b)) * p.ldy + o;
+    bias_index = o;
+  } else {
+    at = m * p.ldy + n;
+  }
+  float v = acc + (p.has_bias != 0 ? Floats(p.b).v[bias_index] : 0.0);
   if (EPILOGUE == 1) v = gelu_erf(v);
-  uint at = m * p.ldy + n;
   if (EPILOGUE == 2) v = Floats(p.res).v[at] + Floats(p.gamma).v[n] * v;
+  if (EPILOGUE == 3) v = Floats(p.res).v[at] + v;
+  if (EPILOGUE == 4) v = max(Floats(p.res).v[at], 0.0) + v;
+  if (EPILOGUE == 5) v = max(v, 0.0);
   Floats(p.y).v[at] = v;
 }

@@ -45,13 +45,12 @@ TEST_P(LinearTest, MatchesReference) {
   auto tw = run.constant(Shape{c.N, c.K}, w, wdtype);
   auto tb = run.constant(Shape{c.N}, b);
   auto y = ops::linear(run.graph(), tx, tw, tb);
-  auto y_gelu = ops::linear(run.graph(), tx, tw, tb, {.epilogue = ops::LinearEpilogue::Gelu});
+  auto y_gelu = ops::linear(run.graph(), tx, tw, tb, {.epilogue = ops::Epilogue::Gelu});
   auto y_nobias = ops::linear(run.graph(), tx, tw, {});
   auto out = run.run({y, y_gelu, y_nobias});
-  auto ref = reference::linear(x, w, b, c.M, c.N, c.K);
-  auto ref_nobias = reference::linear(x, w, {}, c.M, c.N, c.K);
-  auto ref_gelu = ref;
-  for (auto& v : ref_gelu) v = reference::gelu_erf(v);
+  auto ref = reference::linear(x, w, b, c.M, c.K, c.N);
+  auto ref_nobias = reference::linear(x, w, {}, c.M, c.K, c.N);
+  auto ref_gelu = reference::gelu_erf(ref);
   // fp32 accumulation over K terms: error grows like sqrt(K) ulps of the partial sums.
   const double tol = 2e-6 * std::sqrt(double(c.K)) + 1e-6;
   EXPECT_TENSOR_NEAR(out[0], ref, tol, tol, "linear");
@@ -86,9 +85,9 @@ TEST_F(DeviceTest, LinearResidualEpilogueInPlaceAndStridedOutput) {
   at.offset += (N + 3) * 4;
   at.shape = Shape{M, N};
   ops::linear(run.graph(), tx, tw, tb,
-              {.epilogue = ops::LinearEpilogue::ResidualScale, .residual = at, .gamma = tg, .out = at, .out_ld = D});
+              {.epilogue = ops::Epilogue::ResidualScale, .residual = at, .gamma = tg, .out = at, .out_ld = D});
   auto out = run.run({wide});
-  auto lin = reference::linear(x, w, b, M, N, K);
+  auto lin = reference::linear(x, w, b, M, K, N);
   auto expect = base;
   for (int64_t m = 0; m < M; ++m)
     for (int64_t n = 0; n < N; ++n) expect[m * D + N + 3 + n] = base[m * D + N + 3 + n] + gamma[n] * lin[m * N + n];
