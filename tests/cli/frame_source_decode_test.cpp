@@ -67,6 +67,55 @@ TEST(FrameSourceDecode, SixteenBitFollowsPillow) {
   EXPECT_EQ(decode_image_file(dir + "/g16.png").pixels, (std::vector<uint8_t>{7, 7, 7, 255, 255, 255, 255, 255, 255}));
 }
 
+// Tiny PNGs written by Pillow 9.4.0, with the RGB bytes Pillow's
+// exif_transpose(open(f)).convert("RGB") gives for them.
+struct PillowPng {
+  const char* name;
+  std::string bytes;
+  int width, height;
+  std::vector<uint8_t> rgb;
+};
+
+std::vector<PillowPng> pillow_pngs() {
+  using S = std::string;
+  return {
+      // 3x2 RGB, R = 10..60 row-major, eXIf orientation 6: 2x3 after rotation.
+      {"exif6.png",
+       S("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x03\x00\x00\x00\x02\x08\x02"
+         "\x00\x00\x00\x12\x16\xf1\x4d\x00\x00\x00\x1a\x65\x58\x49\x66\x4d\x4d\x00\x2a\x00\x00\x00\x08\x00\x01\x01"
+         "\x12\x00\x03\x00\x00\x00\x01\x00\x06\x00\x00\x00\x00\x00\x00\xd6\x67\x4b\x69\x00\x00\x00\x11\x49\x44\x41"
+         "\x54\x78\x9c\x63\xe4\x62\x60\x80\x20\x16\x39\x18\x0b\x00\x03\x98\x00\x56\xcd\xfb\x49\x24\x00\x00\x00\x00"
+         "\x49\x45\x4e\x44\xae\x42\x60\x82", 112),
+       2, 3, {40, 0, 0, 10, 0, 0, 50, 0, 0, 20, 0, 0, 60, 0, 0, 30, 0, 0}},
+      // 3x2 2-bit palette with a transparent entry 0 (alpha dropped, colour kept).
+      {"palette.png",
+       S("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x03\x00\x00\x00\x02\x02\x03"
+         "\x00\x00\x00\xe0\x1a\x8e\x89\x00\x00\x00\x0c\x50\x4c\x54\x45\x00\x00\x00\xc8\x64\x32\x07\x08\x09\x00\x00"
+         "\x00\x0d\xd6\xb8\x0f\x00\x00\x00\x01\x74\x52\x4e\x53\x00\x40\xe6\xd8\x66\x00\x00\x00\x0c\x49\x44\x41\x54"
+         "\x78\x9c\x63\xf0\x60\x98\x00\x00\x01\x6c\x00\xd9\x1d\x63\xa9\xce\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42"
+         "\x60\x82", 106),
+       3, 2, {200, 100, 50, 0, 0, 0, 7, 8, 9, 7, 8, 9, 200, 100, 50, 0, 0, 0}},
+      // 3x2 1-bit (mode "1"): 0/255.
+      {"bw.png",
+       S("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x03\x00\x00\x00\x02\x01\x00"
+         "\x00\x00\x00\xb5\x0f\x5b\xb7\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\x58\xc0\xa0\x00\x00\x02\x04\x00"
+         "\xc1\x34\xc3\x28\xa3\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82", 69),
+       3, 2, {255, 255, 255, 0, 0, 0, 255, 255, 255, 0, 0, 0, 0, 0, 0, 255, 255, 255}},
+  };
+}
+
+TEST(FrameSourceDecode, PillowWrittenPngsDecodeAsPillowDoes) {
+  const std::string dir = testing::temp_dir("decode");
+  for (const auto& png : pillow_pngs()) {
+    SCOPED_TRACE(png.name);
+    write_bytes(dir + "/" + png.name, png.bytes);
+    const auto img = decode_image_file(dir + "/" + png.name);
+    EXPECT_EQ(img.width, png.width);
+    EXPECT_EQ(img.height, png.height);
+    EXPECT_EQ(img.pixels, png.rgb);
+  }
+}
+
 TEST(FrameSourceDecode, ExifOrientationIsApplied) {
   // The golden JPEG is stored 640x480 with orientation 6 (rotate 90 degrees clockwise).
   const auto img = decode_image_file(testing::golden_path("preprocess/jpeg_exif_rot90.jpg"));

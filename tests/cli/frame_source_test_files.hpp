@@ -3,7 +3,10 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <stdexcept>
 #include <string>
+
+#include "engine/preprocess/rgb_image.hpp"
 
 namespace longstream::cli::test_files {
 
