@@ -173,13 +173,13 @@ TEST_F(OutputsTest, TumAndKittiTrajectoriesAreCameraToWorld) {
   const auto kitti = read_rows(path("poses/trajectory_kitti.txt"), nullptr);
   ASSERT_EQ(tum.size(), 20u);
   ASSERT_EQ(kitti.size(), 20u);
-  const auto centers = golden_file("tiny_io.safetensors").to_f64("eval/pred_camera_centers");
   for (size_t s = 0; s < 20; ++s) {
+    const auto centre = pose::camera_center((*frames_)[s].w2c);
     ASSERT_EQ(tum[s].size(), 8u);
     ASSERT_EQ(kitti[s].size(), 12u);
     EXPECT_EQ(tum[s][0], double(s));
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(tum[s][1 + k], centers[3 * s + k], 1e-12 * (1 + std::fabs(centers[3 * s + k])));
+      EXPECT_EQ(tum[s][1 + k], centre[k]);  // -R^T t in float64, printed round-trip
       EXPECT_EQ(kitti[s][4 * k + 3], tum[s][1 + k]);
     }
     const double qn = std::sqrt(tum[s][4] * tum[s][4] + tum[s][5] * tum[s][5] + tum[s][6] * tum[s][6] + tum[s][7] * tum[s][7]);
@@ -356,9 +356,10 @@ TEST(Outputs, MergedCloudBudgetAndConfidence) {
 }
 
 TEST(Outputs, ExportedRgbTruncatesAndPlyScalesUnitColours) {
-  const std::vector<float> chw{0.f, 0.999f, 1.5f, -1.f, 0.5f, 1.f};  // 3 channels x 1 x 2
+  // Planar R = {0, 0.999}, G = {1.5, -1}, B = {0.5, 1} for a 1 x 2 image.
+  const std::vector<float> chw{0.f, 0.999f, 1.5f, -1.f, 0.5f, 1.f};
   const auto rgb = cli::rgb8_from_model_input(chw, 1, 2);
-  EXPECT_EQ(rgb, (std::vector<uint8_t>{0, 254, 255, 0, 127, 255}));
+  EXPECT_EQ(rgb, (std::vector<uint8_t>{0, 255, 127, 254, 0, 255}));
   const std::string dir = longstream::testing::temp_dir("outputs_ply");
   cli::write_ply(dir + "/c.ply", std::vector<float>{0, 0, 0, 1, 1, 1}, std::vector<uint8_t>{0, 1, 1, 1, 0, 0});
   EXPECT_EQ(cli::read_ply(dir + "/c.ply").rgb, (std::vector<uint8_t>{0, 255, 255, 255, 0, 0}));
