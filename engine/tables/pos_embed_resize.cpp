@@ -10,9 +10,10 @@ namespace longstream::tables {
 
 namespace {
 
-// Keys cubic, a = −0.5, as PyTorch's antialias kernel evaluates it. The |x| ≥ 1 branch is
-// float32 with both multiply-adds fused: the reference build contracts them (matching the
-// golden table needs it), while the |x| < 1 branch is computed in double.
+// Keys cubic, a = −0.5, as PyTorch's antialias kernel evaluates it: the |x| < 1 branch in
+// double (its constants are double literals), the |x| ≥ 1 branch in float32 with both
+// multiply-adds fused, as the reference torch build compiled it (unfused, five times as
+// many golden values differ).
 float keys_cubic(float x) {
   if (x < 0.0f) x = -x;
   if (x < 1.0f) {
@@ -62,17 +63,16 @@ ResampleAxis antialiased_bicubic_axis(size_t in_size, size_t out_size) {
 
 namespace {
 
-// One float32 pass: out[o] = Σ_j w_j·in[first + j], summed in order, no fusion.
+// One float32 pass: out[o] = Σ_j w_j·in[first + j], summed in order and not fused (the
+// golden table rules fusion out here; this project compiles in ISO mode, so the compiler
+// does not contract it either).
 void resample_line(const float* src, size_t src_stride, float* dst, size_t dst_stride,
                    const ResampleAxis& axis) {
   for (size_t o = 0; o < axis.out_size; ++o) {
     const float* w = &axis.weights[o * axis.max_taps];
     const float* s = src + axis.first[o] * src_stride;
     float sum = s[0] * w[0];
-    for (size_t j = 1; j < axis.count[o]; ++j) {
-      const float term = s[j * src_stride] * w[j];
-      sum += term;
-    }
+    for (size_t j = 1; j < axis.count[o]; ++j) sum += s[j * src_stride] * w[j];
     dst[o * dst_stride] = sum;
   }
 }

@@ -2,6 +2,11 @@
 // DINOv2 positional-table resize (spec §3.3): PyTorch's antialiased bicubic
 // (a = −0.5, align_corners = False, target given as a size), evaluated in float32 the way
 // PyTorch's CPU kernel does it. Computed on the host once per input resolution.
+//
+// Against the golden tiny table (37×37 -> 4×5, torch 1.13 CPU): 1140 of 1344 values are
+// bit-identical, the rest differ by a few float32 ulps (max 1.1e-8 absolute). The residue
+// sits mostly in windows clipped at the upper border; no variant of the arithmetic tried
+// (fusion, order, precision of weights and sums) removed it.
 #include <cstddef>
 #include <span>
 #include <vector>
