@@ -36,6 +36,7 @@ CompiledGraph::CompiledGraph(vk::Context& ctx, Graph graph, ExecutorOptions opti
     } else if (st.kind == StorageKind::Params) {
       params_[s] = ctx_.upload_memory().allocate(st.bytes, 16);
       std::memset(params_[s].slice().mapped, 0, st.bytes);
+      if (!st.initial.empty()) std::memcpy(params_[s].slice().mapped, st.initial.data(), st.initial.size());
     }
     if (st.is_output) staging_out_[s] = ctx_.readback_memory().allocate(st.bytes);
   }

@@ -1,5 +1,6 @@
 #include "graph/graph.hpp"
 
+#include <cstring>
 #include <stdexcept>
 
 #include "runtime/pipeline.hpp"
@@ -36,6 +37,26 @@ Tensor Graph::transient(Shape shape, DType dtype) { return make(StorageKind::Tra
 
 Tensor Graph::params(const std::string& name, uint64_t bytes) {
   Tensor t = make(StorageKind::Params, Shape{static_cast<int64_t>((bytes + 3) / 4)}, DType::F32, name);
+  return t;
+}
+
+Tensor Graph::constant_u32(const std::string& name, const std::vector<uint32_t>& values) {
+  Tensor t = params(name, values.size() * 4);
+  auto& init = storages_.back().initial;
+  init.resize(values.size() * 4);
+  std::memcpy(init.data(), values.data(), init.size());
+  return t;
+}
+
+Tensor Graph::constant_f32(const std::string& name, const std::vector<float>& values, Shape shape) {
+  Tensor t = params(name, values.size() * 4);
+  auto& init = storages_.back().initial;
+  init.resize(values.size() * 4);
+  std::memcpy(init.data(), values.data(), init.size());
+  if (shape.rank) {
+    if (shape.numel() != static_cast<int64_t>(values.size())) throw std::invalid_argument("constant " + name + ": shape");
+    t.shape = shape;
+  }
   return t;
 }
 

@@ -31,6 +31,7 @@ struct Storage {
   std::string name;
   const DeviceTensor* external = nullptr;
   bool is_output = false;  // read back to the host after every run
+  std::vector<uint8_t> initial;  // Params: contents written once at compile time
 };
 
 // Push constants of one dispatch: tensor addresses first (8 bytes each, resolved when the
@@ -63,6 +64,10 @@ class Graph {
   Tensor external(const DeviceTensor& tensor);
   Tensor transient(Shape shape, DType dtype = DType::F32);
   Tensor params(const std::string& name, uint64_t bytes);
+  // A small constant block (tables, key ranges) visible to kernels; a Params storage
+  // written once when the graph is compiled.
+  Tensor constant_u32(const std::string& name, const std::vector<uint32_t>& values);
+  Tensor constant_f32(const std::string& name, const std::vector<float>& values, Shape shape = {});
   // Read back after every run (a view of a storage marks the whole storage).
   void output(const Tensor& t, const std::string& name);
 

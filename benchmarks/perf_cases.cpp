@@ -1,0 +1,106 @@
+#include "benchmarks/perf_cases.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include "graph/ops/conv.hpp"
+#include "graph/ops/linear.hpp"
+
+namespace longstream::bench {
+
+void PerfRunner::measure(const std::string& label, const std::function<void(graph::Graph&)>& build) {
+  graph::Graph g(ctx_.device());
+  build(g);
+  double flops = 0, bytes = 0;
+  for (const auto& n : g.nodes()) {
+    flops += n.flops;
+    bytes += n.bytes_moved;
+  }
+  graph::CompiledGraph compiled(ctx_, std::move(g), {.timestamps = true});
+  double best = 1e30;
+  for (int r = 0; r < reps_; ++r) {
+    auto t0 = std::chrono::steady_clock::now();
+    compiled.run();
+    double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double gpu = compiled.last_gpu_ms() > 0 ? compiled.last_gpu_ms() : wall;
+    best = std::min(best, gpu);
+  }
+  std::printf("  %-48s %10.3f ms  %8.2f GFLOP/s  %8.2f GB/s\n", label.c_str(), best, flops / (best * 1e6),
+              bytes / (best * 1e6));
+  std::fflush(stdout);
+}
+
+namespace {
+
+// Weights persist across measurements of one case.
+struct Weights {
+  std::vector<std::unique_ptr<graph::DeviceTensor>> tensors;
+  graph::DeviceTensor& make(vk::Context& ctx, graph::Shape s, graph::DType t) {
+    tensors.push_back(std::make_unique<graph::DeviceTensor>(ctx, s, t, "w"));
+    tensors.back()->zero(ctx);
+    return *tensors.back();
+  }
+};
+
+}  // namespace
+
+void gemm_cases(PerfRunner& runner) {
+  std::printf("linear (y = x W^T + b), per GEMM strategy and weight dtype:\n");
+  struct Case {
+    int64_t M, N, K;
+    const char* what;
+  };
+  const Case cases[] = {{1024, 1024, 1024, "1024^3"},
+                        {407, 4096, 1024, "ViT/aggregator fc1 at 518x154"},
+                        {407, 1024, 4096, "fc2"},
+                        {407, 3072, 1024, "qkv"}};
+  for (const char* strategy : {"regblock", "tiled"}) {
+    setenv("LONGSTREAM_GEMM", strategy, 1);
+    for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
+      for (const auto& c : cases) {
+        Weights w;
+        auto& wt = w.make(runner.ctx(), graph::Shape{c.N, c.K}, dtype);
+        auto& bt = w.make(runner.ctx(), graph::Shape{c.N}, graph::DType::F32);
+        char label[160];
+        std::snprintf(label, sizeof label, "%s %s %ldx%ldx%ld (%s)", strategy, graph::dtype_name(dtype), long(c.M),
+                      long(c.N), long(c.K), c.what);
+        runner.measure(label, [&](graph::Graph& g) {
+          auto x = g.input("x", graph::Shape{c.M, c.K});
+          graph::ops::linear(g, x, g.external(wt), g.external(bt));
+        });
+      }
+    }
+  }
+  unsetenv("LONGSTREAM_GEMM");
+}
+
+void conv_cases(PerfRunner& runner) {
+  std::printf("DPT convolutions at 518x154 (h x w = 11 x 37 patches, features 256):\n");
+  struct Case {
+    int64_t H, W, cin, cout, k, stride;
+    const char* what;
+  };
+  const Case cases[] = {{88, 296, 256, 256, 3, 1, "refinenet1 RCU conv 3x3 at 8h x 8w"},
+                        {88, 296, 256, 128, 3, 1, "output_conv1 3x3 256->128"},
+                        {154, 518, 128, 32, 3, 1, "output_conv2.0 3x3 at H x W"},
+                        {44, 148, 256, 256, 3, 1, "layer1_rn 3x3 at 4h x 4w"},
+                        {11, 37, 1024, 1024, 3, 2, "resize_layers.3 3x3 stride 2"},
+                        {11, 37, 2048, 1024, 1, 1, "projects.3 1x1"}};
+  for (const auto& c : cases) {
+    Weights w;
+    auto& wt = w.make(runner.ctx(), graph::Shape{c.cout, c.k, c.k, c.cin}, graph::DType::F32);
+    auto& bt = w.make(runner.ctx(), graph::Shape{c.cout}, graph::DType::F32);
+    char label[160];
+    std::snprintf(label, sizeof label, "%s", c.what);
+    runner.measure(label, [&](graph::Graph& g) {
+      auto x = g.input("x", graph::Shape{c.H, c.W, c.cin});
+      graph::ops::conv2d(g, x, g.external(wt), g.external(bt), {.stride = c.stride, .pad = c.k / 2});
+    });
+  }
+}
+
+}  // namespace longstream::bench

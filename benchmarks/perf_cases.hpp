@@ -1,0 +1,28 @@
+#pragma once
+// Shapes and timing loop of the op perf mode.
+#include <functional>
+#include <string>
+
+#include "graph/executor.hpp"
+#include "runtime/context.hpp"
+
+namespace longstream::bench {
+
+class PerfRunner {
+ public:
+  PerfRunner(vk::Context& ctx, int reps) : ctx_(ctx), reps_(reps) {}
+  vk::Context& ctx() { return ctx_; }
+  // Builds a graph with `build`, runs it reps times and prints the best GPU time with
+  // GFLOP/s and GB/s from the graph's op counts.
+  void measure(const std::string& label, const std::function<void(graph::Graph&)>& build);
+
+ private:
+  vk::Context& ctx_;
+  int reps_;
+};
+
+void gemm_cases(PerfRunner& runner);
+void conv_cases(PerfRunner& runner);
+void attention_cases(PerfRunner& runner);  // benchmarks/attention_cases.cpp
+
+}  // namespace longstream::bench

@@ -1,0 +1,53 @@
+#include "graph/ops/norm.hpp"
+
+#include <stdexcept>
+
+#include "graph/kernel_choice.hpp"
+
+namespace longstream::graph::ops {
+namespace {
+
+Node layer_norm_node(const Tensor& x, const Tensor& y, const Tensor& gamma, const Tensor& beta, const Tensor& mod,
+                     int64_t rows, int64_t C, int64_t x_ld, int64_t y_ld, float eps, uint32_t mode) {
+  Node node;
+  node.label = mode == 0 ? "layer_norm" : "adaln";
+  const bool affine = gamma.valid();
+  node.pipeline = {"layer_norm", {64, mode, affine ? 1u : 0u}};
+  node.addresses = {x, y, affine ? gamma : x, affine ? beta : x, mod.valid() ? mod : x};
+  node.scalar(static_cast<uint32_t>(rows)).scalar(static_cast<uint32_t>(C));
+  node.scalar(static_cast<uint32_t>(x_ld)).scalar(static_cast<uint32_t>(y_ld)).scalar(eps);
+  Tensor xs = x, ys = y;
+  xs.shape = Shape{(rows - 1) * x_ld + C};
+  ys.shape = Shape{(rows - 1) * y_ld + C};
+  node.reads = {xs};
+  if (affine) node.reads.insert(node.reads.end(), {gamma, beta});
+  if (mod.valid()) node.reads.push_back(mod);
+  node.writes = {ys};
+  node.bytes_moved = double(rows * C * 8);
+  split_groups(static_cast<uint64_t>(rows) * 64, 64, node.groups);  // one workgroup per row
+  return node;
+}
+
+}  // namespace
+
+Tensor layer_norm(Graph& g, const Tensor& x, int64_t C, const Tensor& gamma, const Tensor& beta, float eps,
+                  const LayerNormOptions& o) {
+  if (gamma.valid() != beta.valid()) throw std::invalid_argument("layer_norm: gamma and beta go together");
+  if (gamma.valid() && (gamma.numel() != C || beta.numel() != C)) throw std::invalid_argument("layer_norm: affine size");
+  const int64_t x_ld = o.x_ld ? o.x_ld : C;
+  const int64_t rows = o.rows ? o.rows : x.numel() / C;
+  Tensor y = o.out.valid() ? o.out : g.transient(Shape{rows, C});
+  const int64_t y_ld = o.out_ld ? o.out_ld : C;
+  g.add(layer_norm_node(x, y, gamma, beta, Tensor{}, rows, C, x_ld, y_ld, eps, 0));
+  return y;
+}
+
+Tensor adaln_modulate(Graph& g, const Tensor& x, const Tensor& mod, float eps, Tensor out) {
+  const int64_t C = x.shape.last(), rows = x.numel() / C;
+  if (mod.numel() != rows * 3 * C) throw std::invalid_argument("adaln: modulation " + mod.shape.str() + " for " + x.shape.str());
+  if (!out.valid()) out = g.transient(x.shape);
+  g.add(layer_norm_node(x, out, Tensor{}, Tensor{}, mod, rows, C, C, C, eps, 1));
+  return out;
+}
+
+}  // namespace longstream::graph::ops

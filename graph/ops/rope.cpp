@@ -1,0 +1,43 @@
+#include "graph/ops/rope.hpp"
+
+#include <stdexcept>
+
+#include "graph/kernel_choice.hpp"
+
+namespace longstream::graph::ops {
+
+void qk_norm_rope(Graph& g, const QkNormRopeArgs& a) {
+  if (!a.norm && !a.rope) return;
+  const int64_t C = a.heads * a.head_dim;
+  if (a.head_dim % 4 || a.head_dim > 256) throw std::invalid_argument("qk_norm_rope: head_dim");
+  if (a.qkv.shape.last() != 3 * C) throw std::invalid_argument("qk_norm_rope: qkv " + a.qkv.shape.str());
+  if (a.norm && !(a.q_gamma.valid() && a.q_beta.valid() && a.k_gamma.valid() && a.k_beta.valid()))
+    throw std::invalid_argument("qk_norm_rope: norm needs q/k gamma and beta");
+  if (a.rope && !(a.positions.valid() && a.cos_table.valid() && a.sin_table.valid() && a.position_period > 0))
+    throw std::invalid_argument("qk_norm_rope: rope needs positions and tables");
+  Node node;
+  node.label = "qk_norm_rope";
+  node.pipeline = {"qk_norm_rope", {64, static_cast<uint32_t>(a.head_dim), a.norm ? 1u : 0u, a.rope ? 1u : 0u}};
+  const Tensor& none = a.qkv;
+  node.addresses = {a.qkv,
+                    a.norm ? a.q_gamma : none,
+                    a.norm ? a.q_beta : none,
+                    a.norm ? a.k_gamma : none,
+                    a.norm ? a.k_beta : none,
+                    a.rope ? a.positions : none,
+                    a.rope ? a.cos_table : none,
+                    a.rope ? a.sin_table : none};
+  auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
+  node.scalar(u(a.tokens)).scalar(u(a.heads)).scalar(u(3 * C)).scalar(u(C));
+  node.scalar(u(a.rope ? a.position_period : 1)).scalar(a.eps);
+  Tensor span = a.qkv;
+  span.shape = Shape{a.tokens * 3 * C};
+  node.reads = {span};
+  if (a.norm) node.reads.insert(node.reads.end(), {a.q_gamma, a.q_beta, a.k_gamma, a.k_beta});
+  if (a.rope) node.reads.insert(node.reads.end(), {a.positions, a.cos_table, a.sin_table});
+  node.writes = {span};
+  split_groups(static_cast<uint64_t>(a.tokens * a.heads * 2), 64, node.groups);
+  g.add(std::move(node));
+}
+
+}  // namespace longstream::graph::ops

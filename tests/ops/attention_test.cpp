@@ -1,0 +1,134 @@
+// Attention: every mask kind, key tables over wrapped rings, all-masked rows, head dims
+// 16/32/64/128, 1 to several thousand keys.
+#include <cmath>
+
+#include "graph/ops/attention.hpp"
+#include "tests/ops/op_harness.hpp"
+#include "tests/reference/ops_reference.hpp"
+
+namespace longstream::testing {
+namespace {
+
+using graph::Shape;
+namespace ops = graph::ops;
+
+struct AttnCase {
+  int64_t queries, keys, heads, head_dim, per_frame;
+  ops::AttentionMask mask;
+  int64_t window;
+};
+
+const AttnCase kCases[] = {
+    {1, 1, 1, 4, 1, ops::AttentionMask::None, 0},
+    {5, 3, 2, 16, 1, ops::AttentionMask::None, 0},
+    {26, 26, 4, 16, 26, ops::AttentionMask::None, 0},
+    {52, 52, 4, 16, 26, ops::AttentionMask::BlockCausal, 0},
+    {78, 78, 2, 32, 13, ops::AttentionMask::BlockCausal, 0},
+    {91, 91, 2, 16, 13, ops::AttentionMask::Window, 3},
+    {25, 25, 4, 32, 1, ops::AttentionMask::FrameTable, 0},
+    {9, 9, 16, 128, 1, ops::AttentionMask::FrameTable, 0},
+    {413, 2065, 4, 64, 413, ops::AttentionMask::None, 0},
+    {33, 4100, 2, 64, 33, ops::AttentionMask::None, 0},
+};
+
+reference::AttentionMask reference_mask(const AttnCase& c, const std::vector<uint32_t>& table) {
+  reference::AttentionMask m;
+  m.tokens_per_frame = size_t(c.per_frame);
+  m.window = size_t(c.window);
+  switch (c.mask) {
+    case ops::AttentionMask::None: m.kind = reference::MaskKind::none; break;
+    case ops::AttentionMask::BlockCausal: m.kind = reference::MaskKind::block_causal; break;
+    case ops::AttentionMask::Window: m.kind = reference::MaskKind::sliding_window; break;
+    case ops::AttentionMask::FrameTable:
+      m.kind = reference::MaskKind::frame_table;
+      m.table_key_frames = size_t(c.keys / c.per_frame);
+      m.visible.assign(table.begin(), table.end());
+      break;
+  }
+  return m;
+}
+
+class AttentionTest : public DeviceTest, public ::testing::WithParamInterface<AttnCase> {};
+
+TEST_P(AttentionTest, MatchesReference) {
+  auto c = GetParam();
+  const int64_t W = c.heads * c.head_dim;
+  auto q = random_values(size_t(c.queries * W), 1), k = random_values(size_t(c.keys * W), 2),
+       v = random_values(size_t(c.keys * W), 3);
+  // Frame table: a pose-head-like pattern, with row 0 fully masked to test the zero rule.
+  const int64_t qf = c.queries / c.per_frame, kf = c.keys / c.per_frame;
+  std::vector<uint32_t> table(size_t(qf * kf), 0);
+  for (int64_t i = 0; i < qf; ++i)
+    for (int64_t j = 0; j < kf; ++j) table[size_t(i * kf + j)] = (i > 0 && j <= i && (j % 3 != 1 || j == i)) ? 1 : 0;
+  OpRun run(ctx());
+  ops::AttentionArgs a;
+  a.q = run.input(Shape{c.queries, W}, q);
+  a.k = run.input(Shape{c.keys, W}, k);
+  a.v = run.input(Shape{c.keys, W}, v);
+  a.queries = c.queries;
+  a.heads = c.heads;
+  a.head_dim = c.head_dim;
+  a.kv_rows = c.keys;
+  a.mask = c.mask;
+  a.q_per_frame = a.k_per_frame = c.per_frame;
+  a.window = c.window;
+  if (c.mask == ops::AttentionMask::FrameTable) {
+    a.visible = run.graph().constant_u32("visible", table);
+    a.visible_cols = kf;
+  }
+  auto out = run.run({ops::attention(run.graph(), a)});
+  auto ref = reference::attention(q, k, v, size_t(c.queries), size_t(c.keys), size_t(c.heads), size_t(c.head_dim),
+                                  1.0 / std::sqrt(double(c.head_dim)), reference_mask(c, table));
+  // fp32 scores and online softmax: error ~ ulps of the largest contributions.
+  EXPECT_TENSOR_NEAR(out[0], ref, 2e-6 * std::sqrt(double(c.head_dim)), 2e-6, "attention");
+  if (c.mask == ops::AttentionMask::FrameTable) {
+    for (int64_t i = 0; i < c.per_frame * W; ++i) EXPECT_EQ(out[0][size_t(i)], 0.0f) << "all-masked row must be 0";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::ValuesIn(kCases), [](const auto& info) {
+  const auto& c = info.param;
+  return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) + "h_" +
+         std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask));
+});
+
+// A KV ring: anchor frame at rows [0, P), a wrapped ring of recent frames read in two
+// pieces, with per-run (params) ranges that change between runs of one recording.
+TEST_F(DeviceTest, AttentionOverWrappedKvRingWithPerRunRanges) {
+  const int64_t P = 7, slots = 6, heads = 2, D = 16, Wd = heads * D, rows = P * slots;
+  auto q = random_values(size_t(P * Wd), 4), k = random_values(size_t(rows * Wd), 5), v = random_values(size_t(rows * Wd), 6);
+  graph::Graph g(ctx().device());
+  auto tq = g.input("q", Shape{P, Wd}), tk = g.input("k", Shape{rows, Wd}), tv = g.input("v", Shape{rows, Wd});
+  auto table = g.params("ring", (1 + 2 * ops::kMaxKeyRanges) * 4);
+  ops::AttentionArgs a;
+  a.q = tq;
+  a.k = tk;
+  a.v = tv;
+  a.queries = P;
+  a.heads = heads;
+  a.head_dim = D;
+  a.kv_rows = rows;
+  a.key_table = table;
+  g.output(ops::attention(g, a), "out");
+  graph::CompiledGraph compiled(ctx(), std::move(g));
+  compiled.set_input(tq, q);
+  compiled.set_input(tk, k);
+  compiled.set_input(tv, v);
+  const std::vector<std::vector<std::pair<uint32_t, uint32_t>>> layouts = {
+      {{0, uint32_t(P)}},                                                      // anchor only
+      {{0, uint32_t(P)}, {uint32_t(4 * P), uint32_t(2 * P)}, {uint32_t(P), uint32_t(2 * P)}},  // wrapped ring
+      {{0, uint32_t(P - 1)}, {uint32_t(2 * P + 3), uint32_t(3 * P - 3)}},    // token-granular trim
+  };
+  for (const auto& ranges : layouts) {
+    auto t = ops::key_table(ranges);
+    compiled.set_params(table, t.data(), t.size() * 4);
+    compiled.run();
+    std::vector<reference::KeyRange> ref_ranges;
+    for (auto [o, l] : ranges) ref_ranges.push_back({o, l});
+    auto ref = reference::attention(q, k, v, P, rows, heads, D, 0.25, {}, ref_ranges);
+    EXPECT_TENSOR_NEAR(compiled.read("out"), ref, 1e-5, 2e-6, "ring attention");
+  }
+}
+
+}  // namespace
+}  // namespace longstream::testing
