@@ -45,3 +45,8 @@ if(LONGSTREAM_BUILD_CLI)
     add_dependencies(cli_tests longstream)
   endif()
 endif()
+
+# libFuzzer targets (clang only, off by default).
+if(LONGSTREAM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
