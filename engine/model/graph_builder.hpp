@@ -29,12 +29,18 @@ class GraphBuilder {
   graph::Tensor table(const std::string& name, graph::Shape shape, const std::vector<float>& values);
   std::vector<std::unique_ptr<graph::DeviceTensor>>& tables() { return tables_; }
 
+  // Named intermediate tensors (stage outputs) that tests or tools may read back; the
+  // caller decides which to mark as graph outputs.
+  void trace(const std::string& name, const graph::Tensor& t) { traced_[name] = t; }
+  const std::map<std::string, graph::Tensor>& traced() const { return traced_; }
+
  private:
   vk::Context& ctx_;
   graph::Graph& graph_;
   const DeviceWeights& weights_;
   std::map<const graph::DeviceTensor*, graph::Tensor> externals_;
   std::vector<std::unique_ptr<graph::DeviceTensor>> tables_;
+  std::map<std::string, graph::Tensor> traced_;
 };
 
 }  // namespace longstream::model

@@ -1,0 +1,51 @@
+#pragma once
+// The pre-norm transformer block every part of the network uses (DINOv2, aggregator
+// frame and global blocks, pose-head trunk):
+//   x <- x + ls1 * proj(Attn(LN1(x)));  x <- x + ls2 * fc2(GELU(fc1(LN2(x))))
+// with optional per-head QK-norm and 2D RoPE, and attention either within each frame or
+// over all frames of the call (with a frame mask) or against a KV cache.
+#include <functional>
+#include <string>
+
+#include "engine/model/graph_builder.hpp"
+#include "graph/ops/attention.hpp"
+
+namespace longstream::model {
+
+struct BlockDims {
+  int64_t dim = 0, heads = 0, head_dim = 0, mlp_hidden = 0;
+  float norm_eps = 1e-5f;
+  bool qk_norm = false;
+  float qk_norm_eps = 1e-5f;
+};
+
+struct RopeInputs {
+  graph::Tensor positions;  // Ints [period, 2]
+  graph::Tensor cos_table, sin_table;
+  int64_t period = 0;       // tokens per frame
+};
+
+// Where a block's keys and values come from.
+struct KvSource {
+  graph::Tensor k, v;        // rows of keys / values, head h at columns [h*D, (h+1)*D)
+  int64_t ld = 0;            // row stride in elements
+  int64_t rows = 0;          // rows the key table may address
+  graph::Tensor key_table;   // per-run ranges (invalid: rows [0, rows))
+};
+
+struct AttentionPlan {
+  bool within_frame = false;  // each frame of `tokens_per_frame` rows attends only itself
+  int64_t tokens_per_frame = 0;
+  graph::ops::AttentionMask mask = graph::ops::AttentionMask::None;  // global attention
+  int64_t window = 0;
+  graph::Tensor visible;      // FrameTable
+  int64_t visible_cols = 0;
+  // Streaming: given the block's fused qkv ([tokens, 3C]), store this call's keys and
+  // values (e.g. append to a cache) and return where attention reads them from.
+  std::function<KvSource(const graph::Tensor& qkv)> kv_source;
+};
+
+graph::Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const BlockDims& dims,
+                                const graph::Tensor& x, const RopeInputs* rope, const AttentionPlan& plan);
+
+}  // namespace longstream::model

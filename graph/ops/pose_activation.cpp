@@ -1,0 +1,26 @@
+#include "graph/ops/pose_activation.hpp"
+
+#include <stdexcept>
+
+#include "graph/kernel_choice.hpp"
+
+namespace longstream::graph::ops {
+
+Tensor pose_activation(Graph& g, const Tensor& raw, const Tensor& scale) {
+  if (raw.shape.last() != 9) throw std::invalid_argument("pose_activation: expects [rows, 9], got " + raw.shape.str());
+  const int64_t rows = raw.numel() / 9;
+  Tensor out = g.transient(Shape{rows, 9});
+  Node node;
+  node.label = "pose_activation";
+  node.pipeline = {"pose_activation", {64}};
+  node.addresses = {raw, out, scale.valid() ? scale : raw};
+  node.scalar(static_cast<uint32_t>(rows)).scalar(scale.valid() ? 1u : 0u);
+  node.reads = {raw};
+  if (scale.valid()) node.reads.push_back(scale);
+  node.writes = {out};
+  split_groups(static_cast<uint64_t>(rows), 64, node.groups);
+  g.add(std::move(node));
+  return out;
+}
+
+}  // namespace longstream::graph::ops
