@@ -146,7 +146,7 @@ void TorchCheckpoint::copy_tensor(const TensorRef& t, DType out, uint8_t* dst) c
 StateDict select_state_dict(const TorchCheckpoint& checkpoint) {
   const PyValue& root = checkpoint.root();
   if (!root.is(PyValue::Type::Dict))
-    throw CheckpointError(checkpoint.path() + ": the checkpoint is a " + root.describe() + ", not a dict");
+    throw CheckpointError(checkpoint.path() + ": the top level of the checkpoint is " + root.describe() + ", not a dict");
   StateDict sd;
   const PyValue* dict = &root;
   sd.source = "top level";
@@ -160,7 +160,7 @@ StateDict select_state_dict(const TorchCheckpoint& checkpoint) {
   static const std::string sampler = "sampler.", sampler_model = "sampler.longstream.";
   for (const auto& [key, value] : dict->entries) {
     if (!key->is(PyValue::Type::String))
-      throw CheckpointError(checkpoint.path() + ": state dict (" + sd.source + ") has a " + key->describe() + " key");
+      throw CheckpointError(checkpoint.path() + ": state dict (" + sd.source + ") has a key of type " + key->describe());
     if (sd.tensors.empty() && sd.non_tensor_keys.empty()) sd.stripped_sampler_prefix = key->text.rfind(sampler_model, 0) == 0;
     std::string name = key->text;
     if (sd.stripped_sampler_prefix)

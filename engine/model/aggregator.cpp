@@ -86,7 +86,10 @@ AggregatorOutput build_aggregator(GraphBuilder& b, const FrameGeometry& geo, con
     const std::string l = std::to_string(layer);
     Tensor f = transformer_block(b, "aggregator.frame_blocks." + l, d, x, &t.rope, frame_plan);
     AttentionPlan global_plan{.tokens_per_frame = P, .mask = plan.global_mask, .window = plan.window};
-    if (plan.kv_source) global_plan.kv_source = [&, layer](const Tensor& qkv) { return plan.kv_source(layer, qkv); };
+    if (plan.kv_source) {  // streaming: the cache holds exactly what the frame may see
+      global_plan.mask = graph::ops::AttentionMask::None;
+      global_plan.kv_source = [&, layer](const Tensor& qkv) { return plan.kv_source(layer, qkv); };
+    }
     Tensor gl = transformer_block(b, "aggregator.global_blocks." + l, d, f, &t.rope, global_plan);
     if (std::find(plan.keep_layers.begin(), plan.keep_layers.end(), layer) != plan.keep_layers.end()) {
       Tensor z = g.transient(Shape{S * P, 2 * C});
