@@ -223,6 +223,7 @@ PyValue* Unpickler::rebuild_tensor(const std::vector<PyValue*>& args) {
 
   // Highest element the view touches must lie inside the storage (overflow-safe).
   constexpr uint64_t kLimit = uint64_t{1} << 62;
+  if (t->offset > kLimit) fail("tensor storage offset is too large");
   uint64_t numel = 1, last = t->offset;
   for (size_t i = 0; i < t->shape.size(); ++i) {
     const uint64_t d = static_cast<uint64_t>(t->shape[i]), s = static_cast<uint64_t>(t->strides[i]);

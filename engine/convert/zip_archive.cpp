@@ -100,19 +100,18 @@ void ZipArchive::parse() {
 
   uint64_t disk = r.u16(eocd + 4), cd_disk = r.u16(eocd + 6);
   uint64_t count = r.u16(eocd + 10), cd_size = r.u32(eocd + 12), cd_offset = r.u32(eocd + 16);
+  const bool saturated = count == 0xffff || cd_size == 0xffffffff || cd_offset == 0xffffffff;
   const bool has_locator = eocd >= kZip64LocatorSize && r.u32(eocd - kZip64LocatorSize) == kZip64LocatorSig;
-  if (has_locator) {
-    const uint64_t loc = eocd - kZip64LocatorSize;
-    const uint64_t z64 = r.u64(loc + 8);
-    if (!r.fits(z64, kZip64EndOfDirSize) || r.u32(z64) != kZip64EndOfDirSig)
-      fail("ZIP64 end-of-central-directory record is missing or outside the file (truncated?)");
+  const uint64_t z64 = has_locator ? r.u64(eocd - kZip64LocatorSize + 8) : 0;
+  const bool has_zip64 = has_locator && r.fits(z64, kZip64EndOfDirSize) && r.u32(z64) == kZip64EndOfDirSig;
+  if (has_zip64) {
     disk = r.u32(z64 + 16);
     cd_disk = r.u32(z64 + 20);
     count = r.u64(z64 + 32);
     cd_size = r.u64(z64 + 40);
     cd_offset = r.u64(z64 + 48);
-  } else if (count == 0xffff || cd_size == 0xffffffff || cd_offset == 0xffffffff) {
-    fail("ZIP64 archive without a ZIP64 end-of-central-directory locator (truncated?)");
+  } else if (saturated) {
+    fail("ZIP64 end-of-central-directory record is missing or outside the file (truncated?)");
   }
   if (disk != 0 || cd_disk != 0) fail("multi-volume ZIP archives are not supported");
   if (!r.fits(cd_offset, cd_size)) fail("central directory lies outside the file (truncated?)");
