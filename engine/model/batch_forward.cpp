@@ -41,7 +41,7 @@ BatchForward::BatchForward(vk::Context& ctx, const DeviceWeights& weights, int64
   outputs_["rel_pose_enc"] = pose;
   outputs_["predicted_scale_factor"] = scale;
   if (options.dense_outputs) {
-    DenseOutputs dense = build_dense_heads(b, geo_, agg, frames, scale);
+    DenseOutputs dense = build_dense_heads(b, geo_, agg, frames, scale, options.traces);
     outputs_["depth"] = dense.depth;
     outputs_["depth_conf"] = dense.depth_conf;
     outputs_["world_points"] = dense.points;

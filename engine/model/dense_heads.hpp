@@ -10,6 +10,6 @@ struct DenseOutputs {
 };
 
 DenseOutputs build_dense_heads(GraphBuilder& b, const FrameGeometry& geo, const AggregatorOutput& agg, int64_t frames,
-                               const graph::Tensor& scale);
+                               const graph::Tensor& scale, bool trace = false);
 
 }  // namespace longstream::model

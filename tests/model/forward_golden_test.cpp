@@ -77,3 +77,28 @@ TEST_F(TinyForward, PoseAndScaleMatchFull) {
 
 }  // namespace
 }  // namespace longstream::testing
+
+#include "engine/model/builtin_configs.hpp"
+#include "engine/weights/safetensors.hpp"
+
+namespace longstream::testing {
+namespace {
+
+// The built-in "tiny" architecture is the golden one (same manifest of keys and shapes).
+TEST(BuiltinConfigs, TinyMatchesTheGoldenArchitecture) {
+  auto golden = weights::config_from_weights(golden_file("tiny_weights.safetensors"));
+  auto tiny = model::builtin_config("tiny");
+  auto a = weights::weight_manifest(golden), b = weights::weight_manifest(tiny);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].name, b[i].name);
+    EXPECT_EQ(a[i].shape, b[i].shape) << a[i].name;
+  }
+  EXPECT_EQ(tiny.keyframe_stride, golden.keyframe_stride);
+  EXPECT_EQ(tiny.refresh, golden.refresh);
+  EXPECT_EQ(tiny.window_size, golden.window_size);
+  EXPECT_THROW(model::builtin_config("/nonexistent.json"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace longstream::testing

@@ -1,0 +1,177 @@
+// longstream run: reconstructs an image folder or a video, frame by frame, and writes
+// the official outputs (poses, depth, points) plus TUM/KITTI trajectories and a summary.
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli/args.hpp"
+#include "cli/command_registry.hpp"
+#include "cli/device_options.hpp"
+#include "cli/frame_source.hpp"
+#include "cli/model_loading.hpp"
+#include "cli/outputs/image_files.hpp"
+#include "cli/outputs/sequence_writer.hpp"
+#include "cli/progress.hpp"
+#include "engine/stream/batch_refresh.hpp"
+#include "engine/stream/stream_session.hpp"
+#include "runtime/context.hpp"
+
+namespace longstream::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PendingFrame {
+  std::string stem;
+  double timestamp = 0;
+  std::vector<uint8_t> rgb;
+};
+
+pose::FrameResult to_result(const stream::StreamFrame& f, PendingFrame&& meta, const model::FrameGeometry& geo) {
+  pose::FrameResult r;
+  r.index = f.index;
+  r.stem = std::move(meta.stem);
+  r.timestamp = meta.timestamp;
+  r.height = int(geo.height);
+  r.width = int(geo.width);
+  r.rel_pose_enc = f.rel_pose_enc;
+  r.w2c = f.w2c;
+  r.intrinsics = f.intrinsics;
+  r.depth = f.depth;
+  r.depth_conf = f.depth_conf;
+  r.points_cam = f.points;
+  r.points_conf = f.points_conf;
+  r.rgb = std::move(meta.rgb);
+  return r;
+}
+
+int run_run(int argc, char** argv) {
+  ArgParser parser("longstream run",
+                   "Reconstruct camera poses, depth and points from an image folder or a video, streaming\n"
+                   "frame by frame. Defaults are the official release's (batch_refresh, causal, stride 8, refresh 4).");
+  parser.option("--input", "DIR|VIDEO", "image folder (png, else jpg, else jpeg; or scene/images/<camera>/) or video", true)
+      .option("--output", "OUT_DIR", "output folder (refused if not empty, unless --overwrite)", true);
+  add_model_options(parser);
+  parser.option("--mode", "streaming|batch", "streaming_refresh (KV caches) or batch_refresh", false, "batch")
+      .option("--attention", "causal|window", "global attention of the session", false, "causal")
+      .option("--window", "N", "window in frames (window attention)", false, "48")
+      .option("--keyframe-stride", "N", "keyframe every N frames", false, "8")
+      .option("--refresh", "N", "keyframes per segment including both ends; 0 = never (streaming)", false, "4")
+      .option("--max-cache-frames", "N", "cache capacity in frames when --refresh 0 (causal)", false, "256")
+      .option("--size", "N", "long side before the snap to multiples of 14", false, "518")
+      .option("--stride", "N", "use every N-th frame", false, "1")
+      .option("--max-frames", "N", "stop after N frames (0 = all)", false, "0")
+      .option("--camera", "NAME", "camera folder of the images/<camera>/ layout (default: the first)")
+      .flag("--poses-only", "skip the depth and point heads")
+      .flag("--no-frame-points", "do not write per-frame PLY files")
+      .option("--min-confidence", "C", "merged point clouds: drop points below this confidence", false, "0")
+      .flag("--save-inputs", "also write each preprocessed frame as inputs/frame_%06d.png")
+      .flag("--overwrite", "replace the outputs in a non-empty output folder")
+      .flag("--quiet", "no progress line");
+  add_device_options(parser);
+  ParsedArgs args = parser.parse(argc, argv);
+  DeviceChoice choice = device_choice(args);
+  const bool quiet = args.has("--quiet");
+  const std::string out_dir = args.get("--output");
+  if (fs::exists(out_dir) && !fs::is_empty(out_dir) && !args.has("--overwrite"))
+    throw std::runtime_error("output folder " + out_dir + " is not empty (use --overwrite to replace its outputs)");
+  const std::string mode = args.get("--mode", "batch"), attention = args.get("--attention", "causal");
+  if (mode != "streaming" && mode != "batch") throw UsageError("--mode must be streaming or batch", parser.usage());
+  if (attention != "causal" && attention != "window") throw UsageError("--attention must be causal or window", parser.usage());
+
+  FrameSourceOptions so;
+  so.size = int(args.get_int("--size", 518));
+  so.stride = size_t(args.get_int("--stride", 1));
+  so.max_frames = size_t(args.get_int("--max-frames", 0));
+  so.camera = args.get("--camera");
+  auto source = prefetching(open_frame_source(args.get("--input"), so));
+
+  vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  LoadedModel model = load_model(ctx, args, choice.weights_dtype, quiet);
+
+  auto first = source->next();
+  if (!first) throw std::runtime_error(args.get("--input") + ": no frames");
+  const int64_t H = first->rgb.height, W = first->rgb.width;
+  stream::StreamOptions o;
+  o.mode = attention == "window" ? stream::AttentionMode::Window : stream::AttentionMode::Causal;
+  o.window = args.get_int("--window", 48);
+  o.keyframe_stride = args.get_int("--keyframe-stride", 8);
+  o.refresh = args.get_int("--refresh", 4);
+  o.max_cache_frames = args.get_int("--max-cache-frames", 256);
+  o.dense_outputs = !args.has("--poses-only");
+  std::unique_ptr<stream::StreamSession> streaming;
+  std::unique_ptr<stream::BatchRefreshSession> batch;
+  if (mode == "streaming") streaming = std::make_unique<stream::StreamSession>(ctx, *model.weights, H, W, o);
+  else batch = std::make_unique<stream::BatchRefreshSession>(ctx, *model.weights, H, W, o);
+  const model::FrameGeometry geo = model::FrameGeometry::of(model.weights->config(), H, W);
+
+  OutputOptions oo;
+  oo.overwrite = args.has("--overwrite");
+  oo.save_depth = oo.save_depth_previews = o.dense_outputs;
+  oo.save_frame_points = o.dense_outputs && !args.has("--no-frame-points");
+  oo.save_merged_points = o.dense_outputs;
+  oo.min_confidence = float(args.get_double("--min-confidence", 0));
+  SequenceWriter writer;
+  writer.open(out_dir, oo);
+  if (args.has("--save-inputs")) fs::create_directories(fs::path(out_dir) / "inputs");
+
+  Progress progress("longstream run", source->frame_count(), quiet);
+  std::map<int64_t, PendingFrame> pending;
+  size_t done = 0;
+  double gpu_ms = 0;
+  auto emit = [&](const std::vector<stream::StreamFrame>& frames) {
+    for (const auto& f : frames) {
+      auto it = pending.find(f.index);
+      writer.add_frame(to_result(f, std::move(it->second), geo));
+      pending.erase(it);
+      gpu_ms += f.gpu_ms;
+      progress.update(++done);
+    }
+  };
+  std::optional<Frame> frame = std::move(first);
+  for (; frame; frame = source->next()) {
+    if (args.has("--save-inputs")) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%06zu.png", frame->index);
+      cv::Mat rgb(frame->rgb.height, frame->rgb.width, CV_8UC3, frame->rgb.pixels.data()), bgr;
+      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+      if (!cv::imwrite((fs::path(out_dir) / "inputs" / name).string(), bgr))
+        throw std::runtime_error("cannot write " + (fs::path(out_dir) / "inputs" / name).string());
+    }
+    pending[int64_t(frame->index)] = {frame->name, frame->timestamp,
+                                      rgb8_from_model_input(frame->chw, int(H), int(W))};
+    if (streaming) emit({streaming->feed(frame->chw)});
+    else emit(batch->push(frame->chw));
+  }
+  if (batch) emit(batch->finish());
+  progress.finish(done);
+
+  nlohmann::json summary;
+  summary["device"] = ctx.device().caps().name;
+  summary["model"] = model.description;
+  summary["weights_dtype"] = graph::dtype_name(choice.weights_dtype);
+  summary["input"] = source->description();
+  summary["settings"] = {{"mode", mode},
+                         {"attention", attention},
+                         {"window", o.window},
+                         {"keyframe_stride", o.keyframe_stride},
+                         {"refresh", o.refresh},
+                         {"size", so.size},
+                         {"stride", so.stride},
+                         {"max_frames", so.max_frames},
+                         {"model_input", {{"height", H}, {"width", W}}}};
+  const double wall = progress.elapsed_s();
+  summary["frames"] = done;
+  summary["timings"] = {{"wall_s", wall}, {"fps", wall > 0 ? double(done) / wall : 0.0}, {"gpu_ms_total", gpu_ms}};
+  writer.finish(summary);
+  if (!quiet) std::cerr << "wrote " << done << " frames to " << out_dir << "\n";
+  return 0;
+}
+
+CommandRegistration registration("run", "reconstruct an image folder or a video", run_run);
+
+}  // namespace
+}  // namespace longstream::cli

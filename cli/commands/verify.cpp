@@ -1,0 +1,130 @@
+// longstream verify: runs every procedure a golden-format IO file holds, with the
+// settings recorded in it, and compares each output with its reference.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <regex>
+
+#include "cli/args.hpp"
+#include "cli/command_registry.hpp"
+#include "cli/device_options.hpp"
+#include "engine/stream/procedures.hpp"
+#include "engine/weights/model_config.hpp"
+#include "engine/weights/weight_set.hpp"
+#include "runtime/context.hpp"
+
+namespace longstream::cli {
+namespace {
+
+constexpr double kTolerance = 3e-5;  // ../shared/golden/README.md section 10
+
+struct Error {
+  double max_abs = 0, max_ref = 0;
+  size_t violations = 0;
+};
+
+Error compare(const std::vector<float>& got, const std::vector<float>& ref) {
+  Error e;
+  if (got.size() != ref.size()) {
+    e.violations = std::max(got.size(), ref.size());
+    e.max_abs = INFINITY;
+    return e;
+  }
+  for (float r : ref) e.max_ref = std::max(e.max_ref, double(std::fabs(r)));
+  for (size_t i = 0; i < ref.size(); ++i) {
+    double d = std::fabs(double(got[i]) - double(ref[i]));
+    if (!(d <= kTolerance * e.max_ref + kTolerance * std::fabs(double(ref[i])))) ++e.violations;
+    if (!(d <= e.max_abs)) e.max_abs = std::isnan(d) ? INFINITY : d;
+  }
+  return e;
+}
+
+// An integer setting `key=N` in the procedure's recorded official call, if present.
+int64_t recorded_setting(const std::string& call, const std::string& key, int64_t fallback) {
+  std::smatch m;
+  if (std::regex_search(call, m, std::regex(key + "=(\\d+)"))) return std::stoll(m[1].str());
+  return fallback;
+}
+
+int run_verify(int argc, char** argv) {
+  ArgParser parser("longstream verify",
+                   "Run every procedure of a golden-format IO file (full/, batch_refresh/, stream_causal/,\n"
+                   "stream_window/) with the settings it records, and compare each output with its reference\n"
+                   "at |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|. Exit 0 only if everything passes (f32 weights).");
+  parser.option("--weights", "W.safetensors", "model weights with their config", true)
+      .option("--io", "IO.safetensors", "inputs and reference outputs", true)
+      .option("--dump", "OUT.safetensors", "also write every computed output under the reference names");
+  add_device_options(parser);
+  ParsedArgs args = parser.parse(argc, argv);
+  DeviceChoice choice = device_choice(args);
+
+  auto wfile = weights::SafetensorsFile::open(args.get("--weights"));
+  auto set = weights::WeightSet::bind(wfile);
+  if (!set.warning().empty()) std::cerr << set.warning() << "\n";
+  auto io = weights::SafetensorsFile::open(args.get("--io"));
+  if (!io.has("images")) throw std::runtime_error(args.get("--io") + ": no 'images' tensor");
+  const auto& shape = io.tensor("images").shape;
+  if (shape.size() != 4 || shape[1] != 3) throw std::runtime_error(args.get("--io") + ": 'images' must be [S, 3, H, W]");
+  const int64_t S = shape[0], H = shape[2], W = shape[3];
+  auto images = io.to_f32("images");
+
+  vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  model::DeviceWeights weights(ctx, set, choice.weights_dtype);
+  std::cout << weights.summary().line(ctx.device().caps().name) << "\n";
+
+  // Settings: the IO file's config (if any), then the recorded official calls.
+  weights::ModelConfig cfg = set.config();
+  if (io.metadata().count("config")) cfg = weights::ModelConfig::parse(io.metadata().at("config"));
+  std::string procedures_json = io.metadata().count("procedures") ? io.metadata().at("procedures") : "";
+  stream::ProcedureSettings settings;
+  if (io.has("is_keyframe"))
+    for (float v : io.to_f32("is_keyframe")) settings.is_keyframe.push_back(int(v));
+  if (io.has("keyframe_indices"))
+    for (float v : io.to_f32("keyframe_indices")) settings.keyframe_indices.push_back(int(v));
+
+  weights::SafetensorsWriter dump;
+  bool all_ok = true, any = false;
+  std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
+  for (const auto& proc : stream::procedure_names()) {
+    if (!io.has(proc + "/rel_pose_enc")) continue;
+    any = true;
+    auto call = [&] {
+      std::smatch m;
+      std::regex re("\"" + proc + "\"\\s*:\\s*\"([^\"]*)\"");
+      return std::regex_search(procedures_json, m, re) ? m[1].str() : std::string();
+    }();
+    stream::ProcedureSettings s = settings;
+    s.keyframe_stride = recorded_setting(call, "keyframe_stride", cfg.keyframe_stride);
+    s.refresh = recorded_setting(call, "refresh", cfg.refresh);
+    s.window = recorded_setting(call, "window_size", cfg.window_size);
+    s.dense_outputs = io.has(proc + "/depth");
+    auto out = stream::run_procedure(ctx, weights, proc, images, S, H, W, s);
+    for (const auto& [name, got] : out) {
+      const std::string key = proc + "/" + name;
+      if (!io.has(key)) continue;
+      Error e = compare(got, io.to_f32(key));
+      bool ok = e.violations == 0;
+      all_ok = all_ok && ok;
+      std::printf("%-40s %12.3g %12.3g  %s\n", key.c_str(), e.max_abs, e.max_ref > 0 ? e.max_abs / e.max_ref : e.max_abs,
+                  ok ? "ok" : "FAIL");
+      if (args.has("--dump")) {
+        std::vector<int64_t> dims = io.tensor(key).shape;
+        dump.add(key, weights::DType::F32, dims, got.data(), got.size() * 4);
+      }
+    }
+  }
+  if (!any) throw std::runtime_error(args.get("--io") + ": no procedure outputs (full/, batch_refresh/, stream_causal/, stream_window/)");
+  if (args.has("--dump")) dump.write(args.get("--dump"), false);
+  const bool f16 = choice.weights_dtype == graph::DType::F16;
+  if (f16) {
+    std::printf("%s with f16 weights (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE");
+    return 0;
+  }
+  std::printf("%s\n", all_ok ? "PASS" : "FAIL");
+  return all_ok ? 0 : 1;
+}
+
+CommandRegistration registration("verify", "check the engine against a golden IO file", run_verify);
+
+}  // namespace
+}  // namespace longstream::cli

@@ -1,0 +1,21 @@
+#include "cli/device_options.hpp"
+
+namespace longstream::cli {
+
+void add_device_options(ArgParser& parser) {
+  parser.option("--device", "D", "Vulkan device index or name substring (default: $LONGSTREAM_DEVICE or the best)")
+      .option("--weights-dtype", "f32|f16", "storage of weight matrices on the device", false, "f32")
+      .flag("--validation", "enable the Khronos validation layer (also LONGSTREAM_VALIDATION=1)");
+}
+
+DeviceChoice device_choice(const ParsedArgs& args) {
+  DeviceChoice c;
+  c.device = args.get("--device");
+  std::string dtype = args.get("--weights-dtype", "f32");
+  if (dtype == "f16") c.weights_dtype = graph::DType::F16;
+  else if (dtype != "f32") throw UsageError("--weights-dtype must be f32 or f16, got '" + dtype + "'", "");
+  c.validation = args.has("--validation");
+  return c;
+}
+
+}  // namespace longstream::cli

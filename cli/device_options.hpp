@@ -1,0 +1,19 @@
+#pragma once
+// Options every device-using subcommand shares: --device, --weights-dtype, validation.
+#include <string>
+
+#include "cli/args.hpp"
+#include "graph/dtype.hpp"
+
+namespace longstream::cli {
+
+struct DeviceChoice {
+  std::string device;
+  graph::DType weights_dtype = graph::DType::F32;
+  bool validation = false;
+};
+
+void add_device_options(ArgParser& parser);
+DeviceChoice device_choice(const ParsedArgs& args);
+
+}  // namespace longstream::cli

@@ -1,0 +1,26 @@
+#pragma once
+// One progress line for long runs: frames done / total (when known), FPS, ETA. Updated
+// in place on a terminal; on a pipe or file, a plain line every few seconds.
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+namespace longstream::cli {
+
+class Progress {
+ public:
+  Progress(std::string label, std::optional<size_t> total, bool quiet);
+  void update(size_t done);
+  void finish(size_t done);
+  double elapsed_s() const;
+
+ private:
+  void print(size_t done, bool final);
+  std::string label_;
+  std::optional<size_t> total_;
+  bool quiet_, tty_;
+  std::chrono::steady_clock::time_point start_, last_print_;
+};
+
+}  // namespace longstream::cli

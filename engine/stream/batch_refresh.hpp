@@ -1,0 +1,45 @@
+#pragma once
+// The official `batch_refresh` protocol as a stream: overlapping chunks of
+// (refresh - 1) * stride + 1 frames through the batch forward (block-causal mask, one
+// scale per chunk). Chunk b > 0 starts at the last frame of chunk b - 1, forced to be a
+// keyframe referencing itself, and its first frame's outputs are dropped. Frames are
+// buffered one chunk at a time, never the whole sequence.
+#include <map>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "engine/model/batch_forward.hpp"
+#include "engine/stream/stream_session.hpp"
+
+namespace longstream::stream {
+
+class BatchRefreshSession {
+ public:
+  BatchRefreshSession(vk::Context& ctx, const model::DeviceWeights& weights, int64_t height, int64_t width,
+                      StreamOptions options);
+
+  // Adds a frame; returns the frames whose outputs became final (a whole chunk at once).
+  std::vector<StreamFrame> push(std::span<const float> image);
+  // Processes the last, possibly shorter chunk.
+  std::vector<StreamFrame> finish();
+  int64_t chunk_frames() const { return chunk_; }
+
+ private:
+  std::vector<StreamFrame> run_chunk();
+  model::BatchForward& forward_for(int64_t frames);
+
+  vk::Context& ctx_;
+  const model::DeviceWeights& weights_;
+  StreamOptions options_;
+  model::FrameGeometry geo_;
+  pose::KeyframeSchedule schedule_;
+  pose::PoseChain chain_;
+  int64_t chunk_ = 0;
+  int64_t start_ = 0;       // global index of the buffered chunk's first frame
+  int64_t chunks_done_ = 0;
+  std::vector<float> buffer_;  // buffered frames [n, 3, H, W]
+  std::map<int64_t, std::unique_ptr<model::BatchForward>> forwards_;
+};
+
+}  // namespace longstream::stream
