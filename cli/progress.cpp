@@ -23,10 +23,12 @@ void Progress::update(size_t done) {
 }
 
 void Progress::finish(size_t done) {
-  if (!quiet_) print(done, true);
+  if (quiet_ || (!tty_ && done == last_done_ && done > 0)) return;  // that line is already out
+  print(done, true);
 }
 
 void Progress::print(size_t done, bool final) {
+  last_done_ = done;
   double t = elapsed_s(), fps = t > 0 ? double(done) / t : 0;
   char line[256];
   int n = std::snprintf(line, sizeof line, "%s: %zu", label_.c_str(), done);

@@ -20,6 +20,7 @@ class Progress {
   std::string label_;
   std::optional<size_t> total_;
   bool quiet_, tty_;
+  size_t last_done_ = 0;
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 

@@ -17,6 +17,7 @@
 #include "cli/progress.hpp"
 #include "engine/stream/batch_refresh.hpp"
 #include "engine/stream/stream_session.hpp"
+#include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
 
 namespace longstream::cli {
@@ -75,6 +76,8 @@ int run_run(int argc, char** argv) {
   ParsedArgs args = parser.parse(argc, argv);
   DeviceChoice choice = device_choice(args);
   const bool quiet = args.has("--quiet");
+  if (args.has("--model") == args.has("--random-weights"))
+    throw UsageError("give exactly one of --model FILE and --random-weights", parser.usage());
   const std::string out_dir = args.get("--output");
   if (fs::exists(out_dir) && !fs::is_empty(out_dir) && !args.has("--overwrite"))
     throw std::runtime_error("output folder " + out_dir + " is not empty (use --overwrite to replace its outputs)");
@@ -82,6 +85,11 @@ int run_run(int argc, char** argv) {
   if (mode != "streaming" && mode != "batch") throw UsageError("--mode must be streaming or batch", parser.usage());
   if (attention != "causal" && attention != "window") throw UsageError("--attention must be causal or window", parser.usage());
 
+  // Cheap checks first: a bad model file or input fails before any device work.
+  if (args.has("--model")) {
+    auto file = weights::SafetensorsFile::open(args.get("--model"));
+    weights::WeightSet::bind(file);
+  }
   FrameSourceOptions so;
   so.size = int(args.get_int("--size", 518));
   so.stride = size_t(args.get_int("--stride", 1));
