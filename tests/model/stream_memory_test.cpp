@@ -1,0 +1,58 @@
+// Constant memory over a long stream: 2,000 frames of the tiny model in window mode with
+// refresh; device memory never grows after frame 50, host memory stays flat, the cache
+// occupancy stays bounded, and the outputs stay finite.
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "engine/stream/stream_session.hpp"
+#include "engine/weights/weight_set.hpp"
+#include "tests/support/device_fixture.hpp"
+#include "tests/support/golden.hpp"
+
+namespace longstream::testing {
+namespace {
+
+uint64_t resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  uint64_t size = 0, resident = 0;
+  statm >> size >> resident;
+  return resident * uint64_t(sysconf(_SC_PAGESIZE));
+}
+
+TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
+  auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
+  model::DeviceWeights weights(ctx(), set, graph::DType::F32);
+  stream::StreamOptions o;
+  o.mode = stream::AttentionMode::Window;
+  o.window = 5;
+  o.keyframe_stride = 4;
+  o.refresh = 3;
+  o.dense_outputs = false;
+  const int64_t H = 28, W = 42;  // small frames: the test is about memory, not compute
+  stream::StreamSession session(ctx(), weights, H, W, o);
+  std::vector<float> image(size_t(3 * H * W));
+  uint64_t device_at_50 = 0, host_at_50 = 0;
+  int64_t max_tokens = 0;
+  for (int64_t s = 0; s < 2000; ++s) {
+    for (size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.01f * float(i) + 0.05f * float(s));
+    auto f = session.feed(image);
+    ASSERT_TRUE(std::isfinite(f.rel_pose_enc[0]) && std::isfinite(f.scale)) << "frame " << s;
+    max_tokens = std::max(max_tokens, session.cached_tokens());
+    const uint64_t device = ctx().device_memory().stats().reserved_bytes + ctx().upload_memory().stats().reserved_bytes +
+                            ctx().readback_memory().stats().reserved_bytes;
+    if (s == 50) {
+      device_at_50 = device;
+      host_at_50 = resident_bytes();
+    } else if (s > 50) {
+      ASSERT_EQ(device, device_at_50) << "device memory grew at frame " << s;
+    }
+  }
+  const int64_t P = session.geometry().tokens;
+  EXPECT_LE(max_tokens, (o.window + 1) * P);  // window trimming bounds the cache
+  EXPECT_LT(resident_bytes(), host_at_50 + (8u << 20)) << "host memory grew by more than 8 MiB";
+}
+
+}  // namespace
+}  // namespace longstream::testing
