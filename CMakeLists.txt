@@ -34,6 +34,11 @@ find_package(Threads REQUIRED)
 
 include(cmake/EmbedShaders.cmake)
 
+# The command-line option parser, shared by the CLI and the benchmark harness.
+add_library(longstream_args STATIC cli/args.cpp)
+target_include_directories(longstream_args PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(longstream_args PRIVATE longstream_warnings)
+
 add_subdirectory(shaders)
 add_subdirectory(runtime)
 add_subdirectory(graph)

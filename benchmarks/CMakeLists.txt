@@ -7,7 +7,11 @@ if(bench_mains)
 endif()
 add_library(longstream_bench_support STATIC ${bench_support})
 target_include_directories(longstream_bench_support PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(longstream_bench_support PUBLIC longstream_engine PRIVATE longstream_warnings)
+# OpenCV (imgcodecs) only for the cost-vs-length PNG plot; the engine libraries stay free of it.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+target_include_directories(longstream_bench_support PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_args ${OpenCV_LIBS}
+                      PRIVATE longstream_warnings)
 foreach(src IN LISTS bench_mains)
   get_filename_component(stem "${src}" NAME_WE)
   string(REGEX REPLACE "_main$" "" name "${stem}")

@@ -1,0 +1,233 @@
+// longstream-bench: FPS, latency percentiles, time to first frame, memory, per-op GPU
+// time and cost vs sequence length for any model file or the released architecture
+// with random weights, on any device.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "benchmarks/cost_plot.hpp"
+#include "benchmarks/frame_stats.hpp"
+#include "cli/args.hpp"
+#include "engine/model/builtin_configs.hpp"
+#include "engine/stream/batch_refresh.hpp"
+#include "engine/stream/stream_session.hpp"
+#include "engine/weights/random_weights.hpp"
+#include "engine/weights/weight_set.hpp"
+#include "runtime/context.hpp"
+
+namespace longstream::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct RunConfig {
+  std::string mode;  // stream-causal | stream-window | batch
+  stream::StreamOptions options;
+};
+
+uint64_t device_bytes(vk::Context& ctx) {
+  return ctx.device_memory().stats().reserved_bytes + ctx.upload_memory().stats().reserved_bytes +
+         ctx.readback_memory().stats().reserved_bytes;
+}
+
+// A deterministic moving pattern, different every frame.
+void synthetic_frame(std::vector<float>& img, int64_t H, int64_t W, int64_t s) {
+  for (int64_t c = 0; c < 3; ++c)
+    for (int64_t y = 0; y < H; ++y)
+      for (int64_t x = 0; x < W; ++x)
+        img[size_t((c * H + y) * W + x)] =
+            0.5f + 0.4f * std::sin(0.05f * float(x + 2 * s) + 0.3f * float(c)) * std::cos(0.07f * float(y - s));
+}
+
+FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H, int64_t W, int64_t frames,
+               const RunConfig& rc, bool quiet) {
+  FrameStats stats;
+  auto t_start = Clock::now();
+  std::unique_ptr<stream::StreamSession> session;
+  std::unique_ptr<stream::BatchRefreshSession> batch;
+  if (rc.mode == "batch") batch = std::make_unique<stream::BatchRefreshSession>(ctx, weights, H, W, rc.options);
+  else session = std::make_unique<stream::StreamSession>(ctx, weights, H, W, rc.options);
+  std::vector<float> img(size_t(3 * H * W));
+  int64_t done = 0;
+  auto last_print = Clock::now();
+  auto record = [&](const std::vector<stream::StreamFrame>& out, double ms) {
+    for (const auto& f : out) {
+      FrameSample s;
+      s.frame = f.index;
+      s.latency_ms = ms / double(out.size());
+      s.gpu_ms = f.gpu_ms;
+      s.device_bytes = device_bytes(ctx);
+      s.cached_tokens = session ? session->cached_tokens() : 0;
+      stats.add(s);
+      if (done++ == 0)
+        stats.set_time_to_first_frame(std::chrono::duration<double, std::milli>(Clock::now() - t_start).count());
+    }
+    if (session)
+      for (const auto& t : session->frame_graph().timings()) stats.add_op_time(t.label, t.ms);
+    if (!quiet && std::chrono::duration<double>(Clock::now() - last_print).count() > 2.0) {
+      last_print = Clock::now();
+      std::fprintf(stderr, "  %s: %lld/%lld frames, %.2f FPS\n", rc.mode.c_str(), (long long)done, (long long)frames, stats.fps());
+    }
+  };
+  for (int64_t s = 0; s < frames; ++s) {
+    synthetic_frame(img, H, W, s);
+    auto t0 = Clock::now();
+    std::vector<stream::StreamFrame> out;
+    if (session) out.push_back(session->feed(img));
+    else out = batch->push(img);
+    if (s + 1 == frames && batch) {
+      auto tail = batch->finish();
+      out.insert(out.end(), tail.begin(), tail.end());
+    }
+    record(out, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  return stats;
+}
+
+void print_table(const std::string& mode, const FrameStats& s, size_t timed) {
+  auto j = s.summary(timed);
+  std::printf("%s: %zu frames  %.3f FPS  latency p50 %.2f ms  p95 %.2f ms  max %.2f ms  first frame %.1f ms\n", mode.c_str(),
+              s.samples().size(), s.fps(), s.percentile(50), s.percentile(95), s.percentile(100),
+              double(j["time_to_first_frame_ms"]));
+  std::printf("  peak device memory %.1f MiB, peak host memory %.1f MiB\n",
+              double(j["peak_device_memory_bytes"]) / 1048576.0, double(j["peak_host_memory_bytes"]) / 1048576.0);
+  auto ops = s.op_breakdown(timed);
+  if (!ops.empty()) {
+    double dispatches = 0;
+    for (const auto& o : ops) dispatches += o.dispatches_per_frame;
+    std::printf("  GPU time per op (%.0f dispatches per frame):\n", dispatches);
+    for (size_t i = 0; i < ops.size() && i < 10; ++i)
+      std::printf("    %-20s %9.3f ms/frame  %5.1f%%  %6.1f dispatches\n", ops[i].label.c_str(), ops[i].ms_per_frame,
+                  100 * ops[i].share, ops[i].dispatches_per_frame);
+  }
+  if (s.samples().size() >= 2200) {  // flatness: last 1000 frames vs frames 100..1100
+    double early = s.median(100, 1100), late = s.median(s.samples().size() - 1000, s.samples().size());
+    std::printf("  flatness: median latency frames 100-1100 %.3f ms, last 1000 %.3f ms (ratio %.3f)\n", early, late,
+                late / early);
+  }
+}
+
+int bench_main(int argc, char** argv) {
+  cli::ArgParser p("longstream-bench", "Benchmark LongStream inference: FPS, latency, memory, per-op GPU time.");
+  p.option("--model", "FILE", "model weights (safetensors)")
+      .flag("--random-weights", "deterministic random weights instead of a file")
+      .option("--config", "released|tiny|FILE.json", "architecture for --random-weights", false, "released")
+      .option("--size", "HxW", "model input size (multiples of 14)", false, "154x518")
+      .option("--frames", "N", "frames to stream", false, "50")
+      .option("--mode", "stream-causal|stream-window|batch|cost", "what to run; cost = causal without refresh vs window with refresh", false, "stream-causal")
+      .option("--window", "N", "window (frames)", false, "48")
+      .option("--refresh", "N", "keyframes per segment; 0 = never", false, "4")
+      .option("--keyframe-stride", "N", "keyframe stride", false, "8")
+      .option("--max-cache-frames", "N", "cache capacity without refresh", false, "0 (= --frames)")
+      .option("--device", "D", "Vulkan device index or name substring")
+      .option("--weights-dtype", "f32|f16", "weight matrices on the device", false, "f32")
+      .flag("--poses-only", "skip the depth and point heads")
+      .flag("--no-timestamps", "no per-op GPU timestamps")
+      .option("--json", "OUT.json", "write the results as JSON")
+      .option("--csv", "OUT.csv", "per-frame rows: frame,latency_ms,device_memory_bytes,kv_cache_tokens")
+      .option("--plot", "OUT.png", "cost vs length plot (latency and cache occupancy per frame)")
+      .flag("--quiet", "no progress lines");
+  cli::ParsedArgs a = p.parse(argc, argv);
+  int64_t H = 0, W = 0;
+  if (std::sscanf(a.get("--size", "154x518").c_str(), "%ldx%ld", &H, &W) != 2) throw cli::UsageError("--size must be HxW", p.usage());
+  const int64_t frames = a.get_int("--frames", 50);
+  const std::string mode = a.get("--mode", "stream-causal");
+  const bool f16 = a.get("--weights-dtype", "f32") == "f16";
+  if (a.has("--model") == a.has("--random-weights")) throw cli::UsageError("give exactly one of --model and --random-weights", p.usage());
+
+  vk::Context ctx(vk::DeviceOptions{a.get("--device"), false});
+  auto t0 = Clock::now();
+  std::unique_ptr<weights::SafetensorsFile> file;
+  std::unique_ptr<model::DeviceWeights> weights;
+  std::string model_name;
+  const graph::DType dtype = f16 ? graph::DType::F16 : graph::DType::F32;
+  if (a.has("--model")) {
+    file = std::make_unique<weights::SafetensorsFile>(weights::SafetensorsFile::open(a.get("--model")));
+    weights = std::make_unique<model::DeviceWeights>(ctx, weights::WeightSet::bind(*file), dtype);
+    model_name = a.get("--model");
+  } else {
+    weights = std::make_unique<model::DeviceWeights>(ctx, model::builtin_config(a.get("--config", "released")), dtype,
+                                                     weights::RandomWeights::kDefaultSeed);
+    model_name = "random weights (" + a.get("--config", "released") + ")";
+  }
+  const double load_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("device: %s (%s)\n%s (loaded in %.1f s)\n", ctx.device().caps().name.c_str(),
+              ctx.device().caps().type_name().c_str(), weights->summary().line(ctx.device().caps().name).c_str(), load_s);
+
+  stream::StreamOptions base;
+  base.window = a.get_int("--window", 48);
+  base.refresh = a.get_int("--refresh", 4);
+  base.keyframe_stride = a.get_int("--keyframe-stride", 8);
+  base.max_cache_frames = a.get_int("--max-cache-frames", frames + 1);
+  base.dense_outputs = !a.has("--poses-only");
+  base.timestamps = !a.has("--no-timestamps");
+  std::vector<RunConfig> runs;
+  auto add = [&](const std::string& m, stream::AttentionMode am, int64_t refresh) {
+    RunConfig r{m, base};
+    r.options.mode = am;
+    r.options.refresh = refresh;
+    runs.push_back(r);
+  };
+  if (mode == "stream-causal") add(mode, stream::AttentionMode::Causal, base.refresh);
+  else if (mode == "stream-window") add(mode, stream::AttentionMode::Window, base.refresh);
+  else if (mode == "batch") add(mode, stream::AttentionMode::Causal, base.refresh);
+  else if (mode == "cost") {
+    add("stream-causal, no refresh", stream::AttentionMode::Causal, 0);
+    add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), stream::AttentionMode::Window,
+        base.refresh ? base.refresh : 4);
+  } else {
+    throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
+  }
+
+  nlohmann::json out;
+  out["device"] = ctx.device().caps().name;
+  out["device_type"] = ctx.device().caps().type_name();
+  out["model"] = model_name;
+  out["weights"] = {{"dtype", f16 ? "f16" : "f32"}, {"device_bytes", weights->summary().device_bytes}, {"load_s", load_s}};
+  out["size"] = {{"height", H}, {"width", W}};
+  std::vector<FrameStats> results;
+  for (const auto& r : runs) {
+    results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet")));
+    print_table(r.mode, results.back(), size_t(frames));
+    auto j = results.back().summary(size_t(frames));
+    j["mode"] = r.mode;
+    j["settings"] = {{"window", r.options.window}, {"refresh", r.options.refresh},
+                     {"keyframe_stride", r.options.keyframe_stride}, {"dense_outputs", r.options.dense_outputs}};
+    out["runs"].push_back(j);
+    if (a.has("--csv")) {
+      std::string path = a.get("--csv");
+      if (runs.size() > 1) path = path.substr(0, path.rfind('.')) + "_" + std::to_string(results.size() - 1) + ".csv";
+      results.back().write_csv(path);
+    }
+  }
+  if (a.has("--json")) {
+    std::ofstream(a.get("--json")) << out.dump(2) << "\n";
+  }
+  if (a.has("--plot")) {
+    std::vector<CostCurve> curves;
+    for (size_t i = 0; i < runs.size(); ++i) curves.push_back({runs[i].mode, &results[i]});
+    write_cost_plot(a.get("--plot"), curves,
+                    "LongStream cost vs length, " + std::to_string(H) + "x" + std::to_string(W) + ", " + ctx.device().caps().name);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace longstream::bench
+
+int main(int argc, char** argv) {
+  try {
+    return longstream::bench::bench_main(argc - 1, argv + 1);
+  } catch (const longstream::cli::HelpRequested& h) {
+    std::cout << h.what();
+    return 0;
+  } catch (const longstream::cli::UsageError& e) {
+    std::cerr << "longstream-bench: " << e.what() << "\n" << e.usage() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "longstream-bench: error: " << e.what() << "\n";
+    return 1;
+  }
+}
