@@ -82,6 +82,7 @@ int run_verify(int argc, char** argv) {
   if (io.has("keyframe_indices"))
     for (float v : io.to_f32("keyframe_indices")) settings.keyframe_indices.push_back(int(v));
 
+  const bool f16 = choice.weights_dtype == graph::DType::F16;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -106,7 +107,7 @@ int run_verify(int argc, char** argv) {
       bool ok = e.violations == 0;
       all_ok = all_ok && ok;
       std::printf("%-40s %12.3g %12.3g  %s\n", key.c_str(), e.max_abs, e.max_ref > 0 ? e.max_abs / e.max_ref : e.max_abs,
-                  ok ? "ok" : "FAIL");
+                  ok ? "ok" : (f16 ? "above" : "FAIL"));
       if (args.has("--dump")) {
         std::vector<int64_t> dims = io.tensor(key).shape;
         dump.add(key, weights::DType::F32, dims, got.data(), got.size() * 4);
@@ -115,7 +116,6 @@ int run_verify(int argc, char** argv) {
   }
   if (!any) throw std::runtime_error(args.get("--io") + ": no procedure outputs (full/, batch_refresh/, stream_causal/, stream_window/)");
   if (args.has("--dump")) dump.write(args.get("--dump"), false);
-  const bool f16 = choice.weights_dtype == graph::DType::F16;
   if (f16) {
     std::printf("%s with f16 weights (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE");
     return 0;
