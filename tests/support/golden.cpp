@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -39,6 +41,9 @@ std::string temp_dir(const std::string& label) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = label;
   if (info) name += std::string("_") + info->test_suite_name() + "_" + info->name();
+  // ctest runs every test in its own process, in parallel: suite-level folders (no current
+  // test) must not be shared between processes.
+  else name += "_pid" + std::to_string(::getpid());
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   std::filesystem::path p = std::filesystem::path(LONGSTREAM_BINARY_DIR) / "test_tmp" / name;
