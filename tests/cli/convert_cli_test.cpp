@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "engine/weights/safetensors.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
 namespace {
@@ -21,27 +22,10 @@ using longstream::testing::golden_file;
 using longstream::testing::golden_path;
 using longstream::testing::temp_dir;
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using RunResult = longstream::testing::CliResult;
 
 RunResult convert(const std::string& args, const std::string& dir) {
-  const std::string cmd = std::string(LONGSTREAM_BINARY_DIR) + "/cli/longstream convert " + args + " > " + dir +
-                          "/stdout.txt 2> " + dir + "/stderr.txt";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(dir + "/stdout.txt");
-  r.err = slurp(dir + "/stderr.txt");
-  return r;
+  return longstream::testing::run_longstream("convert " + args, dir);
 }
 
 std::string fixture_args(const std::string& fixture, const std::string& output) {
@@ -90,7 +74,7 @@ TEST(ConvertCli, RefusesToOverwriteWithoutForce) {
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find("refusing to overwrite an existing file (use --force)"), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(out), "keep me");
+  EXPECT_EQ(longstream::testing::read_text(out), "keep me");
   const RunResult forced = convert(fixture_args("tiny_bare.pt", out) + " --force", dir);
   ASSERT_EQ(forced.code, 0) << forced.err;
   EXPECT_EQ(longstream::weights::SafetensorsFile::open(out).tensors().size(), 1104u);
@@ -105,7 +89,7 @@ TEST(ConvertCli, BadInputIsOneLineAndNonZero) {
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find("absent.pt: cannot open"), std::string::npos) << r.err;
   // Truncated checkpoint.
-  const std::string real = slurp(golden_path("checkpoints/tiny_bare.pt"));
+  const std::string real = longstream::testing::read_text(golden_path("checkpoints/tiny_bare.pt"));
   {
     std::ofstream f(dir + "/cut.pt", std::ios::binary);
     f.write(real.data(), static_cast<std::streamsize>(real.size() / 3));

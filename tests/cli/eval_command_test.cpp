@@ -19,6 +19,7 @@
 #include "cli/outputs/pose_text_files.hpp"
 #include "cli/outputs/python_float.hpp"
 #include "engine/pose/camera.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
 namespace {
@@ -28,23 +29,10 @@ using namespace longstream;
 using cli::python_float_repr;
 using longstream::testing::golden_file;
 
-struct RunResult {
-  int code = -1;
-  std::string err;
-};
+using RunResult = longstream::testing::CliResult;
 
 RunResult run_cli(const std::string& args, const std::string& dir) {
-  const std::string err_path = dir + "/stderr.txt";
-  const std::string cmd = std::string(LONGSTREAM_BINARY_DIR) + "/cli/longstream eval " + args + " > " + dir +
-                          "/stdout.txt 2> " + err_path;
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.err = ss.str();
-  return r;
+  return longstream::testing::run_longstream("eval " + args, dir);
 }
 
 std::vector<pose::CameraW2C> cameras(const std::string& name) {

@@ -186,6 +186,11 @@ TEST(RunCommand, HelpAndVersion) {
     EXPECT_NE(r.out.find("usage: longstream"), std::string::npos) << cmd;
   }
   EXPECT_EQ(run_longstream("--version", dir).code, 0);
+  auto devices = run_longstream("devices", dir);
+  EXPECT_EQ(devices.code, 0);
+  for (const char* limit : {"maxStorageBufferRange", "maxMemoryAllocationSize", "maxComputeSharedMemorySize",
+                            "subgroup size", "shaderFloat16", "cooperative matrix", "memory heap"})
+    EXPECT_NE(devices.out.find(limit), std::string::npos) << limit;
   EXPECT_EQ(run_longstream("frobnicate", dir).code, 2);
 }
 
