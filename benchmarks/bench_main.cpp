@@ -41,14 +41,23 @@ void synthetic_frame(std::vector<float>& img, int64_t H, int64_t W, int64_t s) {
             0.5f + 0.4f * std::sin(0.05f * float(x + 2 * s) + 0.3f * float(c)) * std::cos(0.07f * float(y - s));
 }
 
+struct GraphMemory {
+  uint64_t activation_bytes = 0, naive_bytes = 0, session_bytes = 0;
+};
+
 FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H, int64_t W, int64_t frames,
-               const RunConfig& rc, bool quiet) {
+               const RunConfig& rc, bool quiet, GraphMemory& memory) {
   FrameStats stats;
   auto t_start = Clock::now();
   std::unique_ptr<stream::StreamSession> session;
   std::unique_ptr<stream::BatchRefreshSession> batch;
   if (rc.mode == "batch") batch = std::make_unique<stream::BatchRefreshSession>(ctx, weights, H, W, rc.options);
   else session = std::make_unique<stream::StreamSession>(ctx, weights, H, W, rc.options);
+  if (session) {
+    memory.activation_bytes = session->frame_graph().activation_bytes();
+    memory.naive_bytes = session->frame_graph().plan().naive_bytes;
+    memory.session_bytes = session->device_bytes();
+  }
   std::vector<float> img(size_t(3 * H * W));
   int64_t done = 0;
   auto last_print = Clock::now();
@@ -189,9 +198,18 @@ int bench_main(int argc, char** argv) {
   out["size"] = {{"height", H}, {"width", W}};
   std::vector<FrameStats> results;
   for (const auto& r : runs) {
-    results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet")));
+    GraphMemory memory;
+    results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet"), memory));
     print_table(r.mode, results.back(), size_t(frames));
     auto j = results.back().summary(size_t(frames));
+    if (memory.activation_bytes) {
+      std::printf("  frame graph activations %.1f MiB (%.1f MiB without lifetime reuse); session total %.1f MiB\n",
+                  double(memory.activation_bytes) / 1048576.0, double(memory.naive_bytes) / 1048576.0,
+                  double(memory.session_bytes) / 1048576.0);
+      j["frame_activation_bytes"] = memory.activation_bytes;
+      j["frame_activation_bytes_without_reuse"] = memory.naive_bytes;
+      j["session_device_bytes"] = memory.session_bytes;
+    }
     j["mode"] = r.mode;
     j["settings"] = {{"window", r.options.window}, {"refresh", r.options.refresh},
                      {"keyframe_stride", r.options.keyframe_stride}, {"dense_outputs", r.options.dense_outputs}};
