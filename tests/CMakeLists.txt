@@ -2,10 +2,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Shared test support: tensor comparison (no engine dependency) and golden files.
-add_library(longstream_test_compare STATIC support/compare.cpp)
-target_include_directories(longstream_test_compare PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(longstream_test_compare PUBLIC GTest::gtest PRIVATE longstream_warnings)
-target_compile_definitions(longstream_test_compare PUBLIC
+add_library(longstream_test_compare INTERFACE)
+target_include_directories(longstream_test_compare INTERFACE "${PROJECT_SOURCE_DIR}")
+target_link_libraries(longstream_test_compare INTERFACE GTest::gtest longstream_host)
+target_compile_definitions(longstream_test_compare INTERFACE
   LONGSTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LONGSTREAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_library(longstream_test_support STATIC support/golden.cpp)

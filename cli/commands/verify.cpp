@@ -8,6 +8,7 @@
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
 #include "cli/device_options.hpp"
+#include "engine/eval/tolerance.hpp"
 #include "engine/stream/procedures.hpp"
 #include "engine/weights/model_config.hpp"
 #include "engine/weights/weight_set.hpp"
@@ -15,29 +16,6 @@
 
 namespace longstream::cli {
 namespace {
-
-constexpr double kTolerance = 3e-5;  // ../shared/golden/README.md section 10
-
-struct Error {
-  double max_abs = 0, max_ref = 0;
-  size_t violations = 0;
-};
-
-Error compare(const std::vector<float>& got, const std::vector<float>& ref) {
-  Error e;
-  if (got.size() != ref.size()) {
-    e.violations = std::max(got.size(), ref.size());
-    e.max_abs = INFINITY;
-    return e;
-  }
-  for (float r : ref) e.max_ref = std::max(e.max_ref, double(std::fabs(r)));
-  for (size_t i = 0; i < ref.size(); ++i) {
-    double d = std::fabs(double(got[i]) - double(ref[i]));
-    if (!(d <= kTolerance * e.max_ref + kTolerance * std::fabs(double(ref[i])))) ++e.violations;
-    if (!(d <= e.max_abs)) e.max_abs = std::isnan(d) ? INFINITY : d;
-  }
-  return e;
-}
 
 // An integer setting `key=N` in the procedure's recorded official call, if present.
 int64_t recorded_setting(const std::string& call, const std::string& key, int64_t fallback) {
@@ -103,10 +81,10 @@ int run_verify(int argc, char** argv) {
     for (const auto& [name, got] : out) {
       const std::string key = proc + "/" + name;
       if (!io.has(key)) continue;
-      Error e = compare(got, io.to_f32(key));
-      bool ok = e.violations == 0;
+      auto e = eval::compare_within(got, io.to_f32(key));
+      bool ok = e.ok();
       all_ok = all_ok && ok;
-      std::printf("%-40s %12.3g %12.3g  %s\n", key.c_str(), e.max_abs, e.max_ref > 0 ? e.max_abs / e.max_ref : e.max_abs,
+      std::printf("%-40s %12.3g %12.3g  %s\n", key.c_str(), e.max_abs_err, e.max_rel_err,
                   ok ? "ok" : (f16 ? "above" : "FAIL"));
       if (args.has("--dump")) {
         std::vector<int64_t> dims = io.tensor(key).shape;

@@ -1,28 +1,23 @@
 #pragma once
-// Tensor comparison with the golden tolerance form |x - ref| <= a*max|ref| + r*|ref|
-// (../shared/golden/README.md section 10: a = r = 3e-5 for float32).
-#include <cstddef>
+// Tensor comparison for tests: the engine's golden-tolerance check (engine/eval/tolerance.hpp)
+// plus a gtest macro that prints the worst element.
 #include <span>
-#include <string>
+
+#include "engine/eval/tolerance.hpp"
 
 namespace longstream::testing {
 
-struct CompareResult {
-  double max_abs_err = 0;     // max |x - ref|
-  double max_abs_ref = 0;     // max |ref|
-  double max_rel_err = 0;     // max |x - ref| / max|ref|
-  size_t worst_index = 0;
-  size_t violations = 0;      // elements outside the bound (NaN counts)
-  bool ok() const { return violations == 0; }
-  std::string describe(const std::string& label) const;
-};
+using CompareResult = eval::ToleranceResult;
+constexpr double kGoldenTol = eval::kGoldenTolerance;
 
-constexpr double kGoldenTol = 3e-5;
-
-CompareResult compare(std::span<const float> actual, std::span<const float> ref,
-                      double abs_coef = kGoldenTol, double rel_coef = kGoldenTol);
-CompareResult compare(std::span<const double> actual, std::span<const double> ref,
-                      double abs_coef, double rel_coef);
+inline CompareResult compare(std::span<const float> actual, std::span<const float> ref, double abs_coef = kGoldenTol,
+                             double rel_coef = kGoldenTol) {
+  return eval::compare_within(actual, ref, abs_coef, rel_coef);
+}
+inline CompareResult compare(std::span<const double> actual, std::span<const double> ref, double abs_coef,
+                             double rel_coef) {
+  return eval::compare_within(actual, ref, abs_coef, rel_coef);
+}
 
 }  // namespace longstream::testing
 

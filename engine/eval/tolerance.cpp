@@ -1,11 +1,11 @@
-#include "tests/support/compare.hpp"
+#include "engine/eval/tolerance.hpp"
 
 #include <cmath>
 #include <sstream>
 
-namespace longstream::testing {
+namespace longstream::eval {
 
-std::string CompareResult::describe(const std::string& label) const {
+std::string ToleranceResult::describe(const std::string& label) const {
   std::ostringstream out;
   out << label << ": " << violations << " elements out of tolerance; max abs err " << max_abs_err
       << " (max |ref| " << max_abs_ref << ", rel " << max_rel_err << ") at index " << worst_index;
@@ -13,9 +13,9 @@ std::string CompareResult::describe(const std::string& label) const {
 }
 
 template <typename T>
-static CompareResult compare_impl(std::span<const T> actual, std::span<const T> ref,
+static ToleranceResult compare_impl(std::span<const T> actual, std::span<const T> ref,
                                   double abs_coef, double rel_coef) {
-  CompareResult r;
+  ToleranceResult r;
   if (actual.size() != ref.size()) {
     r.violations = actual.size() > ref.size() ? actual.size() : ref.size();
     r.max_abs_err = INFINITY;
@@ -35,11 +35,11 @@ static CompareResult compare_impl(std::span<const T> actual, std::span<const T> 
   return r;
 }
 
-CompareResult compare(std::span<const float> a, std::span<const float> b, double ac, double rc) {
+ToleranceResult compare_within(std::span<const float> a, std::span<const float> b, double ac, double rc) {
   return compare_impl(a, b, ac, rc);
 }
-CompareResult compare(std::span<const double> a, std::span<const double> b, double ac, double rc) {
+ToleranceResult compare_within(std::span<const double> a, std::span<const double> b, double ac, double rc) {
   return compare_impl(a, b, ac, rc);
 }
 
-}  // namespace longstream::testing
+}  // namespace longstream::eval
