@@ -58,7 +58,7 @@ void gemm_cases(PerfRunner& runner) {
                         {407, 4096, 1024, "ViT/aggregator fc1 at 518x154"},
                         {407, 1024, 4096, "fc2"},
                         {407, 3072, 1024, "qkv"}};
-  for (const char* strategy : {"regblock", "tiled"}) {
+  for (const char* strategy : {"regblock", "regblock-nosubgroups", "tiled"}) {
     setenv("LONGSTREAM_GEMM", strategy, 1);
     for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
       for (const auto& c : cases) {

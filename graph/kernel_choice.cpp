@@ -12,6 +12,7 @@ GemmStrategy gemm_strategy(const vk::Device& device) {
   if (const char* env = std::getenv("LONGSTREAM_GEMM")) {
     std::string v = env;
     if (v == "regblock") return GemmStrategy::RegisterBlocked;
+    if (v == "regblock-nosubgroups") return GemmStrategy::RegisterBlockedNoSubgroups;
     if (v == "tiled") return GemmStrategy::SharedTiled;
   }
   return device.is_cpu() ? GemmStrategy::RegisterBlocked : GemmStrategy::SharedTiled;

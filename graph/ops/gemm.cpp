@@ -1,10 +1,37 @@
 #include "graph/ops/gemm.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "graph/kernel_choice.hpp"
+#include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
+
+namespace {
+
+// Lanes sharing a register-blocked tile: the subgroup size, where shuffles exist and the
+// size is fixed for the pipeline; 1 (no subgroup operations) otherwise.
+uint32_t tile_lanes(const vk::Device& device) {
+  const auto& c = device.caps();
+  const bool shuffles = device.use_subgroups() && (c.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
+  const bool fixed = c.subgroup_size_control || c.min_subgroup_size == c.max_subgroup_size;
+  const bool fits = c.subgroup_size >= 2 && c.subgroup_size <= 64 && (c.subgroup_size & (c.subgroup_size - 1)) == 0;
+  return shuffles && fixed && fits ? c.subgroup_size : 1;
+}
+
+// Columns per lane: the most (up to 4) whose padding of N to whole tiles stays within
+// 10% of the least padding any choice gives (N = 7 takes 1, N = 24 with 8 lanes 3).
+uint32_t columns_per_lane(uint64_t N, uint32_t lanes) {
+  auto padded = [&](uint32_t tn) { return (N + lanes * tn - 1) / (lanes * tn) * (lanes * tn); };
+  uint64_t least = padded(1);
+  for (uint32_t tn = 2; tn <= 4; ++tn) least = std::min(least, padded(tn));
+  for (uint32_t tn = 4; tn > 1; --tn)
+    if (padded(tn) * 10 <= least * 11) return tn;
+  return 1;
+}
+
+}  // namespace
 
 void gemm(Graph& g, const GemmArgs& a) {
   if (a.x.dtype != DType::F32 || a.y.dtype != DType::F32) throw std::invalid_argument(a.label + ": activations are f32");
@@ -15,23 +42,38 @@ void gemm(Graph& g, const GemmArgs& a) {
   const uint64_t M = static_cast<uint64_t>(a.M), N = static_cast<uint64_t>(a.N);
   const int64_t x_ld = a.x_ld ? a.x_ld : a.K;
   const int64_t y_ld = a.y_ld ? a.y_ld : a.N;
-  // Vector loads along K need 4 consecutive, 16-byte aligned elements.
-  const int64_t run = a.conv ? a.cin : x_ld;
-  const bool vec4 = a.K % 4 == 0 && run % 4 == 0 && a.x.offset % 16 == 0 && a.w.offset % 16 == 0;
   const uint32_t epilogue = static_cast<uint32_t>(a.epilogue);
-  const std::string suffix = a.w.dtype == DType::F16 ? "_f16w" : "";
+  const bool f16 = a.w.dtype == DType::F16;
+  const std::string suffix = f16 ? "_f16w" : "";
 
   Node node;
   node.label = a.label;
   const uint32_t x_mode = a.conv ? 1 : 0, relu = a.relu_x ? 1 : 0, out_mode = a.shuffle ? 1 : 0;
-  if (gemm_strategy(g.device()) == GemmStrategy::RegisterBlocked) {
-    const uint32_t wg = 64, tm = 4, tn = 8;
-    node.pipeline = {"linear_regblock" + suffix, {wg, tm, tn, epilogue, vec4 ? 1u : 0u, 0, 0, 0, x_mode, relu, out_mode}};
-    split_groups(((M + tm - 1) / tm) * ((N + tn - 1) / tn), wg, node.groups);
+  const GemmStrategy strategy = gemm_strategy(g.device());
+  if (strategy != GemmStrategy::SharedTiled) {
+    // Tile shape measured on lavapipe (docs/performance.md): a subgroup owns 24 rows x
+    // (lanes * tn) columns; fewer rows when M is small.
+    const uint32_t lanes = strategy == GemmStrategy::RegisterBlocked ? tile_lanes(g.device()) : 1;
+    const uint32_t wg = 64;
+    uint32_t bm = lanes > 1 ? 24 : 8, xr = lanes > 1 ? 2 : 1;
+    if (M < bm) {
+      bm = static_cast<uint32_t>(M);
+      if (bm % xr) xr = 1;
+    }
+    const uint32_t tn = columns_per_lane(N, lanes);
+    // 64-bit loads: pairs of consecutive k of x (rows, or conv pixels' channels) and of W
+    // (quads for f16 W), so K, the x row stride (or Cin) and both base offsets must allow them.
+    const int64_t run = a.conv ? a.cin : x_ld;
+    const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0;
+    node.pipeline = {"linear_regblock" + suffix + (lanes > 1 ? "" : "_nosg"),
+                     {wg, bm, tn, epilogue, wide ? 1u : 0u, lanes, xr, 0, x_mode, relu, out_mode}};
+    if (lanes > 1 && g.device().caps().subgroup_size_control) node.pipeline.required_subgroup_size = lanes;
+    const uint64_t tiles = ((M + bm - 1) / bm) * ((N + lanes * tn - 1) / (lanes * tn));
+    split_groups(tiles * lanes, wg, node.groups);
   } else {
     const uint32_t tm = 4, tn = 4, bm = 64, bn = 64, bk = 16;
     node.pipeline = {"linear_tiled" + suffix,
-                     {(bm / tm) * (bn / tn), tm, tn, epilogue, vec4 ? 1u : 0u, bm, bn, bk, x_mode, relu, out_mode}};
+                     {(bm / tm) * (bn / tn), tm, tn, epilogue, 0, bm, bn, bk, x_mode, relu, out_mode}};
     split_groups(((M + bm - 1) / bm) * ((N + bn - 1) / bn) * 256, 256, node.groups);
   }
   const Tensor& none = a.x;  // stands in for absent optional pointers (never read)

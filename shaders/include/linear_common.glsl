@@ -7,7 +7,6 @@
 //   OUT_MODE 1: pixel shuffle for a transposed conv with kernel = stride s:
 //             n = (a*s + b)*Cout + o of input pixel m = (i, j) -> out pixel (s*i + a, s*j + b), channel o
 layout(constant_id = 3) const uint EPILOGUE = 0;  // see store_output
-layout(constant_id = 4) const bool VEC4 = false;  // K, ldx (or Cin) multiples of 4, 16-byte aligned rows
 layout(constant_id = 8) const uint X_MODE = 0;
 layout(constant_id = 9) const bool X_RELU = false;  // relu(x) on load (residual conv units)
 layout(constant_id = 10) const uint OUT_MODE = 0;
@@ -24,10 +23,8 @@ layout(push_constant) uniform LinearParams {
 
 #ifdef WEIGHT_F16
 float load_w(uint i) { return float(Halfs(p.w).v[i]); }
-vec4 load_w4(uint i) { return vec4(Halfs4(p.w).v[i >> 2]); }
 #else
 float load_w(uint i) { return Floats(p.w).v[i]; }
-vec4 load_w4(uint i) { return Floats4(p.w).v[i >> 2]; }
 #endif
 
 // Input pixel element index for implicit im2col, or -1 for zero padding.
@@ -49,18 +46,6 @@ float load_x(uint m, uint k) {
     v = at < 0 ? 0.0 : Floats(p.x).v[at];
   }
   return X_RELU ? max(v, 0.0) : v;
-}
-
-// Four consecutive k starting at a multiple of 4 (VEC4 only).
-vec4 load_x4(uint m, uint k) {
-  vec4 v;
-  if (X_MODE == 0) {
-    v = Floats4(p.x).v[(m * p.ldx + k) >> 2];
-  } else {
-    int at = conv_source(m, k);
-    v = at < 0 ? vec4(0.0) : Floats4(p.x).v[uint(at) >> 2];
-  }
-  return X_RELU ? max(v, vec4(0.0)) : v;
 }
 
 // EPILOGUE: 0 acc+b | 1 gelu(acc+b) | 2 res + gamma*(acc+b) | 3 res + (acc+b)
