@@ -14,6 +14,8 @@ function(longstream_embed_shaders target shader_dir)
   set(generated_sources "")
   set(table_entries "")
   set(extern_decls "")
+  # Variant lines are read at configure time: editing a shader re-runs the configure step.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${shader_sources})
   foreach(src IN LISTS shader_sources)
     get_filename_component(stem "${src}" NAME_WE)
     set(variants "${stem}|")

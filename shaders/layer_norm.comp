@@ -3,8 +3,14 @@
 //   MODE 0: y = (x - mean) * rstd [* gamma + beta]
 //   MODE 1: AdaLN modulation, y = gate * (LN0(x) * (1 + scale) + shift) + x, with
 //           (shift | scale | gate) the row of `mod` ([rows, 3C]) and LN0 without affine.
+// variant: subgroup USE_SUBGROUP=1
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#ifdef USE_SUBGROUP
+// One subgroup per row: the workgroup is exactly one subgroup (the host requires that
+// subgroup size), so the reductions need no shared memory and no barriers.
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#endif
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint MODE = 0;
@@ -16,6 +22,9 @@ layout(push_constant) uniform Params {
   float eps;
 } p;
 
+#ifdef USE_SUBGROUP
+float workgroup_sum(float v) { return subgroupAdd(v); }
+#else
 shared float partial[gl_WorkGroupSize.x];
 
 float workgroup_sum(float v) {
@@ -30,6 +39,7 @@ float workgroup_sum(float v) {
   barrier();
   return total;
 }
+#endif
 
 void main() {
   uint row = flat_workgroup();

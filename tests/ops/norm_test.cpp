@@ -1,6 +1,7 @@
 // LayerNorm (affine or not, both epsilons), AdaLN modulation, per-head QK-norm and 2D
 // RoPE against the C++ reference.
 #include <cmath>
+#include <cstdlib>
 
 #include "graph/ops/linear.hpp"
 #include "graph/ops/norm.hpp"
@@ -21,10 +22,21 @@ struct NormCase {
 // 1-sized edges, sizes below / not multiple of the 64-wide workgroup, model widths.
 const NormCase kNormCases[] = {{1, 1}, {1, 7}, {3, 63}, {5, 65}, {17, 128}, {9, 1024}, {4, 2048}};
 
-class LayerNormTest : public DeviceTest, public ::testing::WithParamInterface<NormCase> {};
+// Both reduction paths: one subgroup per row, and the shared-memory workgroup.
+class LayerNormTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<NormCase, bool>> {
+ protected:
+  void SetUp() override {
+    DeviceTest::SetUp();
+    if (!std::get<1>(GetParam())) setenv("LONGSTREAM_NO_SUBGROUPS", "1", 1);
+  }
+  void TearDown() override {
+    unsetenv("LONGSTREAM_NO_SUBGROUPS");
+    DeviceTest::TearDown();
+  }
+};
 
 TEST_P(LayerNormTest, AffineAndPlainAtBothEpsilons) {
-  auto [R, C] = GetParam();
+  auto [R, C] = std::get<0>(GetParam());
   auto x = random_values(size_t(R * C), 1, 2.0f);
   for (size_t i = 0; i < x.size(); ++i) x[i] += 0.5f;  // non-zero mean
   auto gamma = random_values(size_t(C), 2), beta = random_values(size_t(C), 3);
@@ -38,7 +50,7 @@ TEST_P(LayerNormTest, AffineAndPlainAtBothEpsilons) {
 }
 
 TEST_P(LayerNormTest, AdaLnModulation) {
-  auto [R, C] = GetParam();
+  auto [R, C] = std::get<0>(GetParam());
   auto g = random_values(size_t(R * C), 4), cond = random_values(size_t(R * C), 5);
   auto w = random_values(size_t(3 * C * C), 6, 1.0f / std::sqrt(float(C))), b = random_values(size_t(3 * C), 7, 0.1f);
   OpRun run(ctx());
@@ -50,9 +62,12 @@ TEST_P(LayerNormTest, AdaLnModulation) {
   EXPECT_TENSOR_NEAR(out[0], reference::adaln_modulate(g, cond, w, b, R, C), tol, tol, "adaln");
 }
 
-INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormTest, ::testing::ValuesIn(kNormCases), [](const auto& info) {
-  return std::to_string(info.param.rows) + "x" + std::to_string(info.param.C);
-});
+INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormTest, ::testing::Combine(::testing::ValuesIn(kNormCases), ::testing::Bool()),
+                         [](const auto& info) {
+                           const auto& c = std::get<0>(info.param);
+                           return std::to_string(c.rows) + "x" + std::to_string(c.C) +
+                                  (std::get<1>(info.param) ? "_subgroup" : "_shared");
+                         });
 
 struct HeadCase {
   int64_t tokens, heads, head_dim, period, max_pos;
