@@ -1,9 +1,52 @@
+// Attention throughput of the aggregator's cached-frame attention at 518x154: 407 queries
+// (one frame of 37x11 patches) over 407*K keys (K frames of a KV cache, read through a
+// key table over the whole cache), 16 heads, head dim 64, no mask; for every kernel.
+// GFLOP/s counts 4 * Nq * Nk * C (the QK^T and PV products, C = heads * head_dim).
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <vector>
 
 #include "benchmarks/perf_cases.hpp"
+#include "graph/ops/attention.hpp"
 
 namespace longstream::bench {
 
-void attention_cases(PerfRunner&) { std::printf("attention: not built yet\n"); }
+void attention_cases(PerfRunner& runner) {
+  std::printf("attention, 407 queries x 407*K keys, 16 heads, head dim 64 (key table over the cache):\n");
+  const int64_t queries = 407, heads = 16, head_dim = 64, width = heads * head_dim;
+  for (int64_t frames : {1, 10, 48}) {
+    const int64_t keys = queries * frames;
+    // A fixed pattern of small values: scores stay moderate, the softmax rescales now and then.
+    std::vector<float> pattern(size_t(keys * width));
+    for (size_t i = 0; i < pattern.size(); ++i) pattern[i] = float(int((i * 2654435761u) % 1999) - 999) * 1e-3f;
+    graph::DeviceTensor k(runner.ctx(), graph::Shape{keys, width}, graph::DType::F32, "k");
+    graph::DeviceTensor v(runner.ctx(), graph::Shape{keys, width}, graph::DType::F32, "v");
+    k.upload(runner.ctx(), pattern);
+    v.upload(runner.ctx(), pattern);
+    for (const char* variant : {"simple", "tiled", "tiled-nosubgroups"}) {
+      setenv("LONGSTREAM_ATTENTION", variant, 1);
+      char label[160];
+      std::snprintf(label, sizeof label, "%s K=%ld (%ld keys)", variant, long(frames), long(keys));
+      // One timed run for the long cases on slow devices is enough: each is seconds.
+      runner.measure(
+          label,
+          [&](graph::Graph& g) {
+            graph::ops::AttentionArgs a;
+            a.q = g.input("q", graph::Shape{queries, width});
+            a.k = g.external(k);
+            a.v = g.external(v);
+            a.queries = queries;
+            a.heads = heads;
+            a.head_dim = head_dim;
+            a.kv_rows = keys;
+            a.key_table = g.constant_u32("keys", graph::ops::key_table({{0u, uint32_t(keys)}}));
+            graph::ops::attention(g, a);
+          },
+          frames > 1 ? 1 : 0);
+    }
+    unsetenv("LONGSTREAM_ATTENTION");
+  }
+}
 
 }  // namespace longstream::bench

@@ -12,7 +12,7 @@
 
 namespace longstream::bench {
 
-void PerfRunner::measure(const std::string& label, const std::function<void(graph::Graph&)>& build) {
+void PerfRunner::measure(const std::string& label, const std::function<void(graph::Graph&)>& build, int reps) {
   graph::Graph g(ctx_.device());
   build(g);
   double flops = 0, bytes = 0;
@@ -22,7 +22,7 @@ void PerfRunner::measure(const std::string& label, const std::function<void(grap
   }
   graph::CompiledGraph compiled(ctx_, std::move(g), {.timestamps = true});
   double best = 1e30;
-  for (int r = 0; r < reps_; ++r) {
+  for (int r = 0; r < (reps > 0 ? reps : reps_); ++r) {
     auto t0 = std::chrono::steady_clock::now();
     compiled.run();
     double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

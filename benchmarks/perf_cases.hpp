@@ -12,9 +12,9 @@ class PerfRunner {
  public:
   PerfRunner(vk::Context& ctx, int reps) : ctx_(ctx), reps_(reps) {}
   vk::Context& ctx() { return ctx_; }
-  // Builds a graph with `build`, runs it reps times and prints the best GPU time with
-  // GFLOP/s and GB/s from the graph's op counts.
-  void measure(const std::string& label, const std::function<void(graph::Graph&)>& build);
+  // Builds a graph with `build`, runs it `reps` times (0: the runner's count) and prints
+  // the best GPU time with GFLOP/s and GB/s from the graph's op counts.
+  void measure(const std::string& label, const std::function<void(graph::Graph&)>& build, int reps = 0);
 
  private:
   vk::Context& ctx_;

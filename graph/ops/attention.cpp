@@ -1,11 +1,40 @@
 #include "graph/ops/attention.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "graph/kernel_choice.hpp"
+#include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
+
+namespace {
+
+enum class AttentionKernel { Simple, Tiled, TiledNoSubgroups };
+
+bool has_shuffles(const vk::Device& device) {
+  return device.use_subgroups() && (device.caps().subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
+}
+
+// attention.comp (one invocation per query) on CPU devices; attention_tiled.comp
+// (workgroup per query block, K/V tiles in shared memory) on GPUs. Override with
+// LONGSTREAM_ATTENTION=simple|tiled|tiled-nosubgroups.
+AttentionKernel attention_kernel(const vk::Device& device) {
+  AttentionKernel k = device.is_cpu() ? AttentionKernel::Simple : AttentionKernel::Tiled;
+  if (const char* env = std::getenv("LONGSTREAM_ATTENTION")) {
+    const std::string v = env;
+    if (v == "simple") k = AttentionKernel::Simple;
+    if (v == "tiled") k = AttentionKernel::Tiled;
+    if (v == "tiled-nosubgroups") k = AttentionKernel::TiledNoSubgroups;
+  }
+  if (k == AttentionKernel::Tiled && !has_shuffles(device)) k = AttentionKernel::TiledNoSubgroups;
+  return k;
+}
+
+}  // namespace
 
 std::vector<uint32_t> key_table(const std::vector<std::pair<uint32_t, uint32_t>>& ranges) {
   if (ranges.size() > kMaxKeyRanges) throw std::invalid_argument("key table: too many ranges");
@@ -31,7 +60,27 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
   if (a.mask == AttentionMask::FrameTable && !a.visible.valid()) throw std::invalid_argument("attention: needs a visibility table");
   Node node;
   node.label = "attention";
-  node.pipeline = {"attention", {64, static_cast<uint32_t>(D), static_cast<uint32_t>(a.mask)}};
+  const uint32_t d = static_cast<uint32_t>(D), mask = static_cast<uint32_t>(a.mask);
+  const AttentionKernel kernel = attention_kernel(g.device());
+  if (kernel == AttentionKernel::Simple) {
+    node.pipeline = {"attention", {64, d, mask}};
+    split_groups(static_cast<uint64_t>(a.queries * a.heads), 64, node.groups);
+  } else {
+    // T invocations per query (a power of 2 up to 8 that leaves each a whole number of
+    // vec4s and fits a subgroup), 128 per workgroup; the K and V tiles take at most half
+    // the shared memory, at most 32 keys (8 with T = 1, whose unrolled tile loop would
+    // otherwise be huge: it is the fallback for GPUs without subgroup shuffles).
+    const auto& caps = g.device().caps();
+    uint32_t t = 1;
+    if (kernel == AttentionKernel::Tiled)
+      while (t < 8 && (d / 4) % (2 * t) == 0 && 2 * t <= caps.min_subgroup_size) t *= 2;
+    const uint32_t wg = t == 1 ? 64 : 128, bq = wg / t;
+    const uint64_t shared_budget = std::min<uint64_t>(caps.max_shared_memory, 32768) / 2;
+    const uint32_t bk = static_cast<uint32_t>(std::clamp<uint64_t>(shared_budget / (8 * D + 4), 1, t == 1 ? 8 : 32));
+    node.pipeline = {kernel == AttentionKernel::Tiled ? "attention_tiled" : "attention_tiled_nosg", {wg, d, mask, bq, bk, t}};
+    const uint64_t blocks = (static_cast<uint64_t>(a.queries) + bq - 1) / bq;
+    split_groups(blocks * static_cast<uint64_t>(a.heads) * wg, wg, node.groups);
+  }
   node.addresses = {a.q, a.k, a.v, out, table, a.visible.valid() ? a.visible : table};
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
   node.scalar(u(a.queries)).scalar(u(a.heads)).scalar(u(q_ld)).scalar(u(kv_ld)).scalar(u(out_ld));
@@ -45,7 +94,7 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
   if (a.visible.valid()) node.reads.push_back(a.visible);
   node.writes = {os};
   node.flops = 4.0 * double(a.queries) * double(a.kv_rows) * double(width);
-  split_groups(static_cast<uint64_t>(a.queries * a.heads), 64, node.groups);
+  node.bytes_moved = double(qs.bytes() + ks.bytes() + vs.bytes() + os.bytes());
   g.add(std::move(node));
   return out;
 }

@@ -1,6 +1,11 @@
 // Attention: every mask kind, key tables over wrapped rings, all-masked rows, head dims
-// 16/32/64/128, 1 to several thousand keys.
+// 4/16/32/64/128, 1 to several thousand keys; for each kernel: the portable one
+// (attention.comp) and the GPU one with K/V tiles in shared memory (attention_tiled.comp),
+// with and without subgroup shuffles, forced by LONGSTREAM_ATTENTION.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include "graph/ops/attention.hpp"
 #include "tests/ops/op_harness.hpp"
@@ -16,6 +21,24 @@ struct AttnCase {
   int64_t queries, keys, heads, head_dim, per_frame;
   ops::AttentionMask mask;
   int64_t window;
+  int64_t q_frame_offset = 0;  // block-causal / window: frame of the first query
+};
+
+const char* const kVariants[] = {"simple", "tiled", "tiled-nosubgroups"};
+
+std::string test_name(std::string s) {
+  std::replace(s.begin(), s.end(), '-', '_');
+  return s;
+}
+
+// Forces one attention kernel for the duration of a test.
+class AttentionVariantTest : public DeviceTest {
+ protected:
+  void use_variant(const char* variant) { setenv("LONGSTREAM_ATTENTION", variant, 1); }
+  void TearDown() override {
+    unsetenv("LONGSTREAM_ATTENTION");
+    DeviceTest::TearDown();
+  }
 };
 
 const AttnCase kCases[] = {
@@ -29,12 +52,15 @@ const AttnCase kCases[] = {
     {9, 9, 16, 128, 1, ops::AttentionMask::FrameTable, 0},
     {413, 2065, 4, 64, 413, ops::AttentionMask::None, 0},
     {33, 4100, 2, 64, 33, ops::AttentionMask::None, 0},
+    {40, 120, 3, 32, 20, ops::AttentionMask::BlockCausal, 0, 4},  // queries are frames 4, 5 of 0..5
+    {60, 200, 2, 64, 20, ops::AttentionMask::Window, 2, 7},       // frames 7..9 over 0..9, window 2
 };
 
 reference::AttentionMask reference_mask(const AttnCase& c, const std::vector<uint32_t>& table) {
   reference::AttentionMask m;
   m.tokens_per_frame = size_t(c.per_frame);
   m.window = size_t(c.window);
+  m.query_frame_offset = size_t(c.q_frame_offset);
   switch (c.mask) {
     case ops::AttentionMask::None: m.kind = reference::MaskKind::none; break;
     case ops::AttentionMask::BlockCausal: m.kind = reference::MaskKind::block_causal; break;
@@ -48,10 +74,12 @@ reference::AttentionMask reference_mask(const AttnCase& c, const std::vector<uin
   return m;
 }
 
-class AttentionTest : public DeviceTest, public ::testing::WithParamInterface<AttnCase> {};
+class AttentionTest : public AttentionVariantTest,
+                      public ::testing::WithParamInterface<std::tuple<AttnCase, const char*>> {};
 
 TEST_P(AttentionTest, MatchesReference) {
-  auto c = GetParam();
+  auto [c, variant] = GetParam();
+  use_variant(variant);
   const int64_t W = c.heads * c.head_dim;
   auto q = random_values(size_t(c.queries * W), 1), k = random_values(size_t(c.keys * W), 2),
        v = random_values(size_t(c.keys * W), 3);
@@ -72,6 +100,7 @@ TEST_P(AttentionTest, MatchesReference) {
   a.mask = c.mask;
   a.q_per_frame = a.k_per_frame = c.per_frame;
   a.window = c.window;
+  a.q_frame_offset = c.q_frame_offset;
   if (c.mask == ops::AttentionMask::FrameTable) {
     a.visible = run.graph().constant_u32("visible", table);
     a.visible_cols = kf;
@@ -86,15 +115,21 @@ TEST_P(AttentionTest, MatchesReference) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::ValuesIn(kCases), [](const auto& info) {
-  const auto& c = info.param;
-  return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) + "h_" +
-         std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask));
-});
+INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::Combine(::testing::ValuesIn(kCases), ::testing::ValuesIn(kVariants)),
+                         [](const auto& info) {
+                           const auto& c = std::get<0>(info.param);
+                           return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
+                                  "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
+                                  (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" +
+                                  test_name(std::get<1>(info.param));
+                         });
 
 // A KV ring: anchor frame at rows [0, P), a wrapped ring of recent frames read in two
 // pieces, with per-run (params) ranges that change between runs of one recording.
-TEST_F(DeviceTest, AttentionOverWrappedKvRingWithPerRunRanges) {
+class AttentionRingTest : public AttentionVariantTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(AttentionRingTest, WrappedKvRingWithPerRunRanges) {
+  use_variant(GetParam());
   const int64_t P = 7, slots = 6, heads = 2, D = 16, Wd = heads * D, rows = P * slots;
   auto q = random_values(size_t(P * Wd), 4), k = random_values(size_t(rows * Wd), 5), v = random_values(size_t(rows * Wd), 6);
   graph::Graph g(ctx().device());
@@ -129,6 +164,9 @@ TEST_F(DeviceTest, AttentionOverWrappedKvRingWithPerRunRanges) {
     EXPECT_TENSOR_NEAR(compiled.read("out"), ref, 1e-5, 2e-6, "ring attention");
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Variants, AttentionRingTest, ::testing::ValuesIn(kVariants),
+                         [](const auto& info) { return test_name(info.param); });
 
 }  // namespace
 }  // namespace longstream::testing
