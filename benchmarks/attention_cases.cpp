@@ -24,7 +24,7 @@ void attention_cases(PerfRunner& runner) {
     graph::DeviceTensor v(runner.ctx(), graph::Shape{keys, width}, graph::DType::F32, "v");
     k.upload(runner.ctx(), pattern);
     v.upload(runner.ctx(), pattern);
-    for (const char* variant : {"simple", "tiled", "tiled-nosubgroups"}) {
+    for (const char* variant : {"lanes", "simple", "tiled", "tiled-nosubgroups"}) {
       setenv("LONGSTREAM_ATTENTION", variant, 1);
       char label[160];
       std::snprintf(label, sizeof label, "%s K=%ld (%ld keys)", variant, long(frames), long(keys));

@@ -13,22 +13,33 @@ namespace longstream::graph::ops {
 
 namespace {
 
-enum class AttentionKernel { Simple, Tiled, TiledNoSubgroups };
+enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups };
 
 bool has_shuffles(const vk::Device& device) {
   return device.use_subgroups() && (device.caps().subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
 }
 
-// attention.comp (one invocation per query) on CPU devices; attention_tiled.comp
-// (workgroup per query block, K/V tiles in shared memory) on GPUs. Override with
-// LONGSTREAM_ATTENTION=simple|tiled|tiled-nosubgroups.
-AttentionKernel attention_kernel(const vk::Device& device) {
-  AttentionKernel k = device.is_cpu() ? AttentionKernel::Simple : AttentionKernel::Tiled;
+// attention_lanes.comp (K/V rows shared by the lanes of a subgroup) on CPU devices;
+// attention_tiled.comp (workgroup per query block, K/V tiles in shared memory) on GPUs;
+// attention.comp (one invocation per query) where neither applies. Override with
+// LONGSTREAM_ATTENTION=simple|lanes|tiled|tiled-nosubgroups.
+AttentionKernel attention_kernel(const vk::Device& device, const AttentionArgs& a, int64_t kv_ld) {
+  AttentionKernel k = device.is_cpu() ? AttentionKernel::Lanes : AttentionKernel::Tiled;
   if (const char* env = std::getenv("LONGSTREAM_ATTENTION")) {
     const std::string v = env;
     if (v == "simple") k = AttentionKernel::Simple;
+    if (v == "lanes") k = AttentionKernel::Lanes;
     if (v == "tiled") k = AttentionKernel::Tiled;
     if (v == "tiled-nosubgroups") k = AttentionKernel::TiledNoSubgroups;
+  }
+  if (k == AttentionKernel::Lanes) {
+    // Each lane loads head_dim / lanes of a row as 64-bit pairs, at a fixed subgroup size.
+    const auto& c = device.caps();
+    const uint32_t lanes = c.subgroup_size;
+    const bool fixed = c.subgroup_size_control || c.min_subgroup_size == c.max_subgroup_size;
+    const bool fits = lanes >= 2 && lanes <= 64 && a.head_dim % (2 * lanes) == 0 && kv_ld % 2 == 0 &&
+                      a.k.offset % 8 == 0 && a.v.offset % 8 == 0;
+    if (!has_shuffles(device) || !fixed || !fits) k = AttentionKernel::Simple;
   }
   if (k == AttentionKernel::Tiled && !has_shuffles(device)) k = AttentionKernel::TiledNoSubgroups;
   return k;
@@ -61,10 +72,21 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
   Node node;
   node.label = "attention";
   const uint32_t d = static_cast<uint32_t>(D), mask = static_cast<uint32_t>(a.mask);
-  const AttentionKernel kernel = attention_kernel(g.device());
+  const AttentionKernel kernel = attention_kernel(g.device(), a, kv_ld);
   if (kernel == AttentionKernel::Simple) {
     node.pipeline = {"attention", {64, d, mask}};
     split_groups(static_cast<uint64_t>(a.queries * a.heads), 64, node.groups);
+  } else if (kernel == AttentionKernel::Lanes) {
+    // Queries per lane: more share each K/V load (at 407 x 19536 keys, d 64: 1 -> 9, 2 -> 14,
+    // 4 -> 26, 8 -> 35 GFLOP/s on lavapipe) but the per-lane q and output arrays
+    // (2 * ql * head_dim floats) make pipelines slower to build (d 64: ~0.5 s at 2, ~2 s at
+    // 4, ~5 s at 8); 512 floats is the compromise. Blocks of 8 keys.
+    const uint32_t lanes = g.device().caps().subgroup_size, wg = 64, kb = 8;
+    const uint32_t ql = static_cast<uint32_t>(std::clamp<int64_t>(256 / D, 1, 8));
+    node.pipeline = {"attention_lanes", {wg, d, mask, lanes, ql, kb}};
+    if (g.device().caps().subgroup_size_control) node.pipeline.required_subgroup_size = lanes;
+    const uint64_t blocks = (static_cast<uint64_t>(a.queries) + lanes * ql - 1) / (lanes * ql);
+    split_groups(blocks * static_cast<uint64_t>(a.heads) * lanes, wg, node.groups);
   } else {
     // T invocations per query (a power of 2 up to 8 that leaves each a whole number of
     // vec4s and fits a subgroup), 128 per workgroup; the K and V tiles take at most half

@@ -1,7 +1,9 @@
 // Attention: every mask kind, key tables over wrapped rings, all-masked rows, head dims
-// 4/16/32/64/128, 1 to several thousand keys; for each kernel: the portable one
-// (attention.comp) and the GPU one with K/V tiles in shared memory (attention_tiled.comp),
-// with and without subgroup shuffles, forced by LONGSTREAM_ATTENTION.
+// 4/16/32/64/128, 1 to several thousand keys; for each kernel, forced by
+// LONGSTREAM_ATTENTION: the portable one (attention.comp), the CPU one sharing K/V rows
+// over subgroup lanes (attention_lanes.comp; head dim 4 falls back to the portable one)
+// and the GPU one with K/V tiles in shared memory (attention_tiled.comp), with and
+// without subgroup shuffles.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -24,7 +26,7 @@ struct AttnCase {
   int64_t q_frame_offset = 0;  // block-causal / window: frame of the first query
 };
 
-const char* const kVariants[] = {"simple", "tiled", "tiled-nosubgroups"};
+const char* const kVariants[] = {"simple", "lanes", "tiled", "tiled-nosubgroups"};
 
 std::string test_name(std::string s) {
   std::replace(s.begin(), s.end(), '-', '_');
