@@ -61,7 +61,7 @@ int run_run(int argc, char** argv) {
       .option("--window", "N", "window in frames (window attention)", false, "48")
       .option("--keyframe-stride", "N", "keyframe every N frames", false, "8")
       .option("--refresh", "N", "keyframes per segment including both ends; 0 = never (streaming)", false, "4")
-      .option("--max-cache-frames", "N", "cache capacity in frames when --refresh 0 (causal)", false, "256")
+      .option("--max-cache-frames", "N", "cache capacity in frames when --refresh 0 (causal; 24 layers x 2 x P x C floats per frame)", false, "64")
       .option("--size", "N", "long side before the snap to multiples of 14", false, "518")
       .option("--stride", "N", "use every N-th frame", false, "1")
       .option("--max-frames", "N", "stop after N frames (0 = all)", false, "0")
@@ -108,7 +108,7 @@ int run_run(int argc, char** argv) {
   o.window = args.get_int("--window", 48);
   o.keyframe_stride = args.get_int("--keyframe-stride", 8);
   o.refresh = args.get_int("--refresh", 4);
-  o.max_cache_frames = args.get_int("--max-cache-frames", 256);
+  o.max_cache_frames = args.get_int("--max-cache-frames", 64);
   o.dense_outputs = !args.has("--poses-only");
   std::unique_ptr<stream::StreamSession> streaming;
   std::unique_ptr<stream::BatchRefreshSession> batch;

@@ -14,7 +14,8 @@ std::pair<uint32_t, uint32_t> KvRingState::append(int64_t rows) {
   }
   if (len_ + rows > ring_rows_)
     throw std::length_error("KV cache full: " + std::to_string(tokens()) + " tokens cached, room for " +
-                            std::to_string(anchor_rows_ + ring_rows_));
+                            std::to_string(anchor_rows_ + ring_rows_) +
+                            " (enable --refresh, use window attention, or raise --max-cache-frames)");
   uint32_t tail = static_cast<uint32_t>((head_ + len_) % ring_rows_);
   len_ += rows;
   return {1u, tail};

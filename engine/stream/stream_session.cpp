@@ -26,7 +26,7 @@ struct StreamSession::Recording {
 namespace {
 
 int64_t segment_frames(const StreamOptions& o) {
-  if (o.refresh == 0) return o.max_cache_frames > 0 ? o.max_cache_frames : 256;
+  if (o.refresh == 0) return o.max_cache_frames > 0 ? o.max_cache_frames : 64;
   return (o.refresh - 1) * o.keyframe_stride + 1;
 }
 

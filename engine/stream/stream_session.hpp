@@ -30,7 +30,7 @@ struct StreamOptions {
   int64_t window = 48;          // inference window W (frames), window mode
   int64_t keyframe_stride = 8;
   int64_t refresh = 4;          // keyframes per segment including both ends; 0 = never refresh
-  int64_t max_cache_frames = 0; // causal without refresh: cache capacity (frames); 0 = 256
+  int64_t max_cache_frames = 0; // causal without refresh: cache capacity (frames); 0 = 64
   bool dense_outputs = true;    // depth and point maps (read back every frame)
   bool timestamps = false;
 };

@@ -56,3 +56,30 @@ TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
 
 }  // namespace
 }  // namespace longstream::testing
+
+namespace longstream::testing {
+namespace {
+
+// Causal mode without refresh grows up to the capacity fixed at session start, then stops
+// with a clear message.
+TEST_F(DeviceTest, CausalWithoutRefreshStopsWhenTheCacheIsFull) {
+  auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
+  model::DeviceWeights weights(ctx(), set, graph::DType::F32);
+  stream::StreamOptions o;
+  o.refresh = 0;
+  o.max_cache_frames = 3;
+  o.keyframe_stride = 4;
+  o.dense_outputs = false;
+  stream::StreamSession session(ctx(), weights, 28, 42, o);
+  std::vector<float> image(size_t(3 * 28 * 42), 0.5f);
+  for (int i = 0; i < 3; ++i) EXPECT_NO_THROW(session.feed(image));
+  try {
+    session.feed(image);
+    FAIL() << "expected the cache to be full";
+  } catch (const std::length_error& e) {
+    EXPECT_NE(std::string(e.what()).find("KV cache full"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace longstream::testing
