@@ -1,6 +1,7 @@
 // Attention throughput of the aggregator's cached-frame attention at 518x154: 407 queries
 // (one frame of 37x11 patches) over 407*K keys (K frames of a KV cache, read through a
-// key table over the whole cache), 16 heads, head dim 64, no mask; for every kernel.
+// key table over the whole cache), 16 heads, head dim 64, no mask; for every kernel, with
+// f32 K/V and with an f16 K/V cache (--kv-dtype f16).
 // GFLOP/s counts 4 * Nq * Nk * C (the QK^T and PV products, C = heads * head_dim).
 #include <cstdio>
 #include <cstdlib>
@@ -20,30 +21,33 @@ void attention_cases(PerfRunner& runner) {
     // A fixed pattern of small values: scores stay moderate, the softmax rescales now and then.
     std::vector<float> pattern(size_t(keys * width));
     for (size_t i = 0; i < pattern.size(); ++i) pattern[i] = float(int((i * 2654435761u) % 1999) - 999) * 1e-3f;
-    graph::DeviceTensor k(runner.ctx(), graph::Shape{keys, width}, graph::DType::F32, "k");
-    graph::DeviceTensor v(runner.ctx(), graph::Shape{keys, width}, graph::DType::F32, "v");
-    k.upload(runner.ctx(), pattern);
-    v.upload(runner.ctx(), pattern);
-    for (const char* variant : {"lanes", "simple", "tiled", "tiled-nosubgroups"}) {
-      setenv("LONGSTREAM_ATTENTION", variant, 1);
-      char label[160];
-      std::snprintf(label, sizeof label, "%s K=%ld (%ld keys)", variant, long(frames), long(keys));
-      // One timed run for the long cases on slow devices is enough: each is seconds.
-      runner.measure(
-          label,
-          [&](graph::Graph& g) {
-            graph::ops::AttentionArgs a;
-            a.q = g.input("q", graph::Shape{queries, width});
-            a.k = g.external(k);
-            a.v = g.external(v);
-            a.queries = queries;
-            a.heads = heads;
-            a.head_dim = head_dim;
-            a.kv_rows = keys;
-            a.key_table = g.constant_u32("keys", graph::ops::key_table({{0u, uint32_t(keys)}}));
-            graph::ops::attention(g, a);
-          },
-          frames > 1 ? 1 : 0);
+    for (graph::DType kv_dtype : {graph::DType::F32, graph::DType::F16}) {
+      graph::DeviceTensor k(runner.ctx(), graph::Shape{keys, width}, kv_dtype, "k");
+      graph::DeviceTensor v(runner.ctx(), graph::Shape{keys, width}, kv_dtype, "v");
+      k.upload(runner.ctx(), pattern);
+      v.upload(runner.ctx(), pattern);
+      for (const char* variant : {"lanes", "simple", "tiled", "tiled-nosubgroups"}) {
+        setenv("LONGSTREAM_ATTENTION", variant, 1);
+        char label[160];
+        std::snprintf(label, sizeof label, "%s %s K/V K=%ld (%ld keys)", variant, graph::dtype_name(kv_dtype),
+                      long(frames), long(keys));
+        // One timed run for the long cases on slow devices is enough: each is seconds.
+        runner.measure(
+            label,
+            [&](graph::Graph& g) {
+              graph::ops::AttentionArgs a;
+              a.q = g.input("q", graph::Shape{queries, width});
+              a.k = g.external(k);
+              a.v = g.external(v);
+              a.queries = queries;
+              a.heads = heads;
+              a.head_dim = head_dim;
+              a.kv_rows = keys;
+              a.key_table = g.constant_u32("keys", graph::ops::key_table({{0u, uint32_t(keys)}}));
+              graph::ops::attention(g, a);
+            },
+            frames > 1 ? 1 : 0);
+      }
     }
     unsetenv("LONGSTREAM_ATTENTION");
   }

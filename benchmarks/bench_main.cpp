@@ -132,6 +132,7 @@ int bench_main(int argc, char** argv) {
       .option("--max-cache-frames", "N", "cache capacity without refresh", false, "0 (= --frames)")
       .option("--device", "D", "Vulkan device index or name substring")
       .option("--weights-dtype", "f32|f16", "weight matrices on the device", false, "f32")
+      .option("--kv-dtype", "f32|f16", "streaming K/V caches on the device", false, "f32")
       .flag("--poses-only", "skip the depth and point heads")
       .flag("--no-timestamps", "no per-op GPU timestamps")
       .option("--json", "OUT.json", "write the results as JSON")
@@ -143,7 +144,13 @@ int bench_main(int argc, char** argv) {
   if (std::sscanf(a.get("--size", "154x518").c_str(), "%ldx%ld", &H, &W) != 2) throw cli::UsageError("--size must be HxW", p.usage());
   const int64_t frames = a.get_int("--frames", 50);
   const std::string mode = a.get("--mode", "stream-causal");
-  const bool f16 = a.get("--weights-dtype", "f32") == "f16";
+  auto dtype_option = [&](const char* name) {
+    const std::string v = a.get(name, "f32");
+    if (v != "f32" && v != "f16") throw cli::UsageError(std::string(name) + " must be f32 or f16, got '" + v + "'", p.usage());
+    return v == "f16" ? graph::DType::F16 : graph::DType::F32;
+  };
+  const bool f16 = dtype_option("--weights-dtype") == graph::DType::F16;
+  const graph::DType kv_dtype = dtype_option("--kv-dtype");
   if (a.has("--model") == a.has("--random-weights")) throw cli::UsageError("give exactly one of --model and --random-weights", p.usage());
 
   vk::Context ctx(vk::DeviceOptions{a.get("--device"), false});
@@ -172,6 +179,7 @@ int bench_main(int argc, char** argv) {
   base.max_cache_frames = a.get_int("--max-cache-frames", frames + 1);
   base.dense_outputs = !a.has("--poses-only");
   base.timestamps = !a.has("--no-timestamps");
+  base.kv_dtype = kv_dtype;
   std::vector<RunConfig> runs;
   auto add = [&](const std::string& m, stream::AttentionMode am, int64_t refresh) {
     RunConfig r{m, base};
@@ -195,6 +203,7 @@ int bench_main(int argc, char** argv) {
   out["device_type"] = ctx.device().caps().type_name();
   out["model"] = model_name;
   out["weights"] = {{"dtype", f16 ? "f16" : "f32"}, {"device_bytes", weights->summary().device_bytes}, {"load_s", load_s}};
+  out["kv_dtype"] = graph::dtype_name(kv_dtype);
   out["size"] = {{"height", H}, {"width", W}};
   std::vector<FrameStats> results;
   for (const auto& r : runs) {

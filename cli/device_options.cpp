@@ -5,6 +5,7 @@ namespace longstream::cli {
 void add_device_options(ArgParser& parser) {
   parser.option("--device", "D", "Vulkan device index or name substring (default: $LONGSTREAM_DEVICE or the best)")
       .option("--weights-dtype", "f32|f16", "storage of weight matrices on the device", false, "f32")
+      .option("--kv-dtype", "f32|f16", "storage of the streaming K/V caches (f16 halves their memory)", false, "f32")
       .flag("--validation", "enable the Khronos validation layer (also LONGSTREAM_VALIDATION=1)");
 }
 
@@ -14,6 +15,9 @@ DeviceChoice device_choice(const ParsedArgs& args) {
   std::string dtype = args.get("--weights-dtype", "f32");
   if (dtype == "f16") c.weights_dtype = graph::DType::F16;
   else if (dtype != "f32") throw UsageError("--weights-dtype must be f32 or f16, got '" + dtype + "'", "");
+  std::string kv = args.get("--kv-dtype", "f32");
+  if (kv == "f16") c.kv_dtype = graph::DType::F16;
+  else if (kv != "f32") throw UsageError("--kv-dtype must be f32 or f16, got '" + kv + "'", "");
   c.validation = args.has("--validation");
   return c;
 }

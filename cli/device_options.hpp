@@ -1,5 +1,6 @@
 #pragma once
-// Options every device-using subcommand shares: --device, --weights-dtype, validation.
+// Options every device-using subcommand shares: --device, --weights-dtype, --kv-dtype,
+// validation.
 #include <string>
 
 #include "cli/args.hpp"
@@ -10,6 +11,7 @@ namespace longstream::cli {
 struct DeviceChoice {
   std::string device;
   graph::DType weights_dtype = graph::DType::F32;
+  graph::DType kv_dtype = graph::DType::F32;  // streaming K/V caches
   bool validation = false;
 };
 

@@ -5,6 +5,8 @@
 // come from a K/V buffer through a key table of up to 4 row ranges (anchor + wrapped
 // ring), read as one logical key sequence; key order does not change the result.
 // A query whose keys are all masked writes zeros (not NaN).
+// K and V are f32, or f16 with KV_F16 (an f16 KV cache; the arithmetic stays fp32).
+// variant: f16kv KV_F16=1
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -19,6 +21,15 @@ layout(push_constant) uniform Params {
   float scale;
 } p;
 
+// The vec4 at index `at` (in vec4 units) of a K or V row buffer.
+vec4 load_kv4(uint64_t base, uint at) {
+#ifdef KV_F16
+  return vec4(Halfs4(base).v[at]);
+#else
+  return Floats4(base).v[at];
+#endif
+}
+
 bool key_visible(uint query_frame, uint key_frame) {
   if (MASK == 1) return key_frame <= query_frame;
   if (MASK == 2) return key_frame <= query_frame && (key_frame == 0 || key_frame + p.window > query_frame);
@@ -32,7 +43,7 @@ void main() {
   uint head = i / p.Tq, query = i % p.Tq;
   const uint D4 = D / 4;
   vec4 qv[D4], acc[D4];
-  Floats4 Q = Floats4(p.q), K = Floats4(p.k), V = Floats4(p.v);
+  Floats4 Q = Floats4(p.q);
   uint qbase = (query * p.q_ld + head * D) / 4;
   for (uint c = 0; c < D4; ++c) {
     qv[c] = Q.v[qbase + c] * p.scale;
@@ -48,7 +59,7 @@ void main() {
       if (MASK != 0 && !key_visible(query_frame, logical / p.k_per_frame)) continue;
       uint kbase = ((start + n) * p.kv_ld + head * D) / 4;
       float s = 0.0;
-      for (uint c = 0; c < D4; ++c) s += dot(qv[c], K.v[kbase + c]);
+      for (uint c = 0; c < D4; ++c) s += dot(qv[c], load_kv4(p.k, kbase + c));
       if (s > m) {
         float correction = exp(m - s);  // exp(-inf) = 0 on the first key
         l *= correction;
@@ -57,7 +68,7 @@ void main() {
       }
       float w = exp(s - m);
       l += w;
-      for (uint c = 0; c < D4; ++c) acc[c] += w * V.v[kbase + c];
+      for (uint c = 0; c < D4; ++c) acc[c] += w * load_kv4(p.v, kbase + c);
     }
   }
   float inv = l > 0.0 ? 1.0 / l : 0.0;

@@ -9,6 +9,9 @@
 // Same push constants, key tables (up to 4 row ranges read as one logical key sequence),
 // masks and all-masked rule (such a query writes zeros) as attention.comp; keep in step.
 // Needs D a multiple of 2*SG and 8-byte aligned K/V rows (graph/ops/attention.cpp).
+// K and V are f32, or f16 with KV_F16 (an f16 KV cache: four values per 64-bit load, D a
+// multiple of 4*SG; the arithmetic stays fp32).
+// variant: f16kv KV_F16=1
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -41,6 +44,19 @@ bool key_visible(uint query_frame, uint key_frame) {
   return true;
 }
 
+#ifdef KV_F16
+// DS consecutive halves from element index `at` (a multiple of 4), as floats.
+void load_run(uint64_t base, uint at, out float v[DS]) {
+  [[unroll]] for (uint c = 0; c < DS; c += 4) {
+    const uvec2 u = unpack32(Words64(base).v[(at + c) >> 2]);
+    const vec2 lo = unpackHalf2x16(u.x), hi = unpackHalf2x16(u.y);
+    v[c] = lo.x;
+    v[c + 1] = lo.y;
+    v[c + 2] = hi.x;
+    v[c + 3] = hi.y;
+  }
+}
+#else
 // DS consecutive floats from element index `at` (even).
 void load_run(uint64_t base, uint at, out float v[DS]) {
   [[unroll]] for (uint c = 0; c < DS; c += 2) {
@@ -49,6 +65,7 @@ void load_run(uint64_t base, uint at, out float v[DS]) {
     v[c + 1] = uintBitsToFloat(u.y);
   }
 }
+#endif
 
 void main() {
   const uint lane = gl_SubgroupInvocationID;

@@ -9,7 +9,10 @@
 // Same push constants, key tables (up to 4 row ranges read as one logical key sequence),
 // masks and all-masked rule (such a query writes zeros) as attention.comp, the portable
 // path; the two must be kept in step.
+// K and V are f32, or f16 with KV_F16 (an f16 KV cache; staged and computed in fp32).
 // variant: nosg NO_SUBGROUPS=1
+// variant: f16kv KV_F16=1
+// variant: nosg_f16kv NO_SUBGROUPS=1 KV_F16=1
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS
@@ -49,6 +52,15 @@ shared vec4 k_tile[BK * D4];
 shared vec4 v_tile[BK * D4];
 shared uint tile_frame[BK];  // logical key frame of each tile row, kNoKey past the last key
 
+// The vec4 at index `at` (in vec4 units) of a K or V row buffer.
+vec4 load_kv4(uint64_t base, uint at) {
+#ifdef KV_F16
+  return vec4(Halfs4(base).v[at]);
+#else
+  return Floats4(base).v[at];
+#endif
+}
+
 bool key_visible(uint query_frame, uint key_frame) {
   if (MASK == 1) return key_frame <= query_frame;
   if (MASK == 2) return key_frame <= query_frame && (key_frame == 0 || key_frame + p.window > query_frame);
@@ -70,7 +82,7 @@ void main() {
   if (head >= p.heads) return;  // the whole workgroup
   const uint query = min(q0 + q_local, p.Tq - 1);
 
-  Floats4 Q = Floats4(p.q), K = Floats4(p.k), V = Floats4(p.v);
+  Floats4 Q = Floats4(p.q);
   vec4 qv[S4], acc[S4];
   const uint qbase = (query * p.q_ld + head * D) / 4 + part * S4;
   [[unroll]] for (uint c = 0; c < S4; ++c) {
@@ -103,8 +115,8 @@ void main() {
           logical -= len;
         }
         const uint at = (row * p.kv_ld + head * D) / 4 + c;
-        kv = K.v[at];
-        vv = V.v[at];
+        kv = load_kv4(p.k, at);
+        vv = load_kv4(p.v, at);
       }
       k_tile[e] = kv;
       v_tile[e] = vv;

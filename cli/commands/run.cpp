@@ -110,6 +110,7 @@ int run_run(int argc, char** argv) {
   o.refresh = args.get_int("--refresh", 4);
   o.max_cache_frames = args.get_int("--max-cache-frames", 64);
   o.dense_outputs = !args.has("--poses-only");
+  o.kv_dtype = choice.kv_dtype;
   std::unique_ptr<stream::StreamSession> streaming;
   std::unique_ptr<stream::BatchRefreshSession> batch;
   if (mode == "streaming") streaming = std::make_unique<stream::StreamSession>(ctx, *model.weights, H, W, o);
@@ -161,6 +162,7 @@ int run_run(int argc, char** argv) {
   summary["device"] = ctx.device().caps().name;
   summary["model"] = model.description;
   summary["weights_dtype"] = graph::dtype_name(choice.weights_dtype);
+  summary["kv_dtype"] = graph::dtype_name(choice.kv_dtype);
   summary["input"] = source->description();
   summary["settings"] = {{"mode", mode},
                          {"attention", attention},

@@ -60,7 +60,8 @@ int run_verify(int argc, char** argv) {
   if (io.has("keyframe_indices"))
     for (float v : io.to_f32("keyframe_indices")) settings.keyframe_indices.push_back(int(v));
 
-  const bool f16 = choice.weights_dtype == graph::DType::F16;
+  settings.kv_dtype = choice.kv_dtype;
+  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -95,7 +96,8 @@ int run_verify(int argc, char** argv) {
   if (!any) throw std::runtime_error(args.get("--io") + ": no procedure outputs (full/, batch_refresh/, stream_causal/, stream_window/)");
   if (args.has("--dump")) dump.write(args.get("--dump"), false);
   if (f16) {
-    std::printf("%s with f16 weights (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE");
+    std::printf("%s with f16 %s (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE",
+                choice.weights_dtype == graph::DType::F16 ? "weights" : "K/V caches");
     return 0;
   }
   std::printf("%s\n", all_ok ? "PASS" : "FAIL");

@@ -44,6 +44,7 @@ ProcedureOutputs run_procedure(vk::Context& ctx, const model::DeviceWeights& wei
   o.refresh = s.refresh;
   o.window = s.window;
   o.dense_outputs = s.dense_outputs;
+  o.kv_dtype = s.kv_dtype;
   auto frame_at = [&](int64_t i) { return images.subspan(size_t(i) * frame, frame); };
   if (procedure == "full") {
     if (int64_t(s.is_keyframe.size()) != S || int64_t(s.keyframe_indices.size()) != S)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/model/device_weights.hpp"
+#include "graph/dtype.hpp"
 
 namespace longstream::stream {
 
@@ -15,6 +16,7 @@ struct ProcedureSettings {
   int64_t keyframe_stride = 8, refresh = 4, window = 48;
   std::vector<int> is_keyframe, keyframe_indices;  // full/: the schedule of the call
   bool dense_outputs = true;
+  graph::DType kv_dtype = graph::DType::F32;  // K/V caches of the stream_* procedures
 };
 
 // Outputs: rel_pose_enc [S,9], predicted_scale_factor [1] (the last call's),

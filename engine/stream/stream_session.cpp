@@ -50,15 +50,16 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
   const auto& cfg = weights.config();
   const int64_t P = geo_.tokens, C = cfg.embed_dim, D = 2 * C;
   const int64_t frames = ring_frames(options_);
+  const uint64_t kv_bytes = graph::element_size(options_.kv_dtype);
   agg_ring_ = KvRingState(P, frames * P);
   pose_ring_ = KvRingState(1, frames);
   for (int l = 0; l < cfg.depth; ++l) {
-    agg_rings_.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{P + frames * P, 2 * C}, graph::DType::F32,
+    agg_rings_.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{P + frames * P, 2 * C}, options_.kv_dtype,
                                                                "kv_ring_" + std::to_string(l)));
     agg_rings_.back()->zero(ctx);
   }
   for (int i = 0; i < cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth; ++i) {
-    pose_rings_.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{1 + frames, 2 * D}, graph::DType::F32,
+    pose_rings_.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{1 + frames, 2 * D}, options_.kv_dtype,
                                                                 "pose_ring_" + std::to_string(i)));
     pose_rings_.back()->zero(ctx);
   }
@@ -87,7 +88,7 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
       ops::ring_write(g, {.src = kv, .rows = P, .cols = 2 * C, .src_ld = 3 * C, .ring = ring, .ring_ld = 2 * C,
                           .anchor_rows = P, .ring_rows = frames * P, .slot = rec->agg_slot});
       Tensor v = ring;
-      v.offset += uint64_t(C) * 4;
+      v.offset += uint64_t(C) * kv_bytes;
       return model::KvSource{ring, v, 2 * C, P + frames * P, rec->agg_keys};
     };
     model::AggregatorOutput agg = model::build_aggregator(b, geo_, tables, rec->images, plan);
@@ -102,7 +103,7 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
       ops::ring_write(g, {.src = kv, .rows = 1, .cols = 2 * Dp, .src_ld = 3 * Dp, .ring = ring, .ring_ld = 2 * Dp,
                           .anchor_rows = 1, .ring_rows = frames, .slot = rec->pose_slot});
       Tensor v = ring;
-      v.offset += uint64_t(Dp) * 4;
+      v.offset += uint64_t(Dp) * kv_bytes;
       return model::KvSource{ring, v, 2 * Dp, 1 + frames, rec->pose_keys};
     };
     Tensor pose = model::build_pose_head(b, z, P, scale, pose_plan);

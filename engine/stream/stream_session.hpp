@@ -31,6 +31,7 @@ struct StreamOptions {
   int64_t keyframe_stride = 8;
   int64_t refresh = 4;          // keyframes per segment including both ends; 0 = never refresh
   int64_t max_cache_frames = 0; // causal without refresh: cache capacity (frames); 0 = 64
+  graph::DType kv_dtype = graph::DType::F32;  // K/V caches; f16 halves their memory
   bool dense_outputs = true;    // depth and point maps (read back every frame)
   bool timestamps = false;
 };

@@ -37,7 +37,8 @@ AttentionKernel attention_kernel(const vk::Device& device, const AttentionArgs& 
     const auto& c = device.caps();
     const uint32_t lanes = c.subgroup_size;
     const bool fixed = c.subgroup_size_control || c.min_subgroup_size == c.max_subgroup_size;
-    const bool fits = lanes >= 2 && lanes <= 64 && a.head_dim % (2 * lanes) == 0 && kv_ld % 2 == 0 &&
+    const int64_t per_load = a.k.dtype == DType::F16 ? 4 : 2;  // values per 64-bit load
+    const bool fits = lanes >= 2 && lanes <= 64 && a.head_dim % (per_load * lanes) == 0 && kv_ld % per_load == 0 &&
                       a.k.offset % 8 == 0 && a.v.offset % 8 == 0;
     if (!has_shuffles(device) || !fixed || !fits) k = AttentionKernel::Simple;
   }
@@ -69,12 +70,17 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
                      ? a.key_table
                      : g.constant_u32("keys", key_table({{0u, static_cast<uint32_t>(a.kv_rows)}}));
   if (a.mask == AttentionMask::FrameTable && !a.visible.valid()) throw std::invalid_argument("attention: needs a visibility table");
+  if (a.k.dtype != a.v.dtype) throw std::invalid_argument("attention: k and v must have the same dtype");
+  if (a.q.dtype != DType::F32) throw std::invalid_argument("attention: q must be f32");
+  // An f16 K/V (the --kv-dtype f16 cache) selects each kernel's f16kv variant.
+  const bool kv_f16 = a.k.dtype == DType::F16;
+  const std::string kv_suffix = kv_f16 ? "_f16kv" : "";
   Node node;
   node.label = "attention";
   const uint32_t d = static_cast<uint32_t>(D), mask = static_cast<uint32_t>(a.mask);
   const AttentionKernel kernel = attention_kernel(g.device(), a, kv_ld);
   if (kernel == AttentionKernel::Simple) {
-    node.pipeline = {"attention", {64, d, mask}};
+    node.pipeline = {"attention" + kv_suffix, {64, d, mask}};
     split_groups(static_cast<uint64_t>(a.queries * a.heads), 64, node.groups);
   } else if (kernel == AttentionKernel::Lanes) {
     // Queries per lane: more share each K/V load (at 407 x 19536 keys, d 64: 1 -> 9, 2 -> 14,
@@ -83,7 +89,7 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
     // 4, ~5 s at 8); 512 floats is the compromise. Blocks of 8 keys.
     const uint32_t lanes = g.device().caps().subgroup_size, wg = 64, kb = 8;
     const uint32_t ql = static_cast<uint32_t>(std::clamp<int64_t>(256 / D, 1, 8));
-    node.pipeline = {"attention_lanes", {wg, d, mask, lanes, ql, kb}};
+    node.pipeline = {"attention_lanes" + kv_suffix, {wg, d, mask, lanes, ql, kb}};
     if (g.device().caps().subgroup_size_control) node.pipeline.required_subgroup_size = lanes;
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + lanes * ql - 1) / (lanes * ql);
     split_groups(blocks * static_cast<uint64_t>(a.heads) * lanes, wg, node.groups);
@@ -99,7 +105,8 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
     const uint32_t wg = t == 1 ? 64 : 128, bq = wg / t;
     const uint64_t shared_budget = std::min<uint64_t>(caps.max_shared_memory, 32768) / 2;
     const uint32_t bk = static_cast<uint32_t>(std::clamp<uint64_t>(shared_budget / (8 * D + 4), 1, t == 1 ? 8 : 32));
-    node.pipeline = {kernel == AttentionKernel::Tiled ? "attention_tiled" : "attention_tiled_nosg", {wg, d, mask, bq, bk, t}};
+    node.pipeline = {std::string(kernel == AttentionKernel::Tiled ? "attention_tiled" : "attention_tiled_nosg") + kv_suffix,
+                     {wg, d, mask, bq, bk, t}};
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + bq - 1) / bq;
     split_groups(blocks * static_cast<uint64_t>(a.heads) * wg, wg, node.groups);
   }
@@ -108,7 +115,7 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
   node.scalar(u(a.queries)).scalar(u(a.heads)).scalar(u(q_ld)).scalar(u(kv_ld)).scalar(u(out_ld));
   node.scalar(u(a.q_per_frame)).scalar(u(a.k_per_frame)).scalar(u(a.q_frame_offset)).scalar(u(a.window));
   node.scalar(u(a.visible_cols)).scalar(a.scale != 0 ? a.scale : float(1.0 / std::sqrt(double(D))));
-  Tensor qs = a.q, ks = a.k, vs = a.v, os = out;
+  Tensor qs = a.q, ks = a.k, vs = a.v, os = out;  // the extents read and written (hazards)
   qs.shape = Shape{(a.queries - 1) * q_ld + width};
   ks.shape = vs.shape = Shape{(a.kv_rows - 1) * kv_ld + width};
   os.shape = Shape{(a.queries - 1) * out_ld + width};

@@ -1,5 +1,7 @@
 #include "graph/ops/ring_write.hpp"
 
+#include <stdexcept>
+
 #include "graph/kernel_choice.hpp"
 
 namespace longstream::graph::ops {
@@ -7,7 +9,8 @@ namespace longstream::graph::ops {
 void ring_write(Graph& g, const RingWriteArgs& a) {
   Node node;
   node.label = "ring_write";
-  node.pipeline = {"ring_write", {256}};
+  if (a.ring.dtype != DType::F32 && a.ring.dtype != DType::F16) throw std::invalid_argument("ring_write: the ring must be f32 or f16");
+  node.pipeline = {a.ring.dtype == DType::F16 ? "ring_write_f16" : "ring_write", {256}};
   node.addresses = {a.src, a.ring, a.slot};
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
   node.scalar(u(a.rows)).scalar(u(a.cols)).scalar(u(a.src_ld)).scalar(u(a.ring_ld)).scalar(u(a.anchor_rows)).scalar(u(a.ring_rows));

@@ -206,5 +206,22 @@ TEST(VerifyCommand, PassesOnTheGoldenFiles) {
   EXPECT_EQ(dump.tensor("full/depth").shape, golden_file("tiny_io.safetensors").tensor("full/depth").shape);
 }
 
+// f16 K/V caches: the errors are reported ("above" the f32 bound), the exit status is 0;
+// a dtype other than f32/f16 is a usage error.
+TEST(VerifyCommand, ReportsF16KvCaches) {
+  const std::string dir = temp_dir("verify_f16kv");
+  auto r = run_longstream("verify --kv-dtype f16 --weights " + golden_path("tiny_weights.safetensors") + " --io " +
+                              golden_path("tiny_io.safetensors"),
+                          dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("with f16 K/V caches"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stream_causal/depth"), std::string::npos) << r.out;
+  auto bad = run_longstream("verify --kv-dtype f8 --weights " + golden_path("tiny_weights.safetensors") + " --io " +
+                                golden_path("tiny_io.safetensors"),
+                            dir);
+  EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.err.find("--kv-dtype must be f32 or f16"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace longstream::testing

@@ -1,6 +1,10 @@
 // The four inference procedures of the tiny golden case (full/, batch_refresh/,
 // stream_causal/, stream_window/) against the official outputs, at the README
-// section 10 tolerance |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|.
+// section 10 tolerance |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|; and the streaming ones with
+// f16 K/V caches, whose errors are reported (f16 rounding of keys and values is outside
+// that float32 bound, as for f16 weights).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "engine/stream/procedures.hpp"
@@ -14,14 +18,16 @@ namespace {
 
 class ProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
 
-TEST_P(ProcedureTest, MatchesGolden) {
-  const std::string proc = GetParam();
+// Runs a procedure of the tiny golden case; `worst` gets the largest max abs error /
+// max|ref| over its outputs.
+void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tolerance, double* worst) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(shared_context(), set, graph::DType::F32);
   const auto& cfg = weights.config();
   const auto& io = golden_file("tiny_io.safetensors");
   auto images = io.to_f32("images");
   stream::ProcedureSettings s;
+  s.kv_dtype = kv_dtype;
   s.keyframe_stride = cfg.keyframe_stride;
   s.refresh = cfg.refresh;
   s.window = cfg.window_size;
@@ -33,9 +39,30 @@ TEST_P(ProcedureTest, MatchesGolden) {
   for (const auto& [name, got] : out) {
     auto cmp = compare(got, io.to_f32(proc + "/" + name));
     std::printf("  %s/%-24s max abs %.3g  max rel %.3g\n", proc.c_str(), name.c_str(), cmp.max_abs_err, cmp.max_rel_err);
-    EXPECT_TRUE(cmp.ok()) << cmp.describe(proc + "/" + name);
+    if (hold_to_tolerance) {
+      EXPECT_TRUE(cmp.ok()) << cmp.describe(proc + "/" + name);
+    }
+    double max_ref = 0;
+    for (float x : io.to_f32(proc + "/" + name)) max_ref = std::max(max_ref, double(std::fabs(x)));
+    if (worst && max_ref > 0) *worst = std::max(*worst, cmp.max_abs_err / max_ref);
   }
 }
+
+TEST_P(ProcedureTest, MatchesGolden) { run_golden(GetParam(), graph::DType::F32, true, nullptr); }
+
+class F16KvProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(F16KvProcedureTest, ErrorReport) {
+  double worst = 0;
+  run_golden(GetParam(), graph::DType::F16, false, &worst);
+  std::printf("  f16 K/V worst max abs / max|ref|: %.3g\n", worst);
+  // Keys and values rounded to 11-bit mantissas: about 1e-3 of max expected; the bound
+  // only catches a broken f16 path, and the lower one a path that is not f16 at all.
+  EXPECT_LT(worst, 2e-2);
+  EXPECT_GT(worst, 3e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tiny, F16KvProcedureTest, ::testing::Values("stream_causal", "stream_window"));
 
 INSTANTIATE_TEST_SUITE_P(Tiny, ProcedureTest, ::testing::Values("full", "batch_refresh", "stream_causal", "stream_window"));
 

@@ -54,6 +54,24 @@ TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
   EXPECT_LT(resident_bytes(), host_at_50 + (8u << 20)) << "host memory grew by more than 8 MiB";
 }
 
+// --kv-dtype f16 halves the K/V rings (the activations do not change).
+TEST_F(DeviceTest, F16KvCachesTakeHalfTheRingMemory) {
+  auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
+  model::DeviceWeights weights(ctx(), set, graph::DType::F32);
+  stream::StreamOptions o;
+  o.mode = stream::AttentionMode::Window;
+  o.dense_outputs = false;
+  stream::StreamSession f32(ctx(), weights, 28, 42, o);
+  o.kv_dtype = graph::DType::F16;
+  stream::StreamSession f16(ctx(), weights, 28, 42, o);
+  // Window mode, refresh 4, stride 8: 1 anchor frame + 24 ring frames per layer.
+  const auto& cfg = weights.config();
+  const uint64_t P = uint64_t(f32.geometry().tokens), C = uint64_t(cfg.embed_dim), frames = 25;
+  const uint64_t f16_rings = 2 * (uint64_t(cfg.depth) * frames * P * 2 * C +
+                                  uint64_t(cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth) * frames * 2 * 2 * C);
+  EXPECT_EQ(f32.device_bytes() - f16.device_bytes(), f16_rings);
+}
+
 }  // namespace
 }  // namespace longstream::testing
 

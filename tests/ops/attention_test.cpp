@@ -3,7 +3,7 @@
 // LONGSTREAM_ATTENTION: the portable one (attention.comp), the CPU one sharing K/V rows
 // over subgroup lanes (attention_lanes.comp; head dim 4 falls back to the portable one)
 // and the GPU one with K/V tiles in shared memory (attention_tiled.comp), with and
-// without subgroup shuffles.
+// without subgroup shuffles; and each kernel's f16kv variant (an f16 K/V cache).
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -77,14 +77,27 @@ reference::AttentionMask reference_mask(const AttnCase& c, const std::vector<uin
 }
 
 class AttentionTest : public AttentionVariantTest,
-                      public ::testing::WithParamInterface<std::tuple<AttnCase, const char*>> {};
+                      public ::testing::WithParamInterface<std::tuple<AttnCase, const char*>> {
+ protected:
+  // Runs case `c` with K and V stored as `kv_dtype` and compares with the reference. With
+  // f16, K and V are f16-exact, so the kernel's fp32 arithmetic is held to the f32 bound.
+  void check(const AttnCase& c, graph::DType kv_dtype);
+};
 
 TEST_P(AttentionTest, MatchesReference) {
   auto [c, variant] = GetParam();
   use_variant(variant);
+  check(c, graph::DType::F32);
+}
+
+void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
   const int64_t W = c.heads * c.head_dim;
   auto q = random_values(size_t(c.queries * W), 1), k = random_values(size_t(c.keys * W), 2),
        v = random_values(size_t(c.keys * W), 3);
+  if (kv_dtype == graph::DType::F16) {
+    k = round_to_half(k);
+    v = round_to_half(v);
+  }
   // Frame table: a pose-head-like pattern, with row 0 fully masked to test the zero rule.
   const int64_t qf = c.queries / c.per_frame, kf = c.keys / c.per_frame;
   std::vector<uint32_t> table(size_t(qf * kf), 0);
@@ -93,8 +106,13 @@ TEST_P(AttentionTest, MatchesReference) {
   OpRun run(ctx());
   ops::AttentionArgs a;
   a.q = run.input(Shape{c.queries, W}, q);
-  a.k = run.input(Shape{c.keys, W}, k);
-  a.v = run.input(Shape{c.keys, W}, v);
+  if (kv_dtype == graph::DType::F16) {
+    a.k = run.constant(Shape{c.keys, W}, k, kv_dtype);
+    a.v = run.constant(Shape{c.keys, W}, v, kv_dtype);
+  } else {
+    a.k = run.input(Shape{c.keys, W}, k);
+    a.v = run.input(Shape{c.keys, W}, v);
+  }
   a.queries = c.queries;
   a.heads = c.heads;
   a.head_dim = c.head_dim;
@@ -123,6 +141,27 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::Combine(::testing::Va
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
                                   "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
                                   (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" +
+                                  test_name(std::get<1>(info.param));
+                         });
+
+// f16 K/V on a subset of the cases: every mask kind, head dims 16 (the lanes kernel falls
+// back to the portable one), 32, 64 and 128, thousands of keys.
+const AttnCase kF16KvCases[] = {kCases[1], kCases[4], kCases[5], kCases[7], kCases[8], kCases[11]};
+
+class AttentionF16KvTest : public AttentionTest {};
+
+TEST_P(AttentionF16KvTest, MatchesReference) {
+  auto [c, variant] = GetParam();
+  use_variant(variant);
+  check(c, graph::DType::F16);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
+                         ::testing::Combine(::testing::ValuesIn(kF16KvCases), ::testing::ValuesIn(kVariants)),
+                         [](const auto& info) {
+                           const auto& c = std::get<0>(info.param);
+                           return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" +
+                                  std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) + "_" +
                                   test_name(std::get<1>(info.param));
                          });
 
