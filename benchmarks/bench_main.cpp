@@ -73,8 +73,10 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
       if (done++ == 0)
         stats.set_time_to_first_frame(std::chrono::duration<double, std::milli>(Clock::now() - t_start).count());
     }
-    if (session)
+    if (session && rc.options.timestamps) {
       for (const auto& t : session->frame_graph().timings()) stats.add_op_time(t.label, t.ms);
+      stats.add_op_frames(out.size());
+    }
     if (!quiet && std::chrono::duration<double>(Clock::now() - last_print).count() > 2.0) {
       last_print = Clock::now();
       std::fprintf(stderr, "  %s: %lld/%lld frames, %.2f FPS\n", rc.mode.c_str(), (long long)done, (long long)frames, stats.fps());
@@ -95,18 +97,19 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
   return stats;
 }
 
-void print_table(const std::string& mode, const FrameStats& s, size_t timed) {
-  auto j = s.summary(timed);
+void print_table(const std::string& mode, const FrameStats& s) {
+  auto j = s.summary();
   std::printf("%s: %zu frames  %.3f FPS  latency p50 %.2f ms  p95 %.2f ms  max %.2f ms  first frame %.1f ms\n", mode.c_str(),
               s.samples().size(), s.fps(), s.percentile(50), s.percentile(95), s.percentile(100),
               double(j["time_to_first_frame_ms"]));
   std::printf("  peak device memory %.1f MiB, peak host memory %.1f MiB\n",
               double(j["peak_device_memory_bytes"]) / 1048576.0, double(j["peak_host_memory_bytes"]) / 1048576.0);
-  auto ops = s.op_breakdown(timed);
+  auto ops = s.op_breakdown();
   if (!ops.empty()) {
     double dispatches = 0;
     for (const auto& o : ops) dispatches += o.dispatches_per_frame;
-    std::printf("  GPU time per op (%.0f dispatches per frame):\n", dispatches);
+    std::printf("  GPU time per op (%.0f dispatches per frame; timestamps, over %zu separate profiled frames):\n",
+                dispatches, s.op_frames());
     for (size_t i = 0; i < ops.size() && i < 10; ++i)
       std::printf("    %-20s %9.3f ms/frame  %5.1f%%  %6.1f dispatches\n", ops[i].label.c_str(), ops[i].ms_per_frame,
                   100 * ops[i].share, ops[i].dispatches_per_frame);
@@ -134,7 +137,8 @@ int bench_main(int argc, char** argv) {
       .option("--weights-dtype", "f32|f16", "weight matrices on the device", false, "f32")
       .option("--kv-dtype", "f32|f16", "streaming K/V caches on the device", false, "f32")
       .flag("--poses-only", "skip the depth and point heads")
-      .flag("--no-timestamps", "no per-op GPU timestamps")
+      .option("--profile-frames", "N", "frames of a separate run with per-op GPU timestamps (0: none)", false, "3")
+      .flag("--no-timestamps", "the same as --profile-frames 0")
       .option("--json", "OUT.json", "write the results as JSON")
       .option("--csv", "OUT.csv", "per-frame rows: frame,latency_ms,device_memory_bytes,kv_cache_tokens")
       .option("--plot", "OUT.png", "cost vs length plot (latency and cache occupancy per frame)")
@@ -143,6 +147,7 @@ int bench_main(int argc, char** argv) {
   int64_t H = 0, W = 0;
   if (std::sscanf(a.get("--size", "154x518").c_str(), "%ldx%ld", &H, &W) != 2) throw cli::UsageError("--size must be HxW", p.usage());
   const int64_t frames = a.get_int("--frames", 50);
+  if (frames < 1) throw cli::UsageError("--frames must be at least 1", p.usage());
   const std::string mode = a.get("--mode", "stream-causal");
   auto dtype_option = [&](const char* name) {
     const std::string v = a.get(name, "f32");
@@ -178,7 +183,12 @@ int bench_main(int argc, char** argv) {
   base.keyframe_stride = a.get_int("--keyframe-stride", 8);
   base.max_cache_frames = a.get_int("--max-cache-frames", frames + 1);
   base.dense_outputs = !a.has("--poses-only");
-  base.timestamps = !a.has("--no-timestamps");
+  // Timing runs have no timestamp queries: on some devices (lavapipe) each one flushes
+  // the queue, which would slow small frames several times. The op breakdown comes from
+  // a separate, short run with timestamps.
+  base.timestamps = false;
+  const int64_t profile_frames = a.has("--no-timestamps") ? 0 : std::min<int64_t>(frames, a.get_int("--profile-frames", 3));
+  if (profile_frames < 0) throw cli::UsageError("--profile-frames must be at least 0", p.usage());
   base.kv_dtype = kv_dtype;
   std::vector<RunConfig> runs;
   auto add = [&](const std::string& m, stream::AttentionMode am, int64_t refresh) {
@@ -209,8 +219,14 @@ int bench_main(int argc, char** argv) {
   for (const auto& r : runs) {
     GraphMemory memory;
     results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet"), memory));
-    print_table(r.mode, results.back(), size_t(frames));
-    auto j = results.back().summary(size_t(frames));
+    if (profile_frames > 0 && r.mode != "batch") {
+      RunConfig profile = r;
+      profile.options.timestamps = true;
+      GraphMemory unused;
+      results.back().take_ops(run(ctx, *weights, H, W, profile_frames, profile, true, unused));
+    }
+    print_table(r.mode, results.back());
+    auto j = results.back().summary();
     if (memory.activation_bytes) {
       std::printf("  frame graph activations %.1f MiB (%.1f MiB without lifetime reuse); session total %.1f MiB\n",
                   double(memory.activation_bytes) / 1048576.0, double(memory.naive_bytes) / 1048576.0,

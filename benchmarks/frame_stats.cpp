@@ -23,7 +23,8 @@ double FrameStats::fps() const {
   return total > 0 ? double(samples_.size()) / (total / 1000.0) : 0;
 }
 
-std::vector<OpShare> FrameStats::op_breakdown(size_t frames_timed) const {
+std::vector<OpShare> FrameStats::op_breakdown() const {
+  const size_t frames_timed = op_frames_;
   std::vector<OpShare> out;
   double total = 0;
   for (const auto& [label, ms] : op_ms_) total += ms;
@@ -39,7 +40,7 @@ std::vector<OpShare> FrameStats::op_breakdown(size_t frames_timed) const {
   return out;
 }
 
-nlohmann::json FrameStats::summary(size_t frames_timed) const {
+nlohmann::json FrameStats::summary() const {
   nlohmann::json j;
   j["frames"] = samples_.size();
   j["fps"] = fps();
@@ -50,10 +51,11 @@ nlohmann::json FrameStats::summary(size_t frames_timed) const {
   j["peak_device_memory_bytes"] = peak_device;
   j["peak_host_memory_bytes"] = peak_host_bytes();
   nlohmann::json ops = nlohmann::json::array();
-  for (const auto& o : op_breakdown(frames_timed))
+  for (const auto& o : op_breakdown())
     ops.push_back({{"op", o.label}, {"ms_per_frame", o.ms_per_frame}, {"share", o.share},
                    {"dispatches_per_frame", o.dispatches_per_frame}});
   j["ops"] = ops;
+  j["ops_profiled_frames"] = op_frames_;
   return j;
 }
 

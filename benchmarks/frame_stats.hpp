@@ -31,20 +31,29 @@ class FrameStats {
     op_ms_[label] += ms;
     op_count_[label] += 1;
   }
+  void add_op_frames(size_t n) { op_frames_ += n; }  // frames whose op times were added
+  // The op breakdown of another (profiling) run replaces this run's.
+  void take_ops(const FrameStats& profile) {
+    op_ms_ = profile.op_ms_;
+    op_count_ = profile.op_count_;
+    op_frames_ = profile.op_frames_;
+  }
   void set_time_to_first_frame(double ms) { first_frame_ms_ = ms; }
 
   const std::vector<FrameSample>& samples() const { return samples_; }
   double percentile(double p, size_t begin = 0, size_t end = SIZE_MAX) const;  // latency_ms
   double median(size_t begin, size_t end) const { return percentile(50, begin, end); }
   double fps() const;
-  std::vector<OpShare> op_breakdown(size_t frames_timed) const;
-  nlohmann::json summary(size_t frames_timed) const;
+  std::vector<OpShare> op_breakdown() const;  // per profiled frame, largest first
+  size_t op_frames() const { return op_frames_; }
+  nlohmann::json summary() const;
   void write_csv(const std::string& path) const;
 
  private:
   std::vector<FrameSample> samples_;
   std::map<std::string, double> op_ms_;
   std::map<std::string, double> op_count_;
+  size_t op_frames_ = 0;
   double first_frame_ms_ = 0;
 };
 

@@ -42,7 +42,7 @@ longstream_test_suite(model_tests model longstream_test_support longstream_engin
 if(LONGSTREAM_BUILD_CLI)
   longstream_test_suite(cli_tests cli longstream_test_support longstream_cli_objects)
   if(TARGET cli_tests)
-    add_dependencies(cli_tests longstream)
+    add_dependencies(cli_tests longstream longstream-bench)
   endif()
 endif()
 

@@ -1,6 +1,6 @@
 #pragma once
-// Runs the built `longstream` binary as a subprocess (what a user does) and captures
-// its exit code and output.
+// Runs the built `longstream` binary (or another built tool) as a subprocess, as a user
+// does, and captures its exit code and output.
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -22,11 +22,11 @@ inline std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-// `args` is appended to `longstream ` as is (quote paths with spaces yourself); output
-// files go to `dir`.
-inline CliResult run_longstream(const std::string& args, const std::string& dir) {
+// Runs `<build dir>/<binary> args` (quote paths with spaces yourself); stdout and stderr
+// go through files in `dir`.
+inline CliResult run_built(const std::string& binary, const std::string& args, const std::string& dir) {
   const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
-  const std::string cmd = std::string(LONGSTREAM_BINARY_DIR) + "/cli/longstream " + args + " > " + out + " 2> " + err +
+  const std::string cmd = std::string(LONGSTREAM_BINARY_DIR) + "/" + binary + " " + args + " > " + out + " 2> " + err +
                           " < /dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
@@ -34,6 +34,11 @@ inline CliResult run_longstream(const std::string& args, const std::string& dir)
   r.out = read_text(out);
   r.err = read_text(err);
   return r;
+}
+
+// `longstream args`.
+inline CliResult run_longstream(const std::string& args, const std::string& dir) {
+  return run_built("cli/longstream", args, dir);
 }
 
 }  // namespace longstream::testing

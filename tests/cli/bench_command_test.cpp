@@ -1,0 +1,67 @@
+// `longstream-bench` end to end on the tiny golden model: the JSON and CSV it writes have
+// the documented fields and one row per frame, the op breakdown comes from a separate
+// profiled run, and bad options are usage errors. (What it measures is not asserted:
+// figures come from the harness, not from tests.)
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_runner.hpp"
+#include "tests/support/golden.hpp"
+
+namespace longstream::testing {
+namespace {
+
+CliResult run_bench(const std::string& args, const std::string& dir) {
+  return run_built("benchmarks/longstream-bench", args, dir);
+}
+
+TEST(BenchCommand, WritesJsonAndCsvWithAProfiledOpBreakdown) {
+  const std::string dir = temp_dir("bench");
+  auto r = run_bench("--model " + golden_path("tiny_weights.safetensors") +
+                         " --size 28x42 --frames 5 --mode stream-window --window 3 --refresh 3 --keyframe-stride 2"
+                         " --profile-frames 2 --quiet --json " + dir + "/bench.json --csv " + dir + "/bench.csv",
+                     dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("FPS"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("GPU time per op"), std::string::npos) << r.out;
+  auto j = nlohmann::json::parse(read_text(dir + "/bench.json"));
+  ASSERT_EQ(j["runs"].size(), 1u);
+  const auto& run = j["runs"][0];
+  EXPECT_EQ(run["frames"], 5);
+  EXPECT_GT(double(run["fps"]), 0.0);
+  for (const char* k : {"p50", "p95", "max"}) EXPECT_GT(double(run["latency_ms"][k]), 0.0) << k;
+  EXPECT_GT(double(run["peak_device_memory_bytes"]), 0.0);
+  EXPECT_GT(double(run["peak_host_memory_bytes"]), 0.0);
+  EXPECT_EQ(run["ops_profiled_frames"], 2);
+  ASSERT_FALSE(run["ops"].empty());
+  double share = 0;
+  for (const auto& op : run["ops"]) share += double(op["share"]);
+  EXPECT_NEAR(share, 1.0, 1e-9);
+  EXPECT_EQ(j["kv_dtype"], "f32");
+
+  std::ifstream csv(dir + "/bench.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line, "frame,latency_ms,device_memory_bytes,kv_cache_tokens");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 5);
+}
+
+TEST(BenchCommand, BadOptionsAreUsageErrors) {
+  const std::string dir = temp_dir("bench_bad");
+  const std::string model = " --model " + golden_path("tiny_weights.safetensors") + " --size 28x42";
+  for (const std::string& args : {model + " --frames 0", model + " --kv-dtype f8", model + " --weights-dtype bf16",
+                                  model + " --mode sideways", std::string(" --frames 2"), model + " --bogus"}) {
+    auto r = run_bench(args, dir);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("usage: longstream-bench"), std::string::npos) << args << "\n" << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace longstream::testing
