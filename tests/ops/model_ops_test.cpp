@@ -52,18 +52,28 @@ TEST_F(DeviceTest, PoseActivationNormalisesQuaternionsAndScalesTranslation) {
   }
 }
 
-TEST_F(DeviceTest, RingWriteGoesToTheAnchorOrTheWrappedRingTail) {
+// An f32 ring, and an f16 one (--kv-dtype f16) that holds each value rounded to nearest.
+class RingWriteTest : public DeviceTest, public ::testing::WithParamInterface<graph::DType> {};
+
+TEST_P(RingWriteTest, GoesToTheAnchorOrTheWrappedRingTail) {
+  const graph::DType dtype = GetParam();
   const int64_t rows = 3, cols = 5, ld = 7, anchor = 3, ring = 7;
   auto src = random_values(size_t(rows * ld), 3);
+  src[0] = 65504.0f;               // the largest f16
+  src[1] = 1.0f + 1.0f / 4096.0f;  // halfway between two f16s: rounds to even, 1.0
   graph::Graph g(ctx().device());
   auto ts = g.input("src", Shape{rows, ld});
-  graph::DeviceTensor ring_tensor(ctx(), Shape{anchor + ring, cols}, graph::DType::F32, "ring");
+  graph::DeviceTensor ring_tensor(ctx(), Shape{anchor + ring, cols}, dtype, "ring");
   ring_tensor.zero(ctx());
   auto slot = g.params("slot", 8);
   ops::ring_write(g, {.src = ts, .rows = rows, .cols = cols, .src_ld = ld, .ring = g.external(ring_tensor),
                       .ring_ld = cols, .anchor_rows = anchor, .ring_rows = ring, .slot = slot});
   graph::CompiledGraph compiled(ctx(), std::move(g));
   compiled.set_input(ts, src);
+  const auto stored = dtype == graph::DType::F16 ? round_to_half(src) : src;
+  if (dtype == graph::DType::F16) {
+    EXPECT_EQ(stored[1], 1.0f);
+  }
   std::vector<float> expect(size_t((anchor + ring) * cols), 0.0f);
   for (auto [mode, tail] : {std::pair<uint32_t, uint32_t>{0, 0}, {1, 0}, {1, 5}}) {  // anchor, ring, wrapping
     uint32_t s[2] = {mode, tail};
@@ -71,38 +81,14 @@ TEST_F(DeviceTest, RingWriteGoesToTheAnchorOrTheWrappedRingTail) {
     compiled.run();
     for (int64_t r = 0; r < rows; ++r) {
       int64_t dst = mode == 0 ? r : anchor + (int64_t(tail) + r) % ring;
-      for (int64_t c = 0; c < cols; ++c) expect[size_t(dst * cols + c)] = src[size_t(r * ld + c)];
+      for (int64_t c = 0; c < cols; ++c) expect[size_t(dst * cols + c)] = stored[size_t(r * ld + c)];
     }
   }
   EXPECT_EQ(ring_tensor.download(ctx()), expect);
 }
 
-// An f16 ring (--kv-dtype f16) holds each value rounded to the nearest f16.
-TEST_F(DeviceTest, RingWriteToAnF16RingRoundsToNearest) {
-  const int64_t rows = 2, cols = 9, ld = 11, anchor = 2, ring = 3;
-  auto src = random_values(size_t(rows * ld), 4);
-  src[0] = 65504.0f;  // the largest f16
-  src[1] = 1.0f + 1.0f / 4096.0f;  // halfway cases round to even: 1.0
-  graph::Graph g(ctx().device());
-  auto ts = g.input("src", Shape{rows, ld});
-  graph::DeviceTensor ring_tensor(ctx(), Shape{anchor + ring, cols}, graph::DType::F16, "ring");
-  ring_tensor.zero(ctx());
-  auto slot = g.params("slot", 8);
-  ops::ring_write(g, {.src = ts, .rows = rows, .cols = cols, .src_ld = ld, .ring = g.external(ring_tensor),
-                      .ring_ld = cols, .anchor_rows = anchor, .ring_rows = ring, .slot = slot});
-  graph::CompiledGraph compiled(ctx(), std::move(g));
-  compiled.set_input(ts, src);
-  uint32_t s[2] = {1, 2};  // ring tail 2: rows go to ring rows 2 and 0
-  compiled.set_params(slot, s, sizeof s);
-  compiled.run();
-  std::vector<float> expect(size_t((anchor + ring) * cols), 0.0f);
-  for (int64_t r = 0; r < rows; ++r)
-    for (int64_t c = 0; c < cols; ++c)
-      expect[size_t((anchor + (2 + r) % ring) * cols + c)] = round_to_half({src[size_t(r * ld + c)]})[0];
-  EXPECT_EQ(expect[size_t(4 * cols)], 65504.0f);
-  EXPECT_EQ(expect[size_t(4 * cols + 1)], 1.0f);
-  EXPECT_EQ(ring_tensor.download(ctx()), expect);
-}
+INSTANTIATE_TEST_SUITE_P(DTypes, RingWriteTest, ::testing::Values(graph::DType::F32, graph::DType::F16),
+                         [](const auto& info) { return std::string(graph::dtype_name(info.param)); });
 
 }  // namespace
 }  // namespace longstream::testing
