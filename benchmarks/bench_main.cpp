@@ -73,8 +73,9 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
       if (done++ == 0)
         stats.set_time_to_first_frame(std::chrono::duration<double, std::milli>(Clock::now() - t_start).count());
     }
-    if (session && rc.options.timestamps) {
-      for (const auto& t : session->frame_graph().timings()) stats.add_op_time(t.label, t.ms);
+    const graph::CompiledGraph* timed = session ? &session->frame_graph() : batch->last_graph();
+    if (rc.options.timestamps && timed && !out.empty()) {
+      for (const auto& t : timed->timings()) stats.add_op_time(t.label, t.ms);
       stats.add_op_frames(out.size());
     }
     if (!quiet && std::chrono::duration<double>(Clock::now() - last_print).count() > 2.0) {
@@ -219,11 +220,14 @@ int bench_main(int argc, char** argv) {
   for (const auto& r : runs) {
     GraphMemory memory;
     results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet"), memory));
-    if (profile_frames > 0 && r.mode != "batch") {
+    if (profile_frames > 0) {
       RunConfig profile = r;
       profile.options.timestamps = true;
       GraphMemory unused;
-      results.back().take_ops(run(ctx, *weights, H, W, profile_frames, profile, true, unused));
+      // Batch mode profiles one whole chunk (a shorter tail is another recording).
+      const int64_t chunk = (r.options.refresh - 1) * r.options.keyframe_stride + 1;
+      const int64_t n = r.mode == "batch" ? std::min(frames, std::max(profile_frames, chunk)) : profile_frames;
+      results.back().take_ops(run(ctx, *weights, H, W, n, profile, true, unused));
     }
     print_table(r.mode, results.back());
     auto j = results.back().summary();

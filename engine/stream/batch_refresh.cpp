@@ -66,6 +66,7 @@ std::vector<StreamFrame> BatchRefreshSession::run_chunk() {
   }
   model::BatchForward& fwd = forward_for(n);
   fwd.run(buffer_, kf, ref);
+  last_ = &fwd;
   auto rel = fwd.read("rel_pose_enc");
   const float scale = fwd.read("predicted_scale_factor")[0];
   std::vector<float> depth, depth_conf, points, points_conf;

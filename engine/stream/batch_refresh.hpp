@@ -24,6 +24,8 @@ class BatchRefreshSession {
   // Processes the last, possibly shorter chunk.
   std::vector<StreamFrame> finish();
   int64_t chunk_frames() const { return chunk_; }
+  // The recording of the last chunk run (its timings, for profiling); null before any.
+  const graph::CompiledGraph* last_graph() const { return last_ ? &last_->compiled() : nullptr; }
 
  private:
   std::vector<StreamFrame> run_chunk();
@@ -40,6 +42,7 @@ class BatchRefreshSession {
   int64_t chunks_done_ = 0;
   std::vector<float> buffer_;  // buffered frames [n, 3, H, W]
   std::map<int64_t, std::unique_ptr<model::BatchForward>> forwards_;
+  const model::BatchForward* last_ = nullptr;
 };
 
 }  // namespace longstream::stream

@@ -52,6 +52,21 @@ TEST(BenchCommand, WritesJsonAndCsvWithAProfiledOpBreakdown) {
   EXPECT_EQ(rows, 5);
 }
 
+// Batch mode profiles one whole chunk ((refresh - 1) * stride + 1 = 3 frames here).
+TEST(BenchCommand, BatchModeProfilesAWholeChunk) {
+  const std::string dir = temp_dir("bench_batch");
+  auto r = run_bench("--model " + golden_path("tiny_weights.safetensors") +
+                         " --size 28x42 --frames 4 --mode batch --refresh 2 --keyframe-stride 2 --profile-frames 1"
+                         " --quiet --json " + dir + "/bench.json",
+                     dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  auto j = nlohmann::json::parse(read_text(dir + "/bench.json"));
+  const auto& run = j["runs"][0];
+  EXPECT_EQ(run["frames"], 4);
+  EXPECT_EQ(run["ops_profiled_frames"], 3);
+  EXPECT_FALSE(run["ops"].empty());
+}
+
 TEST(BenchCommand, BadOptionsAreUsageErrors) {
   const std::string dir = temp_dir("bench_bad");
   const std::string model = " --model " + golden_path("tiny_weights.safetensors") + " --size 28x42";
