@@ -1,5 +1,7 @@
 #include "cli/device_options.hpp"
 
+#include "runtime/vk_error.hpp"
+
 namespace longstream::cli {
 
 void add_device_options(ArgParser& parser) {
@@ -20,6 +22,15 @@ DeviceChoice device_choice(const ParsedArgs& args) {
   else if (kv != "f32") throw UsageError("--kv-dtype must be f32 or f16, got '" + kv + "'", "");
   c.validation = args.has("--validation");
   return c;
+}
+
+void check_dtypes_supported(const vk::Device& device, const DeviceChoice& choice) {
+  if (device.use_fp16()) return;
+  const char* option = choice.weights_dtype == graph::DType::F16 ? "--weights-dtype f16"
+                       : choice.kv_dtype == graph::DType::F16    ? "--kv-dtype f16"
+                                                                 : nullptr;
+  if (!option) return;
+  throw vk::DeviceUnsupported(std::string(option) + ": " + device.fp16_unavailable() + "; use f32");
 }
 
 }  // namespace longstream::cli

@@ -5,6 +5,7 @@
 
 #include "cli/args.hpp"
 #include "graph/dtype.hpp"
+#include "runtime/device.hpp"
 
 namespace longstream::cli {
 
@@ -17,5 +18,7 @@ struct DeviceChoice {
 
 void add_device_options(ArgParser& parser);
 DeviceChoice device_choice(const ParsedArgs& args);
+// Fails before any work when f16 storage is asked for and the device cannot give it.
+void check_dtypes_supported(const vk::Device& device, const DeviceChoice& choice);
 
 }  // namespace longstream::cli

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "runtime/transfer.hpp"
+#include "runtime/vk_error.hpp"
 
 namespace longstream::graph {
 
@@ -49,6 +50,9 @@ float half_to_float(uint16_t h) {
 
 DeviceTensor::DeviceTensor(vk::Context& ctx, Shape shape, DType dtype, std::string name)
     : shape_(shape), dtype_(dtype), name_(std::move(name)) {
+  // f16 tensors (weights, KV caches) are read and written by kernels with 16-bit storage.
+  if (dtype_ == DType::F16 && !ctx.device().use_fp16())
+    throw vk::DeviceUnsupported("f16 tensor " + name_ + ": " + ctx.device().fp16_unavailable() + "; use f32");
   allocation_ = ctx.device_memory().allocate(bytes());
 }
 

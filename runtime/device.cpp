@@ -64,6 +64,12 @@ Device::~Device() {
   }
 }
 
+std::string Device::fp16_unavailable() const {
+  if (use_fp16_) return "";
+  if (caps_.shader_float16 && caps_.storage_buffer_16bit) return "f16 storage is disabled by LONGSTREAM_FORCE_FP32";
+  return caps_.name + " lacks 16-bit storage buffers or shaderFloat16";
+}
+
 uint32_t Device::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
                                   VkMemoryPropertyFlags preferred) const {
   for (int pass = 0; pass < 2; ++pass) {

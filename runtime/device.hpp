@@ -31,6 +31,8 @@ class Device {
 
   // Features in use after the kill-switches.
   bool use_fp16() const { return use_fp16_; }
+  // Why f16 storage cannot be used ("" when it can), for error messages.
+  std::string fp16_unavailable() const;
   bool use_subgroups() const { return use_subgroups_; }
   bool is_cpu() const { return caps_.type == VK_PHYSICAL_DEVICE_TYPE_CPU; }
 

@@ -98,6 +98,7 @@ int run_run(int argc, char** argv) {
   auto source = prefetching(open_frame_source(args.get("--input"), so));
 
   vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  check_dtypes_supported(ctx.device(), choice);
   LoadedModel model = load_model(ctx, args, choice.weights_dtype, quiet);
 
   auto first = source->next();

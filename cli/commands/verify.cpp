@@ -47,6 +47,7 @@ int run_verify(int argc, char** argv) {
   auto images = io.to_f32("images");
 
   vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  check_dtypes_supported(ctx.device(), choice);
   model::DeviceWeights weights(ctx, set, choice.weights_dtype);
   std::cout << weights.summary().line(ctx.device().caps().name) << "\n";
 

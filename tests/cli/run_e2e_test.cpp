@@ -3,6 +3,7 @@
 // in-process on the same preprocessed frames (which are golden-verified elsewhere).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -204,6 +205,21 @@ TEST(VerifyCommand, PassesOnTheGoldenFiles) {
   auto dump = weights::SafetensorsFile::open(dir + "/dump.safetensors");
   EXPECT_TRUE(dump.has("stream_window/world_points"));
   EXPECT_EQ(dump.tensor("full/depth").shape, golden_file("tiny_io.safetensors").tensor("full/depth").shape);
+}
+
+// Where f16 storage is unavailable (here: switched off by LONGSTREAM_FORCE_FP32), asking
+// for f16 weights or caches is a clear error, not an invalid pipeline.
+TEST(VerifyCommand, F16WithoutF16StorageIsAClearError) {
+  const std::string dir = temp_dir("verify_no_f16");
+  setenv("LONGSTREAM_FORCE_FP32", "1", 1);
+  for (const char* option : {"--weights-dtype f16", "--kv-dtype f16"}) {
+    auto r = run_longstream(std::string("verify ") + option + " --weights " + golden_path("tiny_weights.safetensors") +
+                                " --io " + golden_path("tiny_io.safetensors"),
+                            dir);
+    EXPECT_EQ(r.code, 1) << option << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("f16 storage is disabled by LONGSTREAM_FORCE_FP32"), std::string::npos) << r.err;
+  }
+  unsetenv("LONGSTREAM_FORCE_FP32");
 }
 
 // f16 K/V caches: the errors are reported ("above" the f32 bound), the exit status is 0;
