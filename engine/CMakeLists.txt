@@ -1,7 +1,7 @@
 # Host-side engine code (no Vulkan): weights, config, checkpoint conversion,
 # preprocessing, pose geometry, evaluation metrics.
 file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS
-     version.cpp weights/*.cpp convert/*.cpp preprocess/*.cpp pose/*.cpp eval/*.cpp tables/*.cpp)
+     version.cpp weights/*.cpp convert/*.cpp preprocess/*.cpp pose/*.cpp eval/*.cpp tables/*.cpp random/*.cpp)
 add_library(longstream_host STATIC ${host_sources})
 target_include_directories(longstream_host PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(longstream_host PUBLIC nlohmann_json::nlohmann_json glm::glm

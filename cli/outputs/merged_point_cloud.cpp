@@ -1,15 +1,56 @@
 #include "cli/outputs/merged_point_cloud.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
+#include "engine/random/numpy_generator.hpp"
 
 namespace longstream::cli {
 
-MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed)
-    : budget_(budget), min_conf_(min_confidence), rng_(seed) {}
+namespace {
+constexpr size_t kRecord = 15;  // 3 x f32 + 3 x u8, as a PLY vertex
+}
+
+MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path)
+    : budget_(budget), min_conf_(min_confidence), seed_(seed), spill_path_(std::move(spill_path)) {}
+
+MergedPointCloud::~MergedPointCloud() {
+  close_spill();
+  std::error_code ec;
+  if (!spill_path_.empty()) std::filesystem::remove(spill_path_, ec);
+}
+
+void MergedPointCloud::close_spill() {
+  if (spill_) std::fclose(spill_);
+  spill_ = nullptr;
+}
+
+void MergedPointCloud::spill_memory() {
+  spill_ = std::fopen(spill_path_.c_str(), "w+b");
+  if (!spill_) throw std::runtime_error("cannot create " + spill_path_ + ": " + std::strerror(errno));
+  for (size_t i = 0; i < xyz_.size() / 3; ++i) append(&xyz_[3 * i], &rgb_[3 * i]);
+  xyz_.clear();
+  xyz_.shrink_to_fit();
+  rgb_.clear();
+  rgb_.shrink_to_fit();
+}
+
+void MergedPointCloud::append(const float* p, const uint8_t* c) {
+  if (!spill_) {
+    xyz_.insert(xyz_.end(), p, p + 3);
+    rgb_.insert(rgb_.end(), c, c + 3);
+    return;
+  }
+  uint8_t rec[kRecord];
+  std::memcpy(rec, p, 12);
+  std::memcpy(rec + 12, c, 3);
+  if (std::fwrite(rec, kRecord, 1, spill_) != 1) throw std::runtime_error("cannot write " + spill_path_ + " (disk full?)");
+}
 
 void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> rgb, std::span<const float> conf,
                            std::span<const uint8_t> keep) {
@@ -18,34 +59,47 @@ void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> 
       (!keep.empty() && keep.size() != n))
     throw std::invalid_argument("MergedPointCloud::add: inconsistent array sizes");
   if (rgb.empty()) has_colour_ = false;
+  const uint8_t black[3] = {0, 0, 0};
   for (size_t i = 0; i < n; ++i) {
     if (!keep.empty() && keep[i] == 0) continue;
     if (!conf.empty() && !(conf[i] >= min_conf_)) continue;
     const float* p = &xyz[3 * i];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
-    size_t slot;
-    if (offered_ < budget_) {
-      slot = size();
-      xyz_.insert(xyz_.end(), p, p + 3);
-      rgb_.resize(xyz_.size());
-    } else {
-      std::uniform_int_distribution<uint64_t> pick(0, offered_);
-      const uint64_t j = pick(rng_);
-      if (j >= budget_) {
-        ++offered_;
-        continue;
-      }
-      slot = size_t(j);
-      std::copy(p, p + 3, xyz_.begin() + 3 * slot);
-    }
-    for (int c = 0; c < 3; ++c) rgb_[3 * slot + c] = rgb.empty() ? 0 : rgb[3 * i + c];
+    if (offered_ == budget_ && !spill_) spill_memory();
+    append(p, rgb.empty() ? black : &rgb[3 * i]);
     ++offered_;
   }
 }
 
-void MergedPointCloud::write(const std::string& stem) const {
+void MergedPointCloud::write(const std::string& stem) {
+  if (spill_) {
+    // The official selection, read from the spill file in one sequential pass.
+    const auto choice = random::NumpyGenerator(seed_).choice_without_replacement(int64_t(offered_), int64_t(budget_));
+    std::vector<std::pair<int64_t, size_t>> wanted(choice.size());  // (record, output slot)
+    for (size_t s = 0; s < choice.size(); ++s) wanted[s] = {choice[s], s};
+    std::sort(wanted.begin(), wanted.end());
+    xyz_.assign(3 * budget_, 0.0f);
+    rgb_.assign(3 * budget_, 0);
+    if (std::fflush(spill_) != 0 || std::fseek(spill_, 0, SEEK_SET) != 0)
+      throw std::runtime_error("cannot read back " + spill_path_);
+    constexpr size_t kChunk = 1 << 16;  // records per read
+    std::vector<uint8_t> buf(kChunk * kRecord);
+    size_t next = 0;
+    for (uint64_t base = 0; base < offered_ && next < wanted.size(); base += kChunk) {
+      const size_t count = size_t(std::min<uint64_t>(kChunk, offered_ - base));
+      if (std::fread(buf.data(), kRecord, count, spill_) != count) throw std::runtime_error("cannot read back " + spill_path_);
+      for (; next < wanted.size() && uint64_t(wanted[next].first) < base + count; ++next) {
+        const uint8_t* rec = &buf[size_t(uint64_t(wanted[next].first) - base) * kRecord];
+        std::memcpy(&xyz_[3 * wanted[next].second], rec, 12);
+        std::memcpy(&rgb_[3 * wanted[next].second], rec + 12, 3);
+      }
+    }
+    close_spill();
+    std::error_code ec;
+    std::filesystem::remove(spill_path_, ec);
+  }
   write_ply(stem + ".ply", xyz_, has_colour_ ? std::span<const uint8_t>(rgb_) : std::span<const uint8_t>());
-  write_npy_f32(stem + ".npy", {int64_t(size()), 3}, xyz_);
+  write_npy_f32(stem + ".npy", {int64_t(xyz_.size() / 3), 3}, xyz_);
 }
 
 }  // namespace longstream::cli

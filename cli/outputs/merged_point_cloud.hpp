@@ -1,12 +1,14 @@
 #pragma once
-// The merged point cloud (points/<branch>_full.{ply,npy}) collected frame by frame
-// with bounded memory: points below a confidence threshold are dropped, and once more
-// than `budget` points were offered a uniform reservoir sample of `budget` is kept.
-// While the total stays within the budget the result is exactly the concatenation in
-// frame order, as the official export; above it the subset is random (seeded), but
-// not NumPy's default_rng choice, so not the official subset.
+// The merged point cloud (points/<branch>_full.{ply,npy}) collected frame by frame with
+// bounded memory, selecting the same points as the official export: points below a
+// confidence threshold, masked or not finite are dropped; up to `budget` points the
+// result is the concatenation in frame order; above it, NumPy's
+// default_rng(seed).choice(n, budget, replace=False) of the concatenation, in that order.
+// Once more than `budget` points were offered they go to a spill file (15 bytes a
+// point) instead of memory; write() picks the chosen ones from it and removes it.
+#include <algorithm>
 #include <cstdint>
-#include <random>
+#include <cstdio>
 #include <span>
 #include <string>
 #include <vector>
@@ -15,28 +17,35 @@ namespace longstream::cli {
 
 class MergedPointCloud {
  public:
-  MergedPointCloud(size_t budget, float min_confidence, uint64_t seed);
+  MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path);
+  ~MergedPointCloud();
+  MergedPointCloud(const MergedPointCloud&) = delete;
+  MergedPointCloud& operator=(const MergedPointCloud&) = delete;
 
   // xyz: N*3; rgb: N*3 or empty; conf: N or empty (no threshold); keep: N or empty
-  // (0 = drop, e.g. sky). Non-finite points are dropped.
+  // (0 = drop, e.g. sky).
   void add(std::span<const float> xyz, std::span<const uint8_t> rgb, std::span<const float> conf,
            std::span<const uint8_t> keep);
 
-  size_t size() const { return xyz_.size() / 3; }
   uint64_t offered() const { return offered_; }  // points that passed the filters
-  const std::vector<float>& xyz() const { return xyz_; }
-  const std::vector<uint8_t>& rgb() const { return rgb_; }
+  size_t size() const { return size_t(std::min<uint64_t>(offered_, budget_)); }  // points written
 
-  // Writes <stem>.ply and <stem>.npy (N x 3 float32).
-  void write(const std::string& stem) const;
+  // Writes <stem>.ply and <stem>.npy (N x 3 float32), N = min(offered, budget).
+  void write(const std::string& stem);
 
  private:
+  void append(const float* p, const uint8_t* c);
+  void spill_memory();
+  void close_spill();
+
   size_t budget_;
   float min_conf_;
-  std::mt19937_64 rng_;
+  uint64_t seed_;
+  std::string spill_path_;
+  std::FILE* spill_ = nullptr;
   uint64_t offered_ = 0;
   bool has_colour_ = true;
-  std::vector<float> xyz_;
+  std::vector<float> xyz_;     // in memory while offered <= budget
   std::vector<uint8_t> rgb_;
 };
 

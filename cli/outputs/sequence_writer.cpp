@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <random>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -11,6 +10,7 @@
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
 #include "engine/pose/unproject.hpp"
+#include "engine/random/numpy_generator.hpp"
 
 namespace longstream::cli {
 
@@ -30,20 +30,6 @@ void check_len(size_t have, size_t want, const char* field, int64_t index) {
   if (have != want)
     throw std::invalid_argument("frame " + std::to_string(index) + ": " + field + " has " + std::to_string(have) +
                                 " values, expected " + std::to_string(want));
-}
-
-// Indices of a uniform random subset of `count` out of n (seeded), in increasing order.
-std::vector<size_t> subset_indices(size_t n, size_t count, uint64_t seed) {
-  std::vector<size_t> idx(n);
-  for (size_t i = 0; i < n; ++i) idx[i] = i;
-  std::mt19937_64 rng(seed);
-  for (size_t i = 0; i < count; ++i) {
-    std::uniform_int_distribution<size_t> pick(i, n - 1);
-    std::swap(idx[i], idx[pick(rng)]);
-  }
-  idx.resize(count);
-  std::sort(idx.begin(), idx.end());
-  return idx;
 }
 
 }  // namespace
@@ -83,8 +69,10 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
   if (options.save_merged_points) {
     make_dirs(root / "points");
     // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
-    point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 0);
-    dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 1);
+    point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 0,
+                                                     (root / "points" / "point_head_full.spill").string());
+    dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 1,
+                                                     (root / "points" / "dpt_unproj_full.spill").string());
   }
   open_ = true;
 }
@@ -107,11 +95,12 @@ void SequenceWriter::write_frame_points(const std::string& sub, int64_t index, s
   }
   const size_t m = pts.size() / 3;
   if (m > options_.max_frame_points) {
-    // Seeded by the frame index like the official per-frame reduction (not its stream).
-    const auto idx = subset_indices(m, options_.max_frame_points, uint64_t(index));
+    // The official reduction: default_rng(frame index).choice(m, budget, replace=False).
+    const auto idx = random::NumpyGenerator(uint64_t(index)).choice_without_replacement(int64_t(m),
+                                                                                       int64_t(options_.max_frame_points));
     std::vector<float> p2;
     std::vector<uint8_t> c2;
-    for (size_t i : idx) {
+    for (int64_t i : idx) {
       p2.insert(p2.end(), &pts[3 * i], &pts[3 * i] + 3);
       if (!cols.empty()) c2.insert(c2.end(), &cols[3 * i], &cols[3 * i] + 3);
     }

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <random>
 #include <stdexcept>
 #include <string>
 
 #include "engine/eval/kd_tree.hpp"
+#include "engine/random/numpy_generator.hpp"
 
 namespace longstream::eval {
 
@@ -45,16 +45,10 @@ std::vector<Point3d> voxel_filter(std::span<const Point3d> points, double voxel_
 
 std::vector<Point3d> random_subset(std::span<const Point3d> points, size_t max_points, uint64_t seed) {
   if (points.size() <= max_points) return {points.begin(), points.end()};
-  std::vector<size_t> idx(points.size());
-  std::iota(idx.begin(), idx.end(), size_t(0));
-  std::mt19937_64 rng(seed);
-  // Partial Fisher-Yates: the first max_points slots become a uniform sample.
-  for (size_t i = 0; i < max_points; ++i) {
-    std::uniform_int_distribution<size_t> pick(i, idx.size() - 1);
-    std::swap(idx[i], idx[pick(rng)]);
-  }
+  // The official subset: default_rng(seed).choice(n, max_points, replace=False), in order.
+  const auto idx = random::NumpyGenerator(seed).choice_without_replacement(int64_t(points.size()), int64_t(max_points));
   std::vector<Point3d> out(max_points);
-  for (size_t i = 0; i < max_points; ++i) out[i] = points[idx[i]];
+  for (size_t i = 0; i < max_points; ++i) out[i] = points[size_t(idx[i])];
   return out;
 }
 

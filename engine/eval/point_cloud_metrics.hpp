@@ -17,8 +17,8 @@ std::vector<Point3d> to_points3d(std::span<const float> xyz);  // N*3 floats -> 
 // order, as the official np.unique(..., return_index=True) + sort. voxel_size <= 0: no-op.
 std::vector<Point3d> voxel_filter(std::span<const Point3d> points, double voxel_size);
 
-// A uniformly random subset of `max_points` points when there are more (seeded,
-// deterministic; not NumPy's PCG64 stream, so not the official subset).
+// The official random subset of `max_points` points when there are more: NumPy's
+// default_rng(seed).choice(n, max_points, replace=False), in its order.
 std::vector<Point3d> random_subset(std::span<const Point3d> points, size_t max_points, uint64_t seed);
 
 // Finite filter, then the optional voxel filter, then the optional random subset.

@@ -16,6 +16,7 @@
 
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/merged_point_cloud.hpp"
+#include "engine/random/numpy_generator.hpp"
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
 #include "cli/outputs/sequence_writer.hpp"
@@ -332,27 +333,72 @@ TEST(Outputs, SkyMaskZeroesDepthAndDropsPoints) {
   EXPECT_EQ(cli::read_ply(dir + "/points/dpt_unproj_full.ply").size(), 4u);
 }
 
+// A per-frame PLY over its budget holds the official reduction of that frame's points:
+// default_rng(frame index).choice(m, budget, replace=False), in that order.
+TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
+  const std::string base = longstream::testing::temp_dir("outputs_frame_budget");
+  pose::FrameResult f;
+  f.index = 5;
+  f.height = 2;
+  f.width = 3;
+  f.intrinsics = {2, 2, 1.5f, 1};
+  f.depth = {1, 2, 3, 4, 5, 6};
+  for (int i = 0; i < 18; ++i) f.points_cam.push_back(float(i));
+  f.rgb = std::vector<uint8_t>(18, 100);
+  auto write = [&](const std::string& dir, size_t budget) {
+    cli::OutputOptions o;
+    o.save_depth_previews = false;
+    o.max_frame_points = budget;
+    cli::SequenceWriter w;
+    w.open(dir, o);
+    w.add_frame(f);
+    w.finish({});
+    return cli::read_ply(dir + "/points/point_head/frame_000005.ply");
+  };
+  const auto full = write(base + "/full", 1000), reduced = write(base + "/reduced", 4);
+  ASSERT_EQ(full.size(), 6u);
+  ASSERT_EQ(reduced.size(), 4u);
+  const auto idx = random::NumpyGenerator(5).choice_without_replacement(6, 4);
+  for (size_t s = 0; s < 4; ++s)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(reduced.xyz[3 * s + c], full.xyz[3 * size_t(idx[s]) + c]) << s;
+}
+
+// Above the budget the merged cloud is the official selection: NumPy's
+// default_rng(seed).choice(offered, budget, replace=False) of the concatenation, read
+// back from the spill file (which is then removed); within it, the concatenation.
 TEST(Outputs, MergedCloudBudgetAndConfidence) {
-  cli::MergedPointCloud m(100, 2.0f, 0);
-  std::vector<float> xyz;
-  std::vector<float> conf;
+  const std::string dir = longstream::testing::temp_dir("outputs_merged");
+  cli::MergedPointCloud m(100, 2.0f, 1, dir + "/m.spill");
+  std::vector<float> xyz, conf, offered;
+  std::vector<uint8_t> rgb;
   for (int i = 0; i < 1000; ++i) {
     xyz.insert(xyz.end(), {float(i), 0, 0});
+    rgb.insert(rgb.end(), {uint8_t(i % 251), 7, 9});
     conf.push_back(i % 2 ? 3.f : 1.f);  // even points below the threshold
+    if (i % 2) offered.push_back(float(i));
   }
-  m.add(xyz, {}, conf, {});
+  m.add(std::span(xyz).subspan(0, 1500), std::span(rgb).subspan(0, 1500), std::span(conf).subspan(0, 500), {});
+  m.add(std::span(xyz).subspan(1500), std::span(rgb).subspan(1500), std::span(conf).subspan(500), {});
   EXPECT_EQ(m.offered(), 500u);
-  ASSERT_EQ(m.size(), 100u);
-  std::set<int> seen;
-  for (size_t i = 0; i < m.size(); ++i) {
-    const int x = int(m.xyz()[3 * i]);
-    EXPECT_EQ(x % 2, 1);
-    EXPECT_TRUE(seen.insert(x).second);
+  EXPECT_TRUE(fs::exists(dir + "/m.spill"));
+  m.write(dir + "/m");
+  EXPECT_FALSE(fs::exists(dir + "/m.spill"));
+  const auto expect = random::NumpyGenerator(1).choice_without_replacement(500, 100);
+  const auto ply = cli::read_ply(dir + "/m.ply");
+  ASSERT_EQ(ply.size(), 100u);
+  for (size_t s = 0; s < 100; ++s) {
+    const int x = int(offered[size_t(expect[s])]);
+    EXPECT_EQ(ply.xyz[3 * s], float(x)) << s;
+    EXPECT_EQ(ply.rgb[3 * s], uint8_t(x % 251)) << s;
   }
-  // Within the budget: exact concatenation in order.
-  cli::MergedPointCloud all(2000, 0.f, 0);
+  EXPECT_EQ(cli::read_npy(dir + "/m.npy").values.size(), 300u);
+
+  // Within the budget: the exact concatenation in order, no spill file.
+  cli::MergedPointCloud all(2000, 0.f, 0, dir + "/all.spill");
   all.add(xyz, {}, {}, {});
-  EXPECT_EQ(all.xyz(), xyz);
+  all.write(dir + "/all");
+  EXPECT_FALSE(fs::exists(dir + "/all.spill"));
+  EXPECT_EQ(cli::read_ply(dir + "/all.ply").xyz, xyz);
 }
 
 TEST(Outputs, ExportedRgbTruncatesAndPlyScalesUnitColours) {
