@@ -68,6 +68,7 @@ int run_run(int argc, char** argv) {
       .option("--camera", "NAME", "camera folder of the images/<camera>/ layout (default: the first)")
       .flag("--poses-only", "skip the depth and point heads")
       .flag("--no-frame-points", "do not write per-frame PLY files")
+      .flag("--no-videos", "do not write the MP4 previews (images/rgb.mp4, depth/dpt_plasma.mp4)")
       .option("--min-confidence", "C", "merged point clouds: drop points below this confidence", false, "0")
       .flag("--save-inputs", "also write each preprocessed frame as inputs/frame_%06d.png")
       .flag("--overwrite", "replace the outputs in a non-empty output folder")
@@ -123,6 +124,7 @@ int run_run(int argc, char** argv) {
   oo.save_depth = oo.save_depth_previews = o.dense_outputs;
   oo.save_frame_points = o.dense_outputs && !args.has("--no-frame-points");
   oo.save_merged_points = o.dense_outputs;
+  oo.save_videos = !args.has("--no-videos");
   oo.min_confidence = float(args.get_double("--min-confidence", 0));
   SequenceWriter writer;
   writer.open(out_dir, oo);

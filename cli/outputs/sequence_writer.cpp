@@ -66,6 +66,10 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
     make_dirs(root / "points" / "point_head");
     make_dirs(root / "points" / "dpt_unproj");
   }
+  if (options.save_videos && options.save_images)
+    rgb_video_ = std::make_unique<PreviewVideo>((root / "images" / "rgb.mp4").string());
+  if (options.save_videos && options.save_depth_previews)
+    depth_video_ = std::make_unique<PreviewVideo>((root / "depth" / "dpt_plasma.mp4").string());
   if (options.save_merged_points) {
     make_dirs(root / "points");
     // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
@@ -134,12 +138,16 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
       for (size_t p = 0; p < n; ++p)
         if (f.sky_mask[p] == 0) depth_out[p] = 0;
     if (options_.save_depth) write_npy_f32(frame_path("depth/dpt", f.index, "npy"), {f.height, f.width}, depth_out);
-    if (options_.save_depth_previews)
-      write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"),
-                    plasma_depth_preview(depth_out, f.height, f.width), f.height, f.width);
+    if (options_.save_depth_previews) {
+      const auto preview = plasma_depth_preview(depth_out, f.height, f.width);
+      write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"), preview, f.height, f.width);
+      if (depth_video_) depth_video_->add(preview, f.height, f.width);
+    }
   }
-  if (options_.save_images && !f.rgb.empty())
+  if (options_.save_images && !f.rgb.empty()) {
     write_rgb_png(frame_path("images/rgb", f.index, "png"), f.rgb, f.height, f.width);
+    if (rgb_video_) rgb_video_->add(f.rgb, f.height, f.width);
+  }
 
   const bool want_points = options_.save_frame_points || options_.save_merged_points;
   if (want_points && !f.points_cam.empty()) {
@@ -158,6 +166,8 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
 void SequenceWriter::finish(const nlohmann::json& summary) {
   if (!open_) throw std::logic_error("SequenceWriter::finish before open");
   if (options_.save_poses) poses_.close();
+  for (auto* video : {rgb_video_.get(), depth_video_.get()})
+    if (video) video->close();
   nlohmann::json outputs = {{"frames", frames_}};
   const fs::path root(dir_);
   if (point_head_ && point_head_->size() > 0) {

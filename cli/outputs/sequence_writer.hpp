@@ -16,7 +16,8 @@
 //   points/point_head/frame_%06d.ply, points/dpt_unproj/frame_%06d.ply   (optional)
 //   points/point_head_full.{ply,npy}, points/dpt_unproj_full.{ply,npy}
 //   summary.json
-// Frame files are numbered by FrameResult::index. Not written: the .mp4 previews.
+//   images/rgb.mp4, depth/dpt_plasma.mp4   H.264 previews, 30 fps
+// Frame files are numbered by FrameResult::index.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -25,6 +26,7 @@
 
 #include "cli/outputs/merged_point_cloud.hpp"
 #include "cli/outputs/pose_text_files.hpp"
+#include "cli/outputs/preview_video.hpp"
 #include "engine/pose/frame_result.hpp"
 
 namespace longstream::cli {
@@ -35,6 +37,7 @@ struct OutputOptions {
   bool save_depth = true;           // depth/dpt/*.npy
   bool save_depth_previews = true;  // depth/dpt_plasma/*.png
   bool save_images = true;          // images/rgb/*.png
+  bool save_videos = true;          // images/rgb.mp4, depth/dpt_plasma.mp4 (official default)
   bool save_frame_points = true;    // per-frame PLY files (official default)
   bool save_merged_points = true;   // *_full.{ply,npy}
   size_t max_frame_points = 200000;   // per-frame PLY budget (official)
@@ -69,6 +72,7 @@ class SequenceWriter {
   void write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
                           std::span<const uint8_t> rgb, std::span<const uint8_t> keep);
 
+  std::unique_ptr<PreviewVideo> rgb_video_, depth_video_;
   std::string dir_;
   OutputOptions options_;
   bool open_ = false;

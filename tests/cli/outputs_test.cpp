@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/merged_point_cloud.hpp"
@@ -331,6 +332,42 @@ TEST(Outputs, SkyMaskZeroesDepthAndDropsPoints) {
   EXPECT_EQ(d.values, (std::vector<double>{1, 2, 0, 4, 0, 6}));
   EXPECT_EQ(cli::read_ply(dir + "/points/point_head/frame_000000.ply").size(), 4u);
   EXPECT_EQ(cli::read_ply(dir + "/points/dpt_unproj_full.ply").size(), 4u);
+}
+
+// The MP4 previews hold every frame at the model-input size.
+TEST(Outputs, PreviewVideosHoldEveryFrame) {
+  const std::string dir = longstream::testing::temp_dir("outputs_videos") + "/seq";
+  cli::OutputOptions o;
+  cli::SequenceWriter w;
+  w.open(dir, o);
+  for (int64_t i = 0; i < 4; ++i) {
+    pose::FrameResult f;
+    f.index = i;
+    f.height = 28;
+    f.width = 42;
+    f.intrinsics = {20, 20, 21, 14};
+    f.depth.assign(28 * 42, 1.0f + float(i));
+    f.depth[5] = 3.0f;
+    f.rgb.assign(28 * 42 * 3, uint8_t(40 * i));
+    w.add_frame(f);
+  }
+  w.finish({});
+  for (const char* video : {"/images/rgb.mp4", "/depth/dpt_plasma.mp4"}) {
+    cv::VideoCapture cap(dir + video);
+    ASSERT_TRUE(cap.isOpened()) << video;
+    int frames = 0;
+    for (cv::Mat m; cap.read(m); ++frames) {
+      EXPECT_EQ(m.cols, 42) << video;
+      EXPECT_EQ(m.rows, 28) << video;
+    }
+    EXPECT_EQ(frames, 4) << video;
+  }
+  cli::OutputOptions none;
+  none.save_videos = false;
+  cli::SequenceWriter w2;
+  w2.open(dir + "_none", none);
+  w2.finish({});
+  EXPECT_FALSE(fs::exists(dir + "_none/images/rgb.mp4"));
 }
 
 // A per-frame PLY over its budget holds the official reduction of that frame's points:
