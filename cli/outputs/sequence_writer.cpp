@@ -9,6 +9,8 @@
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
+#include "cli/outputs/trajectory_plot.hpp"
+#include "engine/pose/camera.hpp"
 #include "engine/pose/unproject.hpp"
 #include "engine/random/numpy_generator.hpp"
 
@@ -129,7 +131,11 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
   optional_len(f.rgb.size(), 3 * n, "rgb");
   optional_len(f.sky_mask.size(), n, "sky_mask");
 
-  if (options_.save_poses) poses_.add(f);
+  if (options_.save_poses) {
+    poses_.add(f);
+    const auto c = pose::camera_center(f.w2c);
+    centres_.push_back({c[0], c[1], c[2]});
+  }
 
   std::vector<float> depth_out;
   if (!f.depth.empty() && (options_.save_depth || options_.save_depth_previews)) {
@@ -165,7 +171,16 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
 
 void SequenceWriter::finish(const nlohmann::json& summary) {
   if (!open_) throw std::logic_error("SequenceWriter::finish before open");
-  if (options_.save_poses) poses_.close();
+  if (options_.save_poses) {
+    poses_.close();
+    if (!centres_.empty()) {
+      TrajectoryPlot plot;
+      plot.prediction = centres_;
+      plot.prediction_label = "prediction";
+      plot.title = "Predicted trajectory, " + std::to_string(centres_.size()) + " frames (top-down x-z)";
+      write_trajectory_plot((fs::path(dir_) / "poses" / "trajectory.png").string(), plot);
+    }
+  }
   for (auto* video : {rgb_video_.get(), depth_video_.get()})
     if (video) video->close();
   nlohmann::json outputs = {{"frames", frames_}};

@@ -17,7 +17,9 @@
 //   points/point_head_full.{ply,npy}, points/dpt_unproj_full.{ply,npy}
 //   summary.json
 //   images/rgb.mp4, depth/dpt_plasma.mp4   H.264 previews, 30 fps
+//   poses/trajectory.png              top-down plot of the predicted camera centres
 // Frame files are numbered by FrameResult::index.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -72,6 +74,7 @@ class SequenceWriter {
   void write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
                           std::span<const uint8_t> rgb, std::span<const uint8_t> keep);
 
+  std::vector<std::array<double, 3>> centres_;  // camera centres, for poses/trajectory.png
   std::unique_ptr<PreviewVideo> rgb_video_, depth_video_;
   std::string dir_;
   OutputOptions options_;

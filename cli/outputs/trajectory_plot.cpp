@@ -91,15 +91,18 @@ void write_trajectory_plot(const std::string& path, const TrajectoryPlot& plot) 
               cv::FONT_HERSHEY_SIMPLEX, font * 1.3, kInk, thick + 1, cv::LINE_AA);
   // Legend (top right).
   const int lx = size - margin / 2 - int(size * 0.36), ly = top + margin / 2;
-  cv::rectangle(img, {lx - 10, ly - 22}, {size - margin / 2, ly + 72}, cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(img, {lx - 10, ly - 22}, {size - margin / 2, ly + 72}, kInk, 1);
+  const int box_top = plot.ground_truth.empty() ? ly + 8 : ly - 22;  // no ground-truth row
+  cv::rectangle(img, {lx - 10, box_top}, {size - margin / 2, ly + 72}, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, {lx - 10, box_top}, {size - margin / 2, ly + 72}, kInk, 1);
   cv::circle(img, {lx + 8, ly + 54}, 5, kInk, cv::FILLED, cv::LINE_AA);
   cv::rectangle(img, {lx + 28, ly + 50}, {lx + 36, ly + 58}, kInk, cv::FILLED);
   cv::putText(img, "start / end", {lx + 50, ly + 60}, cv::FONT_HERSHEY_SIMPLEX, font, kInk, thick, cv::LINE_AA);
-  cv::line(img, {lx, ly - 6}, {lx + 40, ly - 6}, kGtColour, 3, cv::LINE_AA);
-  cv::putText(img, "ground truth", {lx + 50, ly}, cv::FONT_HERSHEY_SIMPLEX, font, kInk, thick, cv::LINE_AA);
+  if (!plot.ground_truth.empty()) {
+    cv::line(img, {lx, ly - 6}, {lx + 40, ly - 6}, kGtColour, 3, cv::LINE_AA);
+    cv::putText(img, "ground truth", {lx + 50, ly}, cv::FONT_HERSHEY_SIMPLEX, font, kInk, thick, cv::LINE_AA);
+  }
   cv::line(img, {lx, ly + 24}, {lx + 40, ly + 24}, kPredColour, 3, cv::LINE_AA);
-  cv::putText(img, "prediction (aligned)", {lx + 50, ly + 30}, cv::FONT_HERSHEY_SIMPLEX, font, kInk, thick,
+  cv::putText(img, plot.prediction_label, {lx + 50, ly + 30}, cv::FONT_HERSHEY_SIMPLEX, font, kInk, thick,
               cv::LINE_AA);
   // Scale bar (bottom left) and axis hint.
   const int bar_px = int(std::lround(step * scale));

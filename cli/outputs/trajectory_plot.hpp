@@ -1,6 +1,6 @@
 #pragma once
-// Top-down (x-z) trajectory plot: ground truth vs aligned prediction, with a legend
-// and a scale bar, written as a PNG through OpenCV.
+// Top-down (x-z) trajectory plot: ground truth vs aligned prediction (eval), or the
+// prediction alone (run), with a legend and a scale bar, written as a PNG through OpenCV.
 #include <array>
 #include <string>
 #include <vector>
@@ -8,8 +8,9 @@
 namespace longstream::cli {
 
 struct TrajectoryPlot {
-  std::vector<std::array<double, 3>> ground_truth;  // camera centres (world)
+  std::vector<std::array<double, 3>> ground_truth;  // camera centres (world); may be empty
   std::vector<std::array<double, 3>> prediction;    // aligned camera centres
+  std::string prediction_label = "prediction (aligned)";
   std::string title;                                // e.g. "ATE RMSE 0.444 (Sim(3))"
   int size_px = 800;
 };

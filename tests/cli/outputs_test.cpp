@@ -370,6 +370,28 @@ TEST(Outputs, PreviewVideosHoldEveryFrame) {
   EXPECT_FALSE(fs::exists(dir + "_none/images/rgb.mp4"));
 }
 
+// poses/trajectory.png: a top-down plot of the predicted camera centres.
+TEST(Outputs, TrajectoryPlotOfThePrediction) {
+  const std::string dir = longstream::testing::temp_dir("outputs_trajectory") + "/seq";
+  cli::OutputOptions o;
+  o.save_videos = false;
+  cli::SequenceWriter w;
+  w.open(dir, o);
+  for (int64_t i = 0; i < 3; ++i) {
+    pose::FrameResult f;
+    f.index = i;
+    f.height = 2;
+    f.width = 2;
+    f.w2c.t = {0.f, 0.f, -0.5f * float(i)};
+    w.add_frame(f);
+  }
+  w.finish({});
+  const cv::Mat plot = cv::imread(dir + "/poses/trajectory.png");
+  ASSERT_FALSE(plot.empty());
+  EXPECT_EQ(plot.cols, 800);
+  EXPECT_EQ(plot.rows, 800);
+}
+
 // A per-frame PLY over its budget holds the official reduction of that frame's points:
 // default_rng(frame index).choice(m, budget, replace=False), in that order.
 TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
