@@ -31,7 +31,8 @@ function(longstream_test_suite name folder)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE longstream_test_compare GTest::gtest_main
                         longstream_warnings ${ARGN})
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+  # NO_PRETTY_VALUES: the cases are named by their name generators, not byte dumps.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                        PROPERTIES ENVIRONMENT "LONGSTREAM_VALIDATION=1")
 endfunction()
 

@@ -21,6 +21,7 @@
 #include "engine/pose/camera.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/param_names.hpp"
 
 namespace {
 
@@ -128,7 +129,8 @@ TEST_P(EvalCommandFormats, ReproducesOfficialAte) {
   expect_rel(read_json(dir + "/auto.json")["pose"]["ate_rmse"].get<double>(), golden_scalar("eval/ate_sim3/ate_rmse"), "auto");
 }
 
-INSTANTIATE_TEST_SUITE_P(Gt, EvalCommandFormats, ::testing::Values("w2c", "kitti", "tum"));
+INSTANTIATE_TEST_SUITE_P(Gt, EvalCommandFormats, ::testing::Values("w2c", "kitti", "tum"),
+                         longstream::testing::StringParamName());
 
 TEST(EvalCommand, PlotShowsBothTrajectories) {
   const std::string dir = longstream::testing::temp_dir("eval_cmd_plot");

@@ -13,6 +13,7 @@
 #include "engine/weights/model_config.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/param_names.hpp"
 
 namespace longstream::convert {
 namespace {
@@ -61,7 +62,8 @@ TEST_P(ConvertFixture, ReproducesGoldenWeightsBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllLayouts, ConvertFixture,
-                         ::testing::Values("tiny_model_key.pt", "tiny_state_dict_sampler_prefix.pt", "tiny_bare.pt"));
+                         ::testing::Values("tiny_model_key.pt", "tiny_state_dict_sampler_prefix.pt", "tiny_bare.pt"),
+                         longstream::testing::StringParamName());
 
 TEST(ConvertCheckpoint, StateDictSelectionPerLayout) {
   struct Case {

@@ -10,6 +10,7 @@
 #include "engine/pose/pose_chain.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/param_names.hpp"
 
 namespace {
 
@@ -61,7 +62,8 @@ TEST_P(PoseGolden, ComposedPosesMatchReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Procedures, PoseGolden,
-                         ::testing::Values("full", "batch_refresh", "stream_causal", "stream_window"));
+                         ::testing::Values("full", "batch_refresh", "stream_causal", "stream_window"),
+                         longstream::testing::StringParamName());
 
 TEST(PoseGolden, KeyframeScheduleMatchesGoldenTensors) {
   const auto& io = golden_file("tiny_io.safetensors");

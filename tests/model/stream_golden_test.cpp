@@ -12,6 +12,7 @@
 #include "tests/support/compare.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/param_names.hpp"
 
 namespace longstream::testing {
 namespace {
@@ -62,9 +63,10 @@ TEST_P(F16KvProcedureTest, ErrorReport) {
   EXPECT_GT(worst, 3e-5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Tiny, F16KvProcedureTest, ::testing::Values("stream_causal", "stream_window"));
+INSTANTIATE_TEST_SUITE_P(Tiny, F16KvProcedureTest, ::testing::Values("stream_causal", "stream_window"), StringParamName());
 
-INSTANTIATE_TEST_SUITE_P(Tiny, ProcedureTest, ::testing::Values("full", "batch_refresh", "stream_causal", "stream_window"));
+INSTANTIATE_TEST_SUITE_P(Tiny, ProcedureTest, ::testing::Values("full", "batch_refresh", "stream_causal", "stream_window"),
+                         StringParamName());
 
 }  // namespace
 }  // namespace longstream::testing
