@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "graph/float16.hpp"
 #include "graph/tensor.hpp"
 #include "runtime/context.hpp"
 
@@ -36,9 +37,5 @@ class DeviceTensor {
   DType dtype_ = DType::F32;
   std::string name_;
 };
-
-// float <-> IEEE half, round to nearest even.
-uint16_t float_to_half(float f);
-float half_to_float(uint16_t h);
 
 }  // namespace longstream::graph
