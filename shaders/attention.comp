@@ -13,29 +13,7 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint D = 64;
 layout(constant_id = 2) const uint MASK = 0;  // 0 none, 1 block-causal, 2 window, 3 frame table
-
-layout(push_constant) uniform Params {
-  uint64_t q, k, v, o, key_table, visible;
-  uint Tq, heads, q_ld, kv_ld, out_ld;
-  uint q_per_frame, k_per_frame, q_frame_offset, window, visible_cols;
-  float scale;
-} p;
-
-// The vec4 at index `at` (in vec4 units) of a K or V row buffer.
-vec4 load_kv4(uint64_t base, uint at) {
-#ifdef KV_F16
-  return vec4(Halfs4(base).v[at]);
-#else
-  return Floats4(base).v[at];
-#endif
-}
-
-bool key_visible(uint query_frame, uint key_frame) {
-  if (MASK == 1) return key_frame <= query_frame;
-  if (MASK == 2) return key_frame <= query_frame && (key_frame == 0 || key_frame + p.window > query_frame);
-  if (MASK == 3) return Uints(p.visible).v[query_frame * p.visible_cols + key_frame] != 0;
-  return true;
-}
+#include "attention_common.glsl"
 
 void main() {
   uint i = flat_invocation();

@@ -6,8 +6,9 @@
 // On llvmpipe every load is a loop over the lanes while such a shuffle is one instruction,
 // so this needs SG*QL times fewer K/V loads than attention.comp (one invocation per query,
 // each reading every key itself), which stays the portable path.
-// Same push constants, key tables (up to 4 row ranges read as one logical key sequence),
-// masks and all-masked rule (such a query writes zeros) as attention.comp; keep in step.
+// Push constants and masks come from attention_common.glsl; key tables (up to 4 row
+// ranges read as one logical key sequence) and the all-masked rule (such a query writes
+// zeros) as attention.comp; keep those in step.
 // Needs D a multiple of 2*SG and 8-byte aligned K/V rows (graph/ops/attention.cpp).
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache: four values per 64-bit load, D a
 // multiple of 4*SG; the arithmetic stays fp32).
@@ -26,23 +27,10 @@ layout(constant_id = 2) const uint MASK = 0;  // 0 none, 1 block-causal, 2 windo
 layout(constant_id = 3) const uint SG = 8;    // the subgroup size
 layout(constant_id = 4) const uint QL = 2;    // queries per lane
 layout(constant_id = 5) const uint KB = 8;    // keys per block (one softmax rescale per block)
+#include "attention_common.glsl"
 
 const uint DS = D / SG;  // dimensions of a K/V row each lane loads
 const float kNegInf = -1.0 / 0.0;
-
-layout(push_constant) uniform Params {
-  uint64_t q, k, v, o, key_table, visible;
-  uint Tq, heads, q_ld, kv_ld, out_ld;
-  uint q_per_frame, k_per_frame, q_frame_offset, window, visible_cols;
-  float scale;
-} p;
-
-bool key_visible(uint query_frame, uint key_frame) {
-  if (MASK == 1) return key_frame <= query_frame;
-  if (MASK == 2) return key_frame <= query_frame && (key_frame == 0 || key_frame + p.window > query_frame);
-  if (MASK == 3) return Uints(p.visible).v[query_frame * p.visible_cols + key_frame] != 0;
-  return true;
-}
 
 #ifdef KV_F16
 // DS consecutive halves from element index `at` (a multiple of 4), as floats.

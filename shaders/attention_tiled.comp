@@ -6,9 +6,9 @@
 // holds D/T of its head dimension, and partial scores are combined by subgroup shuffles
 // (T = 1 without subgroups). Per tile: every score, the tile's maximum, one rescale of
 // the running sum and output, then the weighted values.
-// Same push constants, key tables (up to 4 row ranges read as one logical key sequence),
-// masks and all-masked rule (such a query writes zeros) as attention.comp, the portable
-// path; the two must be kept in step.
+// Push constants, masks and K/V loads come from attention_common.glsl; key tables (up to
+// 4 row ranges read as one logical key sequence) and the all-masked rule (such a query
+// writes zeros) as attention.comp, the portable path; keep those in step.
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache; staged and computed in fp32).
 // variant: nosg NO_SUBGROUPS=1
 // variant: f16kv KV_F16=1
@@ -27,6 +27,7 @@ layout(constant_id = 2) const uint MASK = 0;  // 0 none, 1 block-causal, 2 windo
 layout(constant_id = 3) const uint BQ = 16;   // queries per workgroup
 layout(constant_id = 4) const uint BK = 32;   // keys per shared tile
 layout(constant_id = 5) const uint T = 8;     // invocations per query: a power of 2, D/T a multiple of 4
+#include "attention_common.glsl"
 
 const uint D4 = D / 4;
 const uint S4 = D4 / T;  // vec4s of the head dimension per invocation
@@ -41,32 +42,9 @@ const uint kNoKey = 0xffffffffu;
 #define TILE_LOOP [[unroll]]
 #endif
 
-layout(push_constant) uniform Params {
-  uint64_t q, k, v, o, key_table, visible;
-  uint Tq, heads, q_ld, kv_ld, out_ld;
-  uint q_per_frame, k_per_frame, q_frame_offset, window, visible_cols;
-  float scale;
-} p;
-
 shared vec4 k_tile[BK * D4];
 shared vec4 v_tile[BK * D4];
 shared uint tile_frame[BK];  // logical key frame of each tile row, kNoKey past the last key
-
-// The vec4 at index `at` (in vec4 units) of a K or V row buffer.
-vec4 load_kv4(uint64_t base, uint at) {
-#ifdef KV_F16
-  return vec4(Halfs4(base).v[at]);
-#else
-  return Floats4(base).v[at];
-#endif
-}
-
-bool key_visible(uint query_frame, uint key_frame) {
-  if (MASK == 1) return key_frame <= query_frame;
-  if (MASK == 2) return key_frame <= query_frame && (key_frame == 0 || key_frame + p.window > query_frame);
-  if (MASK == 3) return Uints(p.visible).v[query_frame * p.visible_cols + key_frame] != 0;
-  return true;
-}
 
 float cluster_sum(float x) {
 #ifndef NO_SUBGROUPS
