@@ -155,7 +155,7 @@ int bench_main(int argc, char** argv) {
     if (v != "f32" && v != "f16") throw cli::UsageError(std::string(name) + " must be f32 or f16, got '" + v + "'", p.usage());
     return v == "f16" ? graph::DType::F16 : graph::DType::F32;
   };
-  const bool f16 = dtype_option("--weights-dtype") == graph::DType::F16;
+  const graph::DType weights_dtype = dtype_option("--weights-dtype");
   const graph::DType kv_dtype = dtype_option("--kv-dtype");
   if (a.has("--model") == a.has("--random-weights")) throw cli::UsageError("give exactly one of --model and --random-weights", p.usage());
 
@@ -164,13 +164,12 @@ int bench_main(int argc, char** argv) {
   std::unique_ptr<weights::SafetensorsFile> file;
   std::unique_ptr<model::DeviceWeights> weights;
   std::string model_name;
-  const graph::DType dtype = f16 ? graph::DType::F16 : graph::DType::F32;
   if (a.has("--model")) {
     file = std::make_unique<weights::SafetensorsFile>(weights::SafetensorsFile::open(a.get("--model")));
-    weights = std::make_unique<model::DeviceWeights>(ctx, weights::WeightSet::bind(*file), dtype);
+    weights = std::make_unique<model::DeviceWeights>(ctx, weights::WeightSet::bind(*file), weights_dtype);
     model_name = a.get("--model");
   } else {
-    weights = std::make_unique<model::DeviceWeights>(ctx, model::builtin_config(a.get("--config", "released")), dtype,
+    weights = std::make_unique<model::DeviceWeights>(ctx, model::builtin_config(a.get("--config", "released")), weights_dtype,
                                                      weights::RandomWeights::kDefaultSeed);
     model_name = "random weights (" + a.get("--config", "released") + ")";
   }
@@ -213,7 +212,7 @@ int bench_main(int argc, char** argv) {
   out["device"] = ctx.device().caps().name;
   out["device_type"] = ctx.device().caps().type_name();
   out["model"] = model_name;
-  out["weights"] = {{"dtype", f16 ? "f16" : "f32"}, {"device_bytes", weights->summary().device_bytes}, {"load_s", load_s}};
+  out["weights"] = {{"dtype", graph::dtype_name(weights_dtype)}, {"device_bytes", weights->summary().device_bytes}, {"load_s", load_s}};
   out["kv_dtype"] = graph::dtype_name(kv_dtype);
   out["size"] = {{"height", H}, {"width", W}};
   std::vector<FrameStats> results;

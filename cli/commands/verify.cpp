@@ -98,7 +98,9 @@ int run_verify(int argc, char** argv) {
   if (args.has("--dump")) dump.write(args.get("--dump"), false);
   if (f16) {
     std::printf("%s with f16 %s (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE",
-                choice.weights_dtype == graph::DType::F16 ? "weights" : "K/V caches");
+                choice.weights_dtype != graph::DType::F16 ? "K/V caches"
+                : choice.kv_dtype == graph::DType::F16    ? "weights and K/V caches"
+                                                          : "weights");
     return 0;
   }
   std::printf("%s\n", all_ok ? "PASS" : "FAIL");
