@@ -27,7 +27,7 @@ void attention_cases(PerfRunner& runner) {
       k.upload(runner.ctx(), pattern);
       v.upload(runner.ctx(), pattern);
       for (const char* variant : {"lanes", "simple", "tiled", "tiled-nosubgroups"}) {
-        setenv("LONGSTREAM_ATTENTION", variant, 1);
+        vk::ScopedKernelPolicy kernels(runner.ctx().device(), std::string("attention=") + variant);
         char label[160];
         std::snprintf(label, sizeof label, "%s %s K/V K=%ld (%ld keys)", variant, graph::dtype_name(kv_dtype),
                       long(frames), long(keys));
@@ -49,7 +49,6 @@ void attention_cases(PerfRunner& runner) {
             frames > 1 ? 1 : 0);
       }
     }
-    unsetenv("LONGSTREAM_ATTENTION");
   }
 }
 

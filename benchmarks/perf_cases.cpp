@@ -59,7 +59,7 @@ void gemm_cases(PerfRunner& runner) {
                         {407, 1024, 4096, "fc2"},
                         {407, 3072, 1024, "qkv"}};
   for (const char* strategy : {"regblock", "regblock-nosubgroups", "tiled"}) {
-    setenv("LONGSTREAM_GEMM", strategy, 1);
+    vk::ScopedKernelPolicy kernels(runner.ctx().device(), std::string("gemm=") + strategy);
     for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
       for (const auto& c : cases) {
         Weights w;
@@ -75,7 +75,6 @@ void gemm_cases(PerfRunner& runner) {
       }
     }
   }
-  unsetenv("LONGSTREAM_GEMM");
 }
 
 void conv_cases(PerfRunner& runner) {

@@ -1,45 +1,259 @@
-# Compiles GLSL compute shaders to SPIR-V with glslangValidator and embeds them.
+# Compiles GLSL compute shaders to SPIR-V with glslangValidator, embeds them, and
+# generates their typed C++ interface (shaders/shader_interface.hpp in the build tree).
 #
-# Every shaders/*.comp is compiled once as "<stem>". A line of the form
-#   // variant: <suffix> DEFINE=VALUE [DEFINE=VALUE ...]
-# in a shader adds a variant "<stem>_<suffix>" compiled with those defines, so adding
-# a kernel or a variant never needs an edit here.
+# Every shaders/*.comp is one shader family. One optional line declares its variants:
+#   // variants: <suffix>=<DEFINE> [<suffix>=<DEFINE> ...]
+# Each pair is an independent axis; every combination is compiled (defines set to 1),
+# named "<stem>[_<suffix>...]" with the suffixes in declared order. In C++ a variant is
+# chosen by name, e.g. shaders::attention_tiled::id({.nosg = true, .f16kv = true}), so a
+# misspelt variant fails the build.
+#
+# From the shader and the files it includes, the generator also reads
+#   layout(local_size_x_id = 0) in;                       -> Constants::workgroup_size
+#   layout(constant_id = N) const uint|int|float|bool NAME = DEFAULT;  -> Constants::NAME
+#   layout(push_constant) uniform ... { uint64_t a, b; uint n; float eps; } p;  -> Push
+# and writes, per family, a Constants struct (specialization constants by name, in
+# constant-id order) and a Push struct laid out exactly as the shader's block (device
+# addresses as shaders::Address slots, which must come first), both checked at compile
+# time against the 128-byte push-constant limit. Everything is read at configure time:
+# editing a shader or an include re-runs the configure step.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+# The lines of a file as a CMake list, with ';', '[' and ']' (which CMake lists treat
+# specially) replaced by placeholders.
+function(_shader_lines path out)
+  file(READ "${path}" text)
+  string(REPLACE ";" "<SEMI>" text "${text}")
+  string(REPLACE "[" "<LB>" text "${text}")
+  string(REPLACE "]" "<RB>" text "${text}")
+  string(REPLACE "\n" ";" lines "${text}")
+  set(${out} "${lines}" PARENT_SCOPE)
+endfunction()
+
+# The lines of a shader with its `#include "x.glsl"` files (from include_dir) expanded in place.
+function(_shader_expanded path include_dir out)
+  _shader_lines("${path}" lines)
+  set(result "")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "^#include \"([^\"]+)\"")
+      # Markers around an include tell the reader which file a declaration came from.
+      get_filename_component(include_stem "${CMAKE_MATCH_1}" NAME_WE)
+      _shader_expanded("${include_dir}/${CMAKE_MATCH_1}" "${include_dir}" inner)
+      list(APPEND result "<BEGIN ${include_stem}>" ${inner} "<END>")
+    else()
+      list(APPEND result "${line}")
+    endif()
+  endforeach()
+  set(${out} "${result}" PARENT_SCOPE)
+endfunction()
+
+function(_glsl_to_cpp_type glsl out)
+  if(glsl STREQUAL "uint" OR glsl STREQUAL "bool")
+    set(${out} "uint32_t" PARENT_SCOPE)  # VkBool32 for bool
+  elseif(glsl STREQUAL "int")
+    set(${out} "int32_t" PARENT_SCOPE)
+  elseif(glsl STREQUAL "float")
+    set(${out} "float" PARENT_SCOPE)
+  else()
+    message(FATAL_ERROR "shader interface: unsupported GLSL type '${glsl}'")
+  endif()
+endfunction()
+
+# Writes into ${out} the C++ declarations of one shader family (see the header above).
+function(_shader_interface src include_dir stem first_id axes out)
+  _shader_expanded("${src}" "${include_dir}" lines)
+  set(constants "")  # entries "<id>|<type>|<name>|<default>"
+  set(push "")       # C++ member declarations
+  set(addresses 0)
+  set(scalars 0)
+  set(in_push FALSE)
+  set(files "${stem}")  # the include stack
+  set(push_file "${stem}")
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "//.*$" "" code "${line}")
+    if(line MATCHES "^<BEGIN (.+)>$")
+      list(PREPEND files "${CMAKE_MATCH_1}")
+    elseif(line STREQUAL "<END>")
+      list(POP_FRONT files)
+    elseif(in_push)
+      if(code MATCHES "^}")
+        set(in_push FALSE)
+      elseif(code MATCHES "^ *(uint64_t|uint|int|float) +([A-Za-z0-9_, ]+)<SEMI>")
+        set(type "${CMAKE_MATCH_1}")
+        string(REPLACE " " "" names "${CMAKE_MATCH_2}")
+        string(REPLACE "," ";" name_list "${names}")
+        list(LENGTH name_list n)
+        if(type STREQUAL "uint64_t")
+          if(scalars GREATER 0)
+            message(FATAL_ERROR "${src}: push-constant addresses must come before the scalars")
+          endif()
+          math(EXPR addresses "${addresses} + ${n}")
+          string(REPLACE "," ", " shown "${names}")
+          string(APPEND push "    Address ${shown};\n")
+        else()
+          math(EXPR scalars "${scalars} + ${n}")
+          _glsl_to_cpp_type("${type}" cpp)
+          string(REPLACE "," ", " shown "${names}")
+          string(APPEND push "    ${cpp} ${shown};\n")
+        endif()
+      elseif(NOT code MATCHES "^ *$")
+        message(FATAL_ERROR "${src}: cannot read push-constant member '${line}'")
+      endif()
+    elseif(code MATCHES "layout\\(push_constant\\)")
+      set(in_push TRUE)
+      list(GET files 0 push_file)
+    elseif(code MATCHES "layout\\(local_size_x_id = 0\\) in")
+      list(APPEND constants "0|uint|workgroup_size|1")
+    elseif(code MATCHES "layout\\(constant_id = ([0-9]+)\\) const (uint|int|float|bool) ([A-Za-z0-9_]+) = ([^<]+)<SEMI>")
+      string(STRIP "${CMAKE_MATCH_4}" default)
+      list(APPEND constants "${CMAKE_MATCH_1}|${CMAKE_MATCH_2}|${CMAKE_MATCH_3}|${default}")
+    endif()
+  endforeach()
+
+  # Constants in constant-id order (designated initializers follow declaration order).
+  set(keyed "")
+  foreach(c IN LISTS constants)
+    string(REPLACE "|" ";" parts "${c}")
+    list(GET parts 0 id)
+    string(LENGTH "${id}" len)
+    if(len EQUAL 1)
+      set(id "0${id}")
+    endif()
+    list(APPEND keyed "${id}|${c}")
+  endforeach()
+  list(SORT keyed)
+  set(fields "")
+  set(ids "")
+  foreach(c IN LISTS keyed)
+    string(REPLACE "|" ";" parts "${c}")
+    list(GET parts 1 id)
+    list(GET parts 2 type)
+    list(GET parts 3 name)
+    list(GET parts 4 default)
+    if(type STREQUAL "bool")
+      if(default STREQUAL "true")
+        set(default 1)
+      else()
+        set(default 0)
+      endif()
+    endif()
+    _glsl_to_cpp_type("${type}" cpp)
+    if(cpp STREQUAL "float" AND NOT default MATCHES "[.eE]")
+      set(default "${default}.0")
+    endif()
+    if(cpp STREQUAL "float")
+      set(default "${default}f")
+    endif()
+    string(APPEND fields "    ${cpp} ${name} = ${default};\n")
+    list(APPEND ids "${id}")
+  endforeach()
+  list(JOIN ids ", " id_list)
+  list(LENGTH ids n_constants)
+  if(n_constants EQUAL 0)
+    set(id_list "0")  # C++ has no empty arrays; kConstantCount says how many are real
+  endif()
+
+  # Variant selector: bit i of the offset from the family's first id is axis i.
+  set(variant_fields "")
+  set(offset "")
+  set(bit 1)
+  foreach(axis IN LISTS axes)
+    string(APPEND variant_fields " bool ${axis} = false;")
+    string(APPEND offset " + (v.${axis} ? ${bit}u : 0u)")
+    math(EXPR bit "${bit} * 2")
+  endforeach()
+  # (Declared outside the family struct: a nested struct's member defaults are not
+  # usable in a default argument of the enclosing class.)
+  set(variant_struct "struct ${stem}_variant {${variant_fields} };\n")
+  if(variant_fields STREQUAL "")
+    set(variant_body "  using Variant = ${stem}_variant;\n  static constexpr ShaderId id(Variant = {}) { return ShaderId(${first_id}u); }\n")
+  else()
+    set(variant_body "  using Variant = ${stem}_variant;\n  static constexpr ShaderId id(Variant v = {}) { return ShaderId(${first_id}u${offset}); }\n")
+  endif()
+  # A push block from an include is one struct shared by every family including it.
+  set(push_struct "struct ${push_file}_push {\n  static constexpr uint32_t kAddressSlots = ${addresses};\n${push}};\n")
+  string(APPEND push_struct "static_assert(sizeof(${push_file}_push) <= kPushConstantBytes, \"${push_file}: push constants over 128 bytes\");\n")
+  string(APPEND push_struct "static_assert(sizeof(${push_file}_push) == ${addresses} * 8 + ${scalars} * 4, \"${push_file}: push layout\");\n\n")
+  string(REPLACE "\n    " "\n  " push_struct "${push_struct}")
+  get_property(emitted GLOBAL PROPERTY LONGSTREAM_EMITTED_PUSH_STRUCTS)
+  set(text "")
+  if(NOT push_file IN_LIST emitted)
+    set_property(GLOBAL APPEND PROPERTY LONGSTREAM_EMITTED_PUSH_STRUCTS "${push_file}")
+    set(text "${push_struct}")
+  endif()
+  string(APPEND text "${variant_struct}struct ${stem} {\n${variant_body}")
+  string(APPEND text "  struct Constants {\n${fields}  };\n")
+  string(APPEND text "  static constexpr uint32_t kConstantIds[] = {${id_list}};\n")
+  string(APPEND text "  static constexpr uint32_t kConstantCount = ${n_constants};\n")
+  string(APPEND text "  using Push = ${push_file}_push;\n")
+  string(APPEND text "};\n\n")
+  set(${out} "${text}" PARENT_SCOPE)
+  set(${out}_constant_ids "${id_list}" PARENT_SCOPE)
+  set(${out}_constant_count "${n_constants}" PARENT_SCOPE)
+  math(EXPR push_bytes "${addresses} * 8 + ${scalars} * 4")
+  set(${out}_push_bytes "${push_bytes}" PARENT_SCOPE)
+endfunction()
 
 function(longstream_embed_shaders target shader_dir)
   file(GLOB shader_sources CONFIGURE_DEPENDS "${shader_dir}/*.comp")
   file(GLOB shader_includes CONFIGURE_DEPENDS "${shader_dir}/include/*.glsl")
   set(gen_dir "${CMAKE_CURRENT_BINARY_DIR}/spirv")
-  file(MAKE_DIRECTORY "${gen_dir}")
+  set(header_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
+  file(MAKE_DIRECTORY "${gen_dir}" "${header_dir}/shaders")
   set(generated_sources "")
   set(table_entries "")
   set(extern_decls "")
-  # Variant lines are read at configure time: editing a shader re-runs the configure step.
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${shader_sources})
+  set(enum_entries "")
+  set(families "")
+  set(next_id 0)
+  set_property(GLOBAL PROPERTY LONGSTREAM_EMITTED_PUSH_STRUCTS "")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${shader_sources} ${shader_includes})
   foreach(src IN LISTS shader_sources)
     get_filename_component(stem "${src}" NAME_WE)
-    set(variants "${stem}|")
-    file(STRINGS "${src}" variant_lines REGEX "^// variant: ")
-    foreach(line IN LISTS variant_lines)
-      string(REGEX REPLACE "^// variant: +" "" spec "${line}")
-      string(REGEX REPLACE " +" ";" spec_list "${spec}")
-      list(POP_FRONT spec_list suffix)
-      list(JOIN spec_list "," defs)
-      list(APPEND variants "${stem}_${suffix}|${defs}")
-    endforeach()
-    foreach(variant IN LISTS variants)
-      string(REPLACE "|" ";" parts "${variant}")
-      list(GET parts 0 name)
-      list(LENGTH parts nparts)
-      set(define_flags "")
-      if(nparts GREATER 1)
-        list(GET parts 1 defs)
-        if(NOT defs STREQUAL "")
-          string(REPLACE "," ";" def_list "${defs}")
-          foreach(d IN LISTS def_list)
-            list(APPEND define_flags "-D${d}")
-          endforeach()
+    # Axes: "suffix=DEFINE" pairs from the one `// variants:` line.
+    set(axes "")
+    set(axis_defines "")
+    file(STRINGS "${src}" variant_lines REGEX "^// variants?: ")
+    list(LENGTH variant_lines n_lines)
+    if(n_lines GREATER 1)
+      message(FATAL_ERROR "${src}: one '// variants:' line per shader")
+    endif()
+    if(n_lines EQUAL 1)
+      string(REGEX REPLACE "^// variants: +" "" spec "${variant_lines}")
+      if(spec STREQUAL variant_lines)
+        message(FATAL_ERROR "${src}: write '// variants: suffix=DEFINE ...'")
+      endif()
+      string(REGEX REPLACE " +" ";" pairs "${spec}")
+      foreach(pair IN LISTS pairs)
+        if(NOT pair MATCHES "^([a-z0-9]+)=([A-Z0-9_]+)$")
+          message(FATAL_ERROR "${src}: variant '${pair}' is not suffix=DEFINE")
         endif()
+        list(APPEND axes "${CMAKE_MATCH_1}")
+        list(APPEND axis_defines "${CMAKE_MATCH_2}")
+      endforeach()
+    endif()
+    _shader_interface("${src}" "${shader_dir}/include" "${stem}" "${next_id}" "${axes}" family)
+    string(APPEND families "${family}")
+
+    list(LENGTH axes n_axes)
+    math(EXPR n_variants "1 << ${n_axes}")
+    math(EXPR last_variant "${n_variants} - 1")
+    foreach(mask RANGE 0 ${last_variant})
+      set(name "${stem}")
+      set(define_flags "")
+      set(bit 1)
+      if(n_axes GREATER 0)
+        math(EXPR last_axis "${n_axes} - 1")
+        foreach(i RANGE 0 ${last_axis})
+          math(EXPR axis_set "${mask} & ${bit}")
+          if(axis_set)
+            list(GET axes ${i} suffix)
+            list(GET axis_defines ${i} define)
+            string(APPEND name "_${suffix}")
+            list(APPEND define_flags "-D${define}=1")
+          endif()
+          math(EXPR bit "${bit} * 2")
+        endforeach()
       endif()
       set(spv "${gen_dir}/${name}.spv")
       set(cpp "${gen_dir}/${name}.spv.cpp")
@@ -54,23 +268,48 @@ function(longstream_embed_shaders target shader_dir)
         VERBATIM)
       list(APPEND generated_sources "${cpp}")
       string(APPEND extern_decls "extern const uint32_t spv_${name}[];\nextern const size_t spv_${name}_words;\n")
-      string(APPEND table_entries "    {\"${name}\", spv_${name}, spv_${name}_words},\n")
+      string(APPEND table_entries
+             "    {\"${name}\", spv_${name}, spv_${name}_words, ${stem}::kConstantIds, ${stem}::kConstantCount, ${family_push_bytes}},\n")
+      string(APPEND enum_entries "  ${name} = ${next_id},\n")
+      math(EXPR next_id "${next_id} + 1")
     endforeach()
   endforeach()
+
+  set(header "${header_dir}/shaders/shader_interface.hpp")
+  file(CONFIGURE OUTPUT "${header}.in" CONTENT
+"// Generated by cmake/EmbedShaders.cmake from shaders/*.comp: do not edit.
+// Every embedded SPIR-V module as a ShaderId; per shader family its variant selector,
+// its specialization constants by name and its push-constant block.
+#pragma once
+#include <cstdint>
+
+#include \"runtime/shader_table.hpp\"
+
+namespace longstream::shaders {
+
+enum class ShaderId : uint32_t {
+@enum_entries@};
+inline constexpr uint32_t kShaderCount = @next_id@;
+
+@families@}  // namespace longstream::shaders
+" @ONLY)
+  file(COPY_FILE "${header}.in" "${header}" ONLY_IF_DIFFERENT)
+
   set(table_cpp "${gen_dir}/shader_table.cpp")
   file(CONFIGURE OUTPUT "${table_cpp}.in" CONTENT
-"// Generated by cmake/EmbedShaders.cmake: every embedded SPIR-V module by name.
+"// Generated by cmake/EmbedShaders.cmake: every embedded SPIR-V module, indexed by ShaderId.
 #include <cstddef>
 #include <cstdint>
-#include \"runtime/shader_table.hpp\"
+#include \"shaders/shader_interface.hpp\"
 namespace longstream::shaders {
 @extern_decls@
 const ShaderBlob kShaderTable[] = {
 @table_entries@};
 const size_t kShaderTableSize = sizeof(kShaderTable) / sizeof(kShaderTable[0]);
+static_assert(sizeof(kShaderTable) / sizeof(kShaderTable[0]) == kShaderCount);
 }  // namespace longstream::shaders
 " @ONLY)
   file(COPY_FILE "${table_cpp}.in" "${table_cpp}" ONLY_IF_DIFFERENT)
   add_library(${target} STATIC ${generated_sources} "${table_cpp}")
-  target_include_directories(${target} PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_include_directories(${target} PUBLIC "${PROJECT_SOURCE_DIR}" "${header_dir}")
 endfunction()

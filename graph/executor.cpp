@@ -83,15 +83,16 @@ void CompiledGraph::record() {
     }
     for (const auto& t : node.reads) read.push_back(range(t));
     for (const auto& t : node.writes) written.push_back(range(t));
+    // The address slots hold indices into node.addresses (checked by Graph::add).
     uint8_t push[vk::kPushConstantBytes] = {};
-    size_t at = 0;
-    for (const auto& t : node.addresses) {
-      uint64_t a = address_of(t);
-      std::memcpy(push + at, &a, 8);
-      at += 8;
+    std::memcpy(push, node.push.data(), node.push.size());
+    for (uint32_t slot = 0; slot < node.address_slots; ++slot) {
+      shaders::Address ref;
+      std::memcpy(&ref, push + 8 * slot, sizeof ref);
+      const uint64_t a = address_of(node.addresses[ref.tensor]);
+      std::memcpy(push + 8 * slot, &a, 8);
     }
-    std::memcpy(push + at, node.scalars.data(), node.scalars.size());
-    at += node.scalars.size();
+    const size_t at = node.push.size();
     commands_.dispatch(pipelines_[i], ctx_.pipelines().layout(), push, static_cast<uint32_t>((at + 3) / 4 * 4),
                        node.groups[0], node.groups[1], node.groups[2]);
     commands_.timestamp(static_cast<uint32_t>(i + 1));

@@ -66,8 +66,14 @@ void Graph::output(const Tensor& t, const std::string& name) {
 }
 
 void Graph::add(Node node) {
-  if (node.addresses.size() * 8 + node.scalars.size() > vk::kPushConstantBytes)
-    throw std::logic_error("op " + node.label + " needs more than 128 push-constant bytes");
+  if (node.push.size() != vk::shader_push_bytes(node.pipeline.shader))
+    throw std::logic_error("op " + node.label + ": push constants do not match " + vk::shader_name(node.pipeline.shader));
+  for (uint32_t i = 0; i < node.address_slots; ++i) {
+    shaders::Address slot;
+    std::memcpy(&slot, node.push.data() + 8 * i, sizeof slot);
+    if (slot.tensor >= node.addresses.size())
+      throw std::logic_error("op " + node.label + ": push-constant address slot " + std::to_string(i) + " is not set");
+  }
   for (const auto& t : node.addresses)
     if (!t.valid() || t.storage >= storages_.size()) throw std::logic_error("op " + node.label + " uses an invalid tensor");
   nodes_.push_back(std::move(node));

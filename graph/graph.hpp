@@ -11,15 +11,13 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "graph/device_tensor.hpp"
 #include "graph/tensor.hpp"
+#include "runtime/device.hpp"
 #include "runtime/pipeline.hpp"
-
-namespace longstream::vk {
-class Device;
-}
 
 namespace longstream::graph {
 
@@ -34,31 +32,40 @@ struct Storage {
   std::vector<uint8_t> initial;  // Params: contents written once at compile time
 };
 
-// Push constants of one dispatch: tensor addresses first (8 bytes each, resolved when the
-// graph is compiled), then raw scalars.
+// One dispatch. Its push constants are the shader family's generated Push struct
+// (shaders/shader_interface.hpp), whose address slots name tensors of `addresses`:
+//   shaders::binary::Push p{.a = node.address(a), .b = node.address(b), .c = node.address(c), .n = n, .nb = nb};
+//   node.set_push(p);
+// The slots become device addresses when the graph is compiled.
 struct Node {
   std::string label;  // op name for the timing breakdown
   vk::PipelineKey pipeline;
   std::vector<Tensor> addresses;
-  std::vector<uint8_t> scalars;
+  std::vector<uint8_t> push;
+  uint32_t address_slots = 0;         // the first address_slots * 8 bytes of push
   std::vector<Tensor> reads, writes;  // for barriers and lifetimes (addresses may be both)
   uint32_t groups[3] = {1, 1, 1};
   double flops = 0;        // for the perf mode
   double bytes_moved = 0;  // for the perf mode
 
-  template <typename T>
-  Node& scalar(T v) {
-    static_assert(sizeof(T) == 4, "push scalars are 32-bit");
-    size_t at = scalars.size();
-    scalars.resize(at + 4);
-    std::memcpy(scalars.data() + at, &v, 4);
-    return *this;
+  shaders::Address address(const Tensor& t) {
+    addresses.push_back(t);
+    return {static_cast<uint32_t>(addresses.size() - 1), 0};
+  }
+  template <class Push>
+  void set_push(const Push& p) {
+    static_assert(std::is_trivially_copyable_v<Push> && sizeof(Push) <= vk::kPushConstantBytes);
+    push.resize(sizeof(Push));
+    std::memcpy(push.data(), &p, sizeof(Push));
+    address_slots = Push::kAddressSlots;
   }
 };
 
 class Graph {
  public:
-  explicit Graph(const vk::Device& device) : device_(&device) {}
+  // Ops choose kernels by `policy` (by default the device's).
+  explicit Graph(const vk::Device& device) : Graph(device, device.kernel_policy()) {}
+  Graph(const vk::Device& device, const vk::KernelPolicy& policy) : device_(&device), policy_(policy) {}
 
   Tensor input(const std::string& name, Shape shape, DType dtype = DType::F32);
   Tensor external(const DeviceTensor& tensor);
@@ -74,6 +81,7 @@ class Graph {
   void add(Node node);
 
   const vk::Device& device() const { return *device_; }
+  const vk::KernelPolicy& policy() const { return policy_; }
   const std::vector<Storage>& storages() const { return storages_; }
   const std::vector<Node>& nodes() const { return nodes_; }
   std::vector<Node>& nodes() { return nodes_; }
@@ -83,6 +91,7 @@ class Graph {
  private:
   Tensor make(StorageKind kind, Shape shape, DType dtype, const std::string& name);
   const vk::Device* device_;
+  vk::KernelPolicy policy_;
   std::vector<Storage> storages_;
   std::vector<Node> nodes_;
   std::vector<std::pair<std::string, Tensor>> outputs_, inputs_;

@@ -23,10 +23,7 @@ Device::Device(DeviceOptions options) {
   if (!caps_.buffer_device_address)
     throw DeviceUnsupported(caps_.name + " lacks bufferDeviceAddress (required by Vulkan 1.3)");
 
-  use_fp16_ = caps_.shader_float16 && caps_.storage_buffer_16bit && !env_flag("LONGSTREAM_FORCE_FP32");
-  use_subgroups_ = caps_.subgroup_in_compute &&
-                   (caps_.subgroup_ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT) &&
-                   !env_flag("LONGSTREAM_NO_SUBGROUPS");
+  policy_ = resolve_kernel_policy(caps_, environment_kernel_overrides().then(options.kernels));
 
   VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   f13.subgroupSizeControl = caps_.subgroup_size_control;
@@ -64,9 +61,15 @@ Device::~Device() {
   }
 }
 
+void Device::set_kernel_policy(const KernelPolicy& policy) {
+  check_kernel_policy(caps_, policy);
+  policy_ = policy;
+}
+
 std::string Device::fp16_unavailable() const {
-  if (use_fp16_) return "";
-  if (caps_.shader_float16 && caps_.storage_buffer_16bit) return "f16 storage is disabled by LONGSTREAM_FORCE_FP32";
+  if (policy_.fp16) return "";
+  if (caps_.shader_float16 && caps_.storage_buffer_16bit)
+    return "f16 storage is disabled by the kernel policy (LONGSTREAM_FORCE_FP32 or --kernels f16=off)";
   return caps_.name + " lacks 16-bit storage buffers or shaderFloat16";
 }
 

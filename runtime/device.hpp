@@ -1,6 +1,7 @@
 #pragma once
 // A logical device with one compute queue, the features the engine uses enabled, and
-// the debugging kill-switches applied (LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_COOPMAT).
+// the kernel policy (which kernel families the ops use) resolved once from its
+// capabilities, the environment and the caller's overrides.
 #include <vulkan/vulkan.h>
 
 #include <memory>
@@ -8,12 +9,14 @@
 
 #include "runtime/device_info.hpp"
 #include "runtime/instance.hpp"
+#include "runtime/kernel_policy.hpp"
 
 namespace longstream::vk {
 
 struct DeviceOptions {
   std::string selector;     // --device; falls back to $LONGSTREAM_DEVICE
   bool validation = false;  // also on with LONGSTREAM_VALIDATION=1
+  KernelOverrides kernels;  // --kernels; applied over the environment's overrides
 };
 
 class Device {
@@ -29,11 +32,13 @@ class Device {
   const DeviceCaps& caps() const { return caps_; }
   const Instance& instance() const { return *instance_; }
 
-  // Features in use after the kill-switches.
-  bool use_fp16() const { return use_fp16_; }
+  const KernelPolicy& kernel_policy() const { return policy_; }
+  // Replaces the policy (tests, benchmarks); throws KernelPolicyError if the device
+  // cannot run it. Graphs built afterwards use it.
+  void set_kernel_policy(const KernelPolicy& policy);
+  bool use_fp16() const { return policy_.fp16; }
   // Why f16 storage cannot be used ("" when it can), for error messages.
   std::string fp16_unavailable() const;
-  bool use_subgroups() const { return use_subgroups_; }
   bool is_cpu() const { return caps_.type == VK_PHYSICAL_DEVICE_TYPE_CPU; }
 
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
@@ -46,8 +51,25 @@ class Device {
   VkDevice device_ = VK_NULL_HANDLE;
   VkQueue queue_ = VK_NULL_HANDLE;
   VkPhysicalDeviceMemoryProperties memory_props_{};
-  bool use_fp16_ = false;
-  bool use_subgroups_ = false;
+  KernelPolicy policy_;
+};
+
+// The device's kernel policy replaced by `overrides` ("gemm=tiled,norm=shared", over the
+// device's defaults, ignoring the environment) until this object is destroyed: how tests
+// and the perf mode run one kernel family.
+class ScopedKernelPolicy {
+ public:
+  ScopedKernelPolicy(Device& device, const std::string& overrides)
+      : device_(device), saved_(device.kernel_policy()) {
+    device.set_kernel_policy(resolve_kernel_policy(device.caps(), parse_kernel_overrides(overrides)));
+  }
+  ~ScopedKernelPolicy() { device_.set_kernel_policy(saved_); }
+  ScopedKernelPolicy(const ScopedKernelPolicy&) = delete;
+  ScopedKernelPolicy& operator=(const ScopedKernelPolicy&) = delete;
+
+ private:
+  Device& device_;
+  KernelPolicy saved_;
 };
 
 }  // namespace longstream::vk

@@ -13,6 +13,16 @@
 
 namespace longstream::vk {
 
+namespace {
+
+const shaders::ShaderBlob& blob_of(shaders::ShaderId id) {
+  const auto i = static_cast<size_t>(id);
+  if (i >= shaders::kShaderTableSize) throw std::logic_error("internal: shader id " + std::to_string(i) + " out of range");
+  return shaders::kShaderTable[i];
+}
+
+}  // namespace
+
 bool PipelineKey::operator<(const PipelineKey& o) const {
   return std::tie(shader, constants, required_subgroup_size) <
          std::tie(o.shader, o.constants, o.required_subgroup_size);
@@ -81,26 +91,29 @@ void PipelineLibrary::save_cache() {
   std::filesystem::rename(tmp, cache_path_, ec);
 }
 
-VkShaderModule PipelineLibrary::module(const std::string& name) {
-  if (auto it = modules_.find(name); it != modules_.end()) return it->second;
-  for (size_t i = 0; i < shaders::kShaderTableSize; ++i) {
-    const auto& blob = shaders::kShaderTable[i];
-    if (name != blob.name) continue;
-    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    mi.codeSize = blob.word_count * 4;
-    mi.pCode = blob.words;
-    VkShaderModule m;
-    check(vkCreateShaderModule(device_.handle(), &mi, nullptr, &m), ("vkCreateShaderModule " + name).c_str());
-    modules_[name] = m;
-    return m;
-  }
-  throw std::runtime_error("internal: no embedded shader named '" + name + "'");
+const char* shader_name(shaders::ShaderId id) { return blob_of(id).name; }
+uint32_t shader_push_bytes(shaders::ShaderId id) { return blob_of(id).push_bytes; }
+
+VkShaderModule PipelineLibrary::module(shaders::ShaderId id) {
+  if (auto it = modules_.find(id); it != modules_.end()) return it->second;
+  const auto& blob = blob_of(id);
+  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  mi.codeSize = blob.word_count * 4;
+  mi.pCode = blob.words;
+  VkShaderModule m;
+  check(vkCreateShaderModule(device_.handle(), &mi, nullptr, &m), (std::string("vkCreateShaderModule ") + blob.name).c_str());
+  modules_[id] = m;
+  return m;
 }
 
 VkPipeline PipelineLibrary::get(const PipelineKey& key) {
   if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
+  const auto& blob = blob_of(key.shader);
+  if (!key.constants.empty() && key.constants.size() != blob.constant_count)
+    throw std::logic_error(std::string("internal: ") + blob.name + " takes " + std::to_string(blob.constant_count) +
+                           " specialization constants, got " + std::to_string(key.constants.size()));
   std::vector<VkSpecializationMapEntry> entries(key.constants.size());
-  for (uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, i * 4, 4};
+  for (uint32_t i = 0; i < entries.size(); ++i) entries[i] = {blob.constant_ids[i], i * 4, 4};
   VkSpecializationInfo spec{static_cast<uint32_t>(entries.size()), entries.data(), key.constants.size() * 4,
                             key.constants.data()};
   VkPipelineShaderStageRequiredSubgroupSizeCreateInfo sg{
@@ -116,7 +129,7 @@ VkPipeline PipelineLibrary::get(const PipelineKey& key) {
   pi.layout = layout_;
   VkPipeline p;
   check(vkCreateComputePipelines(device_.handle(), cache_, 1, &pi, nullptr, &p),
-        ("vkCreateComputePipelines " + key.shader).c_str());
+        (std::string("vkCreateComputePipelines ") + blob.name).c_str());
   pipelines_[key] = p;
   return p;
 }

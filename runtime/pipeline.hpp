@@ -1,28 +1,47 @@
 #pragma once
-// Compute pipelines built from the embedded SPIR-V, keyed by shader name and
+// Compute pipelines built from the embedded SPIR-V, keyed by shader id and
 // specialization constants, kept in a VkPipelineCache persisted under
 // $XDG_CACHE_HOME/longstream-vk (or ~/.cache/longstream-vk). Every pipeline shares one
 // layout: no descriptor sets, a 128-byte push-constant block (tensor addresses + sizes).
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "shaders/shader_interface.hpp"
+
 namespace longstream::vk {
 
 class Device;
 
-constexpr uint32_t kPushConstantBytes = 128;
+constexpr uint32_t kPushConstantBytes = shaders::kPushConstantBytes;
 
 struct PipelineKey {
-  std::string shader;                // name in the embedded shader table
-  std::vector<uint32_t> constants;   // specialization constants 0..n-1 (ints or float bits)
+  shaders::ShaderId shader{};
+  std::vector<uint32_t> constants;      // the family's Constants struct as 32-bit words (none: GLSL defaults)
   uint32_t required_subgroup_size = 0;  // 0: driver's choice
   bool operator<(const PipelineKey& o) const;
 };
+
+// The key of shader family S (a struct of shaders/shader_interface.hpp) with its variant
+// and specialization constants given by name:
+//   pipeline_key<shaders::binary>({}, {.workgroup_size = 256, .OP = 1})
+template <class S>
+PipelineKey pipeline_key(const typename S::Variant& variant, const typename S::Constants& constants,
+                         uint32_t required_subgroup_size = 0) {
+  static_assert(sizeof(constants) == 4 * S::kConstantCount, "constants are 32-bit words");
+  PipelineKey key{S::id(variant), std::vector<uint32_t>(S::kConstantCount), required_subgroup_size};
+  std::memcpy(key.constants.data(), &constants, sizeof(constants));
+  return key;
+}
+
+// The embedded shader's name (for messages) and the size of its push-constant block.
+const char* shader_name(shaders::ShaderId id);
+uint32_t shader_push_bytes(shaders::ShaderId id);
 
 class PipelineLibrary {
  public:
@@ -37,14 +56,14 @@ class PipelineLibrary {
   size_t size() const { return pipelines_.size(); }
 
  private:
-  VkShaderModule module(const std::string& name);
+  VkShaderModule module(shaders::ShaderId id);
   void save_cache();
 
   const Device& device_;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipelineCache cache_ = VK_NULL_HANDLE;
   std::string cache_path_;
-  std::map<std::string, VkShaderModule> modules_;
+  std::map<shaders::ShaderId, VkShaderModule> modules_;
   std::map<PipelineKey, VkPipeline> pipelines_;
 };
 

@@ -6,7 +6,7 @@
 // ring), read as one logical key sequence; key order does not change the result.
 // A query whose keys are all masked writes zeros (not NaN).
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache; the arithmetic stays fp32).
-// variant: f16kv KV_F16=1
+// variants: f16kv=KV_F16
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

@@ -12,7 +12,7 @@
 // Needs D a multiple of 2*SG and 8-byte aligned K/V rows (graph/ops/attention.cpp).
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache: four values per 64-bit load, D a
 // multiple of 4*SG; the arithmetic stays fp32).
-// variant: f16kv KV_F16=1
+// variants: f16kv=KV_F16
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_basic : require

@@ -10,9 +10,7 @@
 // 4 row ranges read as one logical key sequence) and the all-masked rule (such a query
 // writes zeros) as attention.comp, the portable path; keep those in step.
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache; staged and computed in fp32).
-// variant: nosg NO_SUBGROUPS=1
-// variant: f16kv KV_F16=1
-// variant: nosg_f16kv NO_SUBGROUPS=1 KV_F16=1
+// variants: nosg=NO_SUBGROUPS f16kv=KV_F16
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS

@@ -1,8 +1,7 @@
 #version 460
 // dst[r * dst_ld + c] = src[r * src_ld + c] for a rows x cols block: slices, token-axis
 // concatenation and channel-axis placement are all this copy. Converts f32 <-> f16.
-// variant: f16src SRC_F16=1
-// variant: f16dst DST_F16=1
+// variants: f16src=SRC_F16 f16dst=DST_F16
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

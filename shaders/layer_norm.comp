@@ -3,7 +3,7 @@
 //   MODE 0: y = (x - mean) * rstd [* gamma + beta]
 //   MODE 1: AdaLN modulation, y = gate * (LN0(x) * (1 + scale) + shift) + x, with
 //           (shift | scale | gate) the row of `mod` ([rows, 3C]) and LN0 without affine.
-// variant: subgroup USE_SUBGROUP=1
+// variants: subgroup=USE_SUBGROUP
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #ifdef USE_SUBGROUP

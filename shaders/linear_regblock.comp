@@ -14,9 +14,7 @@
 //     each row of its row group;
 //   - with WIDE every load is 64 bits: two f32 of x or W, or four f16 of W.
 // Measured on lavapipe, see docs/performance.md.
-// variant: f16w WEIGHT_F16=1
-// variant: nosg NO_SUBGROUPS=1
-// variant: f16w_nosg WEIGHT_F16=1 NO_SUBGROUPS=1
+// variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS

@@ -3,7 +3,7 @@
 // frame of a segment goes to the anchor region (rows [0, anchor_rows)), later frames to
 // ring row anchor_rows + (tail + r) % ring_rows. Where it goes is a per-run value read
 // from `slot` ([mode, tail]), so one recording serves every cache occupancy.
-// variant: f16 DST_F16=1
+// variants: f16=DST_F16
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

@@ -6,43 +6,29 @@
 #include <stdexcept>
 #include <string>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
 
 namespace {
 
-enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups };
+using vk::AttentionKernel;
 
-bool has_shuffles(const vk::Device& device) {
-  return device.use_subgroups() && (device.caps().subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
-}
-
-// attention_lanes.comp (K/V rows shared by the lanes of a subgroup) on CPU devices;
-// attention_tiled.comp (workgroup per query block, K/V tiles in shared memory) on GPUs;
-// attention.comp (one invocation per query) where neither applies. Override with
-// LONGSTREAM_ATTENTION=simple|lanes|tiled|tiled-nosubgroups.
-AttentionKernel attention_kernel(const vk::Device& device, const AttentionArgs& a, int64_t kv_ld) {
-  AttentionKernel k = device.is_cpu() ? AttentionKernel::Lanes : AttentionKernel::Tiled;
-  if (const char* env = std::getenv("LONGSTREAM_ATTENTION")) {
-    const std::string v = env;
-    if (v == "simple") k = AttentionKernel::Simple;
-    if (v == "lanes") k = AttentionKernel::Lanes;
-    if (v == "tiled") k = AttentionKernel::Tiled;
-    if (v == "tiled-nosubgroups") k = AttentionKernel::TiledNoSubgroups;
-  }
+// The policy's kernel: attention_lanes.comp (K/V rows shared by the lanes of a subgroup)
+// on CPU devices, attention_tiled.comp (workgroup per query block, K/V tiles in shared
+// memory) on GPUs, attention.comp (one invocation per query) where neither applies.
+// Lanes serves only shapes whose rows split into 64-bit loads over the lanes; other
+// shapes take the simple kernel.
+AttentionKernel attention_kernel(const Graph& g, const AttentionArgs& a, int64_t kv_ld) {
+  AttentionKernel k = g.policy().attention;
   if (k == AttentionKernel::Lanes) {
-    // Each lane loads head_dim / lanes of a row as 64-bit pairs, at a fixed subgroup size.
-    const auto& c = device.caps();
-    const uint32_t lanes = c.subgroup_size;
-    const bool fixed = c.subgroup_size_control || c.min_subgroup_size == c.max_subgroup_size;
+    const uint32_t lanes = g.device().caps().subgroup_size;
     const int64_t per_load = a.k.dtype == DType::F16 ? 4 : 2;  // values per 64-bit load
     const bool fits = lanes >= 2 && lanes <= 64 && a.head_dim % (per_load * lanes) == 0 && kv_ld % per_load == 0 &&
                       a.k.offset % 8 == 0 && a.v.offset % 8 == 0;
-    if (!has_shuffles(device) || !fixed || !fits) k = AttentionKernel::Simple;
+    if (!fits) k = AttentionKernel::Simple;
   }
-  if (k == AttentionKernel::Tiled && !has_shuffles(device)) k = AttentionKernel::TiledNoSubgroups;
   return k;
 }
 
@@ -74,13 +60,12 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
   if (a.q.dtype != DType::F32) throw std::invalid_argument("attention: q must be f32");
   // An f16 K/V (the --kv-dtype f16 cache) selects each kernel's f16kv variant.
   const bool kv_f16 = a.k.dtype == DType::F16;
-  const std::string kv_suffix = kv_f16 ? "_f16kv" : "";
   Node node;
   node.label = "attention";
   const uint32_t d = static_cast<uint32_t>(D), mask = static_cast<uint32_t>(a.mask);
-  const AttentionKernel kernel = attention_kernel(g.device(), a, kv_ld);
+  const AttentionKernel kernel = attention_kernel(g, a, kv_ld);
   if (kernel == AttentionKernel::Simple) {
-    node.pipeline = {"attention" + kv_suffix, {64, d, mask}};
+    node.pipeline = vk::pipeline_key<shaders::attention>({.f16kv = kv_f16}, {.workgroup_size = 64, .D = d, .MASK = mask});
     split_groups(static_cast<uint64_t>(a.queries * a.heads), 64, node.groups);
   } else if (kernel == AttentionKernel::Lanes) {
     // Queries per lane: more share each K/V load (at 407 x 19536 keys, d 64: 1 -> 9, 2 -> 14,
@@ -89,8 +74,9 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
     // 4, ~5 s at 8); 512 floats is the compromise. Blocks of 8 keys.
     const uint32_t lanes = g.device().caps().subgroup_size, wg = 64, kb = 8;
     const uint32_t ql = static_cast<uint32_t>(std::clamp<int64_t>(256 / D, 1, 8));
-    node.pipeline = {"attention_lanes" + kv_suffix, {wg, d, mask, lanes, ql, kb}};
-    if (g.device().caps().subgroup_size_control) node.pipeline.required_subgroup_size = lanes;
+    node.pipeline = vk::pipeline_key<shaders::attention_lanes>(
+        {.f16kv = kv_f16}, {.workgroup_size = wg, .D = d, .MASK = mask, .SG = lanes, .QL = ql, .KB = kb},
+        g.device().caps().subgroup_size_control ? lanes : 0);
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + lanes * ql - 1) / (lanes * ql);
     split_groups(blocks * static_cast<uint64_t>(a.heads) * lanes, wg, node.groups);
   } else {
@@ -105,16 +91,30 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
     const uint32_t wg = t == 1 ? 64 : 128, bq = wg / t;
     const uint64_t shared_budget = std::min<uint64_t>(caps.max_shared_memory, 32768) / 2;
     const uint32_t bk = static_cast<uint32_t>(std::clamp<uint64_t>(shared_budget / (8 * D + 4), 1, t == 1 ? 8 : 32));
-    node.pipeline = {std::string(kernel == AttentionKernel::Tiled ? "attention_tiled" : "attention_tiled_nosg") + kv_suffix,
-                     {wg, d, mask, bq, bk, t}};
+    node.pipeline = vk::pipeline_key<shaders::attention_tiled>(
+        {.nosg = kernel == AttentionKernel::TiledNoSubgroups, .f16kv = kv_f16},
+        {.workgroup_size = wg, .D = d, .MASK = mask, .BQ = bq, .BK = bk, .T = t});
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + bq - 1) / bq;
     split_groups(blocks * static_cast<uint64_t>(a.heads) * wg, wg, node.groups);
   }
-  node.addresses = {a.q, a.k, a.v, out, table, a.visible.valid() ? a.visible : table};
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
-  node.scalar(u(a.queries)).scalar(u(a.heads)).scalar(u(q_ld)).scalar(u(kv_ld)).scalar(u(out_ld));
-  node.scalar(u(a.q_per_frame)).scalar(u(a.k_per_frame)).scalar(u(a.q_frame_offset)).scalar(u(a.window));
-  node.scalar(u(a.visible_cols)).scalar(a.scale != 0 ? a.scale : float(1.0 / std::sqrt(double(D))));
+  node.set_push(shaders::attention_common_push{.q = node.address(a.q),
+                                               .k = node.address(a.k),
+                                               .v = node.address(a.v),
+                                               .o = node.address(out),
+                                               .key_table = node.address(table),
+                                               .visible = node.address(a.visible.valid() ? a.visible : table),
+                                               .Tq = u(a.queries),
+                                               .heads = u(a.heads),
+                                               .q_ld = u(q_ld),
+                                               .kv_ld = u(kv_ld),
+                                               .out_ld = u(out_ld),
+                                               .q_per_frame = u(a.q_per_frame),
+                                               .k_per_frame = u(a.k_per_frame),
+                                               .q_frame_offset = u(a.q_frame_offset),
+                                               .window = u(a.window),
+                                               .visible_cols = u(a.visible_cols),
+                                               .scale = a.scale != 0 ? a.scale : float(1.0 / std::sqrt(double(D)))});
   Tensor qs = a.q, ks = a.k, vs = a.v, os = out;  // the extents read and written (hazards)
   qs.shape = Shape{(a.queries - 1) * q_ld + width};
   ks.shape = vs.shape = Shape{(a.kv_rows - 1) * kv_ld + width};

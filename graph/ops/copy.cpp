@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 
@@ -12,11 +12,15 @@ void copy_block(Graph& g, const Tensor& src, int64_t src_ld, const Tensor& dst, 
   if (src.dtype == DType::F16 && dst.dtype == DType::F16) throw std::invalid_argument("copy: f16 -> f16 unsupported");
   Node node;
   node.label = "copy";
-  std::string name = src.dtype == DType::F16 ? "copy2d_f16src" : dst.dtype == DType::F16 ? "copy2d_f16dst" : "copy2d";
-  node.pipeline = {name, {256}};
-  node.addresses = {src, dst};
-  node.scalar(static_cast<uint32_t>(rows)).scalar(static_cast<uint32_t>(cols));
-  node.scalar(static_cast<uint32_t>(src_ld)).scalar(static_cast<uint32_t>(dst_ld));
+  using S = shaders::copy2d;
+  node.pipeline = vk::pipeline_key<S>({.f16src = src.dtype == DType::F16, .f16dst = dst.dtype == DType::F16},
+                                      {.workgroup_size = 256});
+  node.set_push(S::Push{.src = node.address(src),
+                        .dst = node.address(dst),
+                        .rows = static_cast<uint32_t>(rows),
+                        .cols = static_cast<uint32_t>(cols),
+                        .src_ld = static_cast<uint32_t>(src_ld),
+                        .dst_ld = static_cast<uint32_t>(dst_ld)});
   Tensor src_span = src, dst_span = dst;
   src_span.shape = Shape{(rows - 1) * src_ld + cols};
   dst_span.shape = Shape{(rows - 1) * dst_ld + cols};

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 
@@ -32,10 +32,17 @@ DptActivated dpt_activation(Graph& g, const Tensor& x, DptActivation act, DptAct
   DptActivated r{g.transient(values_shape), g.transient(conf_shape)};
   Node node;
   node.label = "dpt_activation";
-  node.pipeline = {"dpt_activation",
-                   {256, static_cast<uint32_t>(act), static_cast<uint32_t>(conf_act), scale.valid() ? 1u : 0u}};
-  node.addresses = {x, r.values, r.conf, scale.valid() ? scale : x};
-  node.scalar(static_cast<uint32_t>(pixels)).scalar(static_cast<uint32_t>(D));
+  using S = shaders::dpt_activation;
+  node.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 256,
+                                           .ACT = static_cast<uint32_t>(act),
+                                           .CONF_ACT = static_cast<uint32_t>(conf_act),
+                                           .SCALED = scale.valid() ? 1u : 0u});
+  node.set_push(S::Push{.x = node.address(x),
+                        .values = node.address(r.values),
+                        .conf = node.address(r.conf),
+                        .scale = node.address(scale.valid() ? scale : x),
+                        .pixels = static_cast<uint32_t>(pixels),
+                        .channels = static_cast<uint32_t>(D)});
   node.reads = {x};
   if (scale.valid()) node.reads.push_back(scale);
   node.writes = {r.values, r.conf};

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 namespace {
@@ -15,9 +15,13 @@ Tensor binary(Graph& g, const Tensor& a, const Tensor& b, Tensor out, uint32_t o
   if (out.numel() != a.numel()) throw std::invalid_argument(std::string(label) + ": output size mismatch");
   Node node;
   node.label = label;
-  node.pipeline = {"binary", {256, op}};
-  node.addresses = {a, b, out};
-  node.scalar(static_cast<uint32_t>(a.numel())).scalar(static_cast<uint32_t>(b.numel()));
+  using S = shaders::binary;
+  node.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 256, .OP = op});
+  node.set_push(S::Push{.a = node.address(a),
+                        .b = node.address(b),
+                        .c = node.address(out),
+                        .n = static_cast<uint32_t>(a.numel()),
+                        .nb = static_cast<uint32_t>(b.numel())});
   node.reads = {a, b};
   node.writes = {out};
   node.bytes_moved = double(a.bytes() * 2 + b.bytes());

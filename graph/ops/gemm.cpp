@@ -3,22 +3,12 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
 
 namespace {
-
-// Lanes sharing a register-blocked tile: the subgroup size, where shuffles exist and the
-// size is fixed for the pipeline; 1 (no subgroup operations) otherwise.
-uint32_t tile_lanes(const vk::Device& device) {
-  const auto& c = device.caps();
-  const bool shuffles = device.use_subgroups() && (c.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
-  const bool fixed = c.subgroup_size_control || c.min_subgroup_size == c.max_subgroup_size;
-  const bool fits = c.subgroup_size >= 2 && c.subgroup_size <= 64 && (c.subgroup_size & (c.subgroup_size - 1)) == 0;
-  return shuffles && fixed && fits ? c.subgroup_size : 1;
-}
 
 // Columns per lane: the most (up to 4) whose padding of N to whole tiles stays within
 // 10% of the least padding any choice gives (N = 7 takes 1, N = 24 with 8 lanes 3).
@@ -44,16 +34,16 @@ void gemm(Graph& g, const GemmArgs& a) {
   const int64_t y_ld = a.y_ld ? a.y_ld : a.N;
   const uint32_t epilogue = static_cast<uint32_t>(a.epilogue);
   const bool f16 = a.w.dtype == DType::F16;
-  const std::string suffix = f16 ? "_f16w" : "";
 
   Node node;
   node.label = a.label;
   const uint32_t x_mode = a.conv ? 1 : 0, relu = a.relu_x ? 1 : 0, out_mode = a.shuffle ? 1 : 0;
-  const GemmStrategy strategy = gemm_strategy(g.device());
-  if (strategy != GemmStrategy::SharedTiled) {
+  const vk::GemmKernel kernel = g.policy().gemm;
+  if (kernel != vk::GemmKernel::SharedTiled) {
     // Tile shape measured on lavapipe (docs/performance.md): a subgroup owns 24 rows x
-    // (lanes * tn) columns; fewer rows when M is small.
-    const uint32_t lanes = strategy == GemmStrategy::RegisterBlocked ? tile_lanes(g.device()) : 1;
+    // (lanes * tn) columns; fewer rows when M is small. The policy admits RegisterBlocked
+    // only where shuffles work at a fixed power-of-two subgroup size.
+    const uint32_t lanes = kernel == vk::GemmKernel::RegisterBlocked ? g.device().caps().subgroup_size : 1;
     const uint32_t wg = 64;
     uint32_t bm = lanes > 1 ? 24 : 8, xr = lanes > 1 ? 2 : 1;
     if (M < bm) {
@@ -65,24 +55,41 @@ void gemm(Graph& g, const GemmArgs& a) {
     // (quads for f16 W), so K, the x row stride (or Cin) and both base offsets must allow them.
     const int64_t run = a.conv ? a.cin : x_ld;
     const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0;
-    node.pipeline = {"linear_regblock" + suffix + (lanes > 1 ? "" : "_nosg"),
-                     {wg, bm, tn, epilogue, wide ? 1u : 0u, lanes, xr, 0, x_mode, relu, out_mode}};
-    if (lanes > 1 && g.device().caps().subgroup_size_control) node.pipeline.required_subgroup_size = lanes;
+    node.pipeline = vk::pipeline_key<shaders::linear_regblock>(
+        {.f16w = f16, .nosg = lanes == 1},
+        {.workgroup_size = wg, .BM = bm, .TN = tn, .EPILOGUE = epilogue, .WIDE = wide ? 1u : 0u, .SG = lanes,
+         .XR = xr, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode},
+        lanes > 1 && g.device().caps().subgroup_size_control ? lanes : 0);
     const uint64_t tiles = ((M + bm - 1) / bm) * ((N + lanes * tn - 1) / (lanes * tn));
     split_groups(tiles * lanes, wg, node.groups);
   } else {
     const uint32_t tm = 4, tn = 4, bm = 64, bn = 64, bk = 16;
-    node.pipeline = {"linear_tiled" + suffix,
-                     {(bm / tm) * (bn / tn), tm, tn, epilogue, 0, bm, bn, bk, x_mode, relu, out_mode}};
+    node.pipeline = vk::pipeline_key<shaders::linear_tiled>(
+        {.f16w = f16}, {.workgroup_size = (bm / tm) * (bn / tn), .TM = tm, .TN = tn, .EPILOGUE = epilogue, .BM = bm,
+                        .BN = bn, .BK = bk, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode});
     split_groups(((M + bm - 1) / bm) * ((N + bn - 1) / bn) * 256, 256, node.groups);
   }
   const Tensor& none = a.x;  // stands in for absent optional pointers (never read)
-  node.addresses = {a.x, a.w, a.b.valid() ? a.b : none, a.y, a.residual.valid() ? a.residual : none,
-                    a.gamma.valid() ? a.gamma : none};
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
-  node.scalar(u(a.M)).scalar(u(a.N)).scalar(u(a.K)).scalar(u(x_ld)).scalar(u(y_ld)).scalar(a.b.valid() ? 1u : 0u);
-  node.scalar(u(a.in_w)).scalar(u(a.in_h)).scalar(u(a.cin)).scalar(u(a.out_w));
-  node.scalar(u(a.kh | (a.kw << 16))).scalar(u(a.stride | (a.pad << 16)));
+  // Both GEMM families take linear_common.glsl's push block.
+  node.set_push(shaders::linear_common_push{.x = node.address(a.x),
+                                          .w = node.address(a.w),
+                                          .b = node.address(a.b.valid() ? a.b : none),
+                                          .y = node.address(a.y),
+                                          .res = node.address(a.residual.valid() ? a.residual : none),
+                                          .gamma = node.address(a.gamma.valid() ? a.gamma : none),
+                                          .M = u(a.M),
+                                          .N = u(a.N),
+                                          .K = u(a.K),
+                                          .ldx = u(x_ld),
+                                          .ldy = u(y_ld),
+                                          .has_bias = a.b.valid() ? 1u : 0u,
+                                          .in_w = u(a.in_w),
+                                          .in_h = u(a.in_h),
+                                          .cin = u(a.cin),
+                                          .out_w = u(a.out_w),
+                                          .kernel = u(a.kh | (a.kw << 16)),
+                                          .stride_pad = u(a.stride | (a.pad << 16))});
 
   // Strided views touch a wider footprint than their shape; barriers must see all of it.
   Tensor x_span = a.x, y_span = a.y;

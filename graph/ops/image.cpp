@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 
@@ -14,11 +14,19 @@ Tensor normalize_image(Graph& g, const Tensor& images, const std::array<float, 3
   Tensor out = g.transient(Shape{S * H, W, 3});
   Node node;
   node.label = "normalize_image";
-  node.pipeline = {"normalize_image", {256}};
-  node.addresses = {images, out};
-  node.scalar(static_cast<uint32_t>(S)).scalar(static_cast<uint32_t>(H)).scalar(static_cast<uint32_t>(W));
-  for (float m : mean) node.scalar(m);
-  for (float s : stddev) node.scalar(s);
+  using Shader = shaders::normalize_image;
+  node.pipeline = vk::pipeline_key<Shader>({}, {.workgroup_size = 256});
+  node.set_push(Shader::Push{.x = node.address(images),
+                             .y = node.address(out),
+                             .frames = static_cast<uint32_t>(S),
+                             .H = static_cast<uint32_t>(H),
+                             .W = static_cast<uint32_t>(W),
+                             .mean0 = mean[0],
+                             .mean1 = mean[1],
+                             .mean2 = mean[2],
+                             .std0 = stddev[0],
+                             .std1 = stddev[1],
+                             .std2 = stddev[2]});
   node.reads = {images};
   node.writes = {out};
   split_groups(static_cast<uint64_t>(images.numel()), 256, node.groups);

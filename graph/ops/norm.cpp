@@ -2,30 +2,35 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
-#include "runtime/instance.hpp"
 
 namespace longstream::graph::ops {
 namespace {
 
-Node layer_norm_node(const vk::Device& device, const Tensor& x, const Tensor& y, const Tensor& gamma,
+Node layer_norm_node(const Graph& g, const Tensor& x, const Tensor& y, const Tensor& gamma,
                      const Tensor& beta, const Tensor& mod, int64_t rows, int64_t C, int64_t x_ld, int64_t y_ld,
                      float eps, uint32_t mode) {
   Node node;
   node.label = mode == 0 ? "layer_norm" : "adaln";
   const bool affine = gamma.valid();
-  // A row per subgroup where the device can pin the subgroup size; else a 64-wide
-  // workgroup with a shared-memory reduction.
-  const auto& caps = device.caps();
-  // (LONGSTREAM_NO_SUBGROUPS is re-read here so tests can exercise both paths.)
-  const bool subgroup = device.use_subgroups() && !vk::env_flag("LONGSTREAM_NO_SUBGROUPS") &&
-                        caps.subgroup_size_control && caps.subgroup_size >= 4 && caps.subgroup_size <= 128;
-  const uint32_t wg = subgroup ? caps.subgroup_size : 64;
-  node.pipeline = {subgroup ? "layer_norm_subgroup" : "layer_norm", {wg, mode, affine ? 1u : 0u}, subgroup ? wg : 0u};
-  node.addresses = {x, y, affine ? gamma : x, affine ? beta : x, mod.valid() ? mod : x};
-  node.scalar(static_cast<uint32_t>(rows)).scalar(static_cast<uint32_t>(C));
-  node.scalar(static_cast<uint32_t>(x_ld)).scalar(static_cast<uint32_t>(y_ld)).scalar(eps);
+  // A row per subgroup where the policy says the device can pin the subgroup size; else
+  // a 64-wide workgroup with a shared-memory reduction.
+  const bool subgroup = g.policy().norm == vk::NormKernel::Subgroup;
+  const uint32_t wg = subgroup ? g.device().caps().subgroup_size : 64;
+  using S = shaders::layer_norm;
+  node.pipeline = vk::pipeline_key<S>({.subgroup = subgroup}, {.workgroup_size = wg, .MODE = mode, .AFFINE = affine ? 1u : 0u},
+                                      subgroup ? wg : 0u);
+  node.set_push(S::Push{.x = node.address(x),
+                        .y = node.address(y),
+                        .gamma = node.address(affine ? gamma : x),
+                        .beta = node.address(affine ? beta : x),
+                        .mod = node.address(mod.valid() ? mod : x),
+                        .rows = static_cast<uint32_t>(rows),
+                        .C = static_cast<uint32_t>(C),
+                        .x_ld = static_cast<uint32_t>(x_ld),
+                        .y_ld = static_cast<uint32_t>(y_ld),
+                        .eps = eps});
   Tensor xs = x, ys = y;
   xs.shape = Shape{(rows - 1) * x_ld + C};
   ys.shape = Shape{(rows - 1) * y_ld + C};
@@ -48,7 +53,7 @@ Tensor layer_norm(Graph& g, const Tensor& x, int64_t C, const Tensor& gamma, con
   const int64_t rows = o.rows ? o.rows : x.numel() / C;
   Tensor y = o.out.valid() ? o.out : g.transient(Shape{rows, C});
   const int64_t y_ld = o.out_ld ? o.out_ld : C;
-  g.add(layer_norm_node(g.device(), x, y, gamma, beta, Tensor{}, rows, C, x_ld, y_ld, eps, 0));
+  g.add(layer_norm_node(g, x, y, gamma, beta, Tensor{}, rows, C, x_ld, y_ld, eps, 0));
   return y;
 }
 
@@ -56,7 +61,7 @@ Tensor adaln_modulate(Graph& g, const Tensor& x, const Tensor& mod, float eps, T
   const int64_t C = x.shape.last(), rows = x.numel() / C;
   if (mod.numel() != rows * 3 * C) throw std::invalid_argument("adaln: modulation " + mod.shape.str() + " for " + x.shape.str());
   if (!out.valid()) out = g.transient(x.shape);
-  g.add(layer_norm_node(g.device(), x, out, Tensor{}, Tensor{}, mod, rows, C, C, C, eps, 1));
+  g.add(layer_norm_node(g, x, out, Tensor{}, Tensor{}, mod, rows, C, C, C, eps, 1));
   return out;
 }
 

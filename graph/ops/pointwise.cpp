@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 namespace {
@@ -27,10 +27,16 @@ Tensor unary(Graph& g, Unary op, const Tensor& x, const UnaryOptions& o) {
   Tensor out = o.out.valid() ? o.out : g.transient(o.rows ? Shape{rows, cols} : x.shape);
   Node node;
   node.label = unary_name(op);
-  node.pipeline = {"unary", {256, static_cast<uint32_t>(op)}};
-  node.addresses = {x, out, o.scalar.valid() ? o.scalar : x};
+  using S = shaders::unary;
+  node.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 256, .OP = static_cast<uint32_t>(op)});
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
-  node.scalar(u(rows)).scalar(u(cols)).scalar(u(x_ld)).scalar(u(out_ld));
+  node.set_push(S::Push{.x = node.address(x),
+                        .y = node.address(out),
+                        .scalar = node.address(o.scalar.valid() ? o.scalar : x),
+                        .rows = u(rows),
+                        .cols = u(cols),
+                        .x_ld = u(x_ld),
+                        .y_ld = u(out_ld)});
   Tensor xs = x, os = out;
   xs.shape = Shape{(rows - 1) * x_ld + cols};
   os.shape = Shape{(rows - 1) * out_ld + cols};
@@ -49,10 +55,16 @@ Tensor upsample_bilinear(Graph& g, const Tensor& x, int64_t out_h, int64_t out_w
   Tensor out = g.transient(Shape{out_h, out_w, C});
   Node node;
   node.label = "upsample_bilinear";
-  node.pipeline = {"upsample_bilinear", {256}};
-  node.addresses = {x, out};
+  using S = shaders::upsample_bilinear;
+  node.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 256});
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
-  node.scalar(u(H)).scalar(u(W)).scalar(u(out_h)).scalar(u(out_w)).scalar(u(C));
+  node.set_push(S::Push{.x = node.address(x),
+                        .y = node.address(out),
+                        .in_h = u(H),
+                        .in_w = u(W),
+                        .out_h = u(out_h),
+                        .out_w = u(out_w),
+                        .C = u(C)});
   node.reads = {x};
   node.writes = {out};
   node.bytes_moved = double(out.bytes() + x.bytes());
@@ -65,9 +77,13 @@ Tensor mean_rows(Graph& g, const Tensor& x, int64_t rows, int64_t cols, int64_t 
   Tensor out = g.transient(Shape{cols});
   Node node;
   node.label = "mean_rows";
-  node.pipeline = {"mean_rows", {64}};
-  node.addresses = {x, out};
-  node.scalar(static_cast<uint32_t>(rows)).scalar(static_cast<uint32_t>(cols)).scalar(static_cast<uint32_t>(ld));
+  using S = shaders::mean_rows;
+  node.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 64});
+  node.set_push(S::Push{.x = node.address(x),
+                        .y = node.address(out),
+                        .rows = static_cast<uint32_t>(rows),
+                        .cols = static_cast<uint32_t>(cols),
+                        .ld = static_cast<uint32_t>(ld)});
   Tensor xs = x;
   xs.shape = Shape{(rows - 1) * ld + cols};
   node.reads = {xs};

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 
@@ -12,9 +12,13 @@ Tensor pose_activation(Graph& g, const Tensor& raw, const Tensor& scale) {
   Tensor out = g.transient(Shape{rows, 9});
   Node node;
   node.label = "pose_activation";
-  node.pipeline = {"pose_activation", {64}};
-  node.addresses = {raw, out, scale.valid() ? scale : raw};
-  node.scalar(static_cast<uint32_t>(rows)).scalar(scale.valid() ? 1u : 0u);
+  using S = shaders::pose_activation;
+  node.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 64});
+  node.set_push(S::Push{.x = node.address(raw),
+                        .y = node.address(out),
+                        .scale = node.address(scale.valid() ? scale : raw),
+                        .rows = static_cast<uint32_t>(rows),
+                        .has_scale = scale.valid() ? 1u : 0u});
   node.reads = {raw};
   if (scale.valid()) node.reads.push_back(scale);
   node.writes = {out};

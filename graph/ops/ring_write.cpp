@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 
@@ -10,10 +10,18 @@ void ring_write(Graph& g, const RingWriteArgs& a) {
   Node node;
   node.label = "ring_write";
   if (a.ring.dtype != DType::F32 && a.ring.dtype != DType::F16) throw std::invalid_argument("ring_write: the ring must be f32 or f16");
-  node.pipeline = {a.ring.dtype == DType::F16 ? "ring_write_f16" : "ring_write", {256}};
-  node.addresses = {a.src, a.ring, a.slot};
+  using S = shaders::ring_write;
+  node.pipeline = vk::pipeline_key<S>({.f16 = a.ring.dtype == DType::F16}, {.workgroup_size = 256});
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
-  node.scalar(u(a.rows)).scalar(u(a.cols)).scalar(u(a.src_ld)).scalar(u(a.ring_ld)).scalar(u(a.anchor_rows)).scalar(u(a.ring_rows));
+  node.set_push(S::Push{.src = node.address(a.src),
+                        .ring = node.address(a.ring),
+                        .slot = node.address(a.slot),
+                        .rows = u(a.rows),
+                        .cols = u(a.cols),
+                        .src_ld = u(a.src_ld),
+                        .ring_ld = u(a.ring_ld),
+                        .anchor_rows = u(a.anchor_rows),
+                        .ring_rows = u(a.ring_rows)});
   Tensor src = a.src;
   src.shape = Shape{(a.rows - 1) * a.src_ld + a.cols};
   node.reads = {src, a.slot};

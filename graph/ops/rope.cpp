@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
 namespace longstream::graph::ops {
 
@@ -17,19 +17,25 @@ void qk_norm_rope(Graph& g, const QkNormRopeArgs& a) {
     throw std::invalid_argument("qk_norm_rope: rope needs positions and tables");
   Node node;
   node.label = "qk_norm_rope";
-  node.pipeline = {"qk_norm_rope", {64, static_cast<uint32_t>(a.head_dim), a.norm ? 1u : 0u, a.rope ? 1u : 0u}};
-  const Tensor& none = a.qkv;
-  node.addresses = {a.qkv,
-                    a.norm ? a.q_gamma : none,
-                    a.norm ? a.q_beta : none,
-                    a.norm ? a.k_gamma : none,
-                    a.norm ? a.k_beta : none,
-                    a.rope ? a.positions : none,
-                    a.rope ? a.cos_table : none,
-                    a.rope ? a.sin_table : none};
+  using S = shaders::qk_norm_rope;
+  node.pipeline = vk::pipeline_key<S>(
+      {}, {.workgroup_size = 64, .D = static_cast<uint32_t>(a.head_dim), .NORM = a.norm ? 1u : 0u, .ROPE = a.rope ? 1u : 0u});
+  const Tensor& none = a.qkv;  // stands in for absent tables (never read)
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };
-  node.scalar(u(a.tokens)).scalar(u(a.heads)).scalar(u(3 * C)).scalar(u(C));
-  node.scalar(u(a.rope ? a.position_period : 1)).scalar(a.eps);
+  node.set_push(S::Push{.qkv = node.address(a.qkv),
+                        .q_gamma = node.address(a.norm ? a.q_gamma : none),
+                        .q_beta = node.address(a.norm ? a.q_beta : none),
+                        .k_gamma = node.address(a.norm ? a.k_gamma : none),
+                        .k_beta = node.address(a.norm ? a.k_beta : none),
+                        .positions = node.address(a.rope ? a.positions : none),
+                        .cos_table = node.address(a.rope ? a.cos_table : none),
+                        .sin_table = node.address(a.rope ? a.sin_table : none),
+                        .tokens = u(a.tokens),
+                        .heads = u(a.heads),
+                        .ld = u(3 * C),
+                        .part_stride = u(C),
+                        .pos_period = u(a.rope ? a.position_period : 1),
+                        .eps = a.eps});
   Tensor span = a.qkv;
   span.shape = Shape{a.tokens * 3 * C};
   node.reads = {span};

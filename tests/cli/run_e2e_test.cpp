@@ -217,7 +217,7 @@ TEST(VerifyCommand, F16WithoutF16StorageIsAClearError) {
                                 " --io " + golden_path("tiny_io.safetensors"),
                             dir);
     EXPECT_EQ(r.code, 1) << option << "\n" << r.out << r.err;
-    EXPECT_NE(r.err.find("f16 storage is disabled by LONGSTREAM_FORCE_FP32"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("f16 storage is disabled by the kernel policy (LONGSTREAM_FORCE_FP32"), std::string::npos) << r.err;
   }
   unsetenv("LONGSTREAM_FORCE_FP32");
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "graph/ops/attention.hpp"
@@ -36,11 +37,12 @@ std::string test_name(std::string s) {
 // Forces one attention kernel for the duration of a test.
 class AttentionVariantTest : public DeviceTest {
  protected:
-  void use_variant(const char* variant) { setenv("LONGSTREAM_ATTENTION", variant, 1); }
+  void use_variant(const char* variant) { kernels_.emplace(ctx().device(), std::string("attention=") + variant); }
   void TearDown() override {
-    unsetenv("LONGSTREAM_ATTENTION");
+    kernels_.reset();
     DeviceTest::TearDown();
   }
+  std::optional<vk::ScopedKernelPolicy> kernels_;
 };
 
 const AttnCase kCases[] = {

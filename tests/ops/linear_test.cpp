@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 
 #include "graph/ops/conv.hpp"
 #include "graph/ops/linear.hpp"
@@ -34,12 +35,13 @@ class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    setenv("LONGSTREAM_GEMM", std::get<1>(GetParam()), 1);
+    kernels_.emplace(ctx().device(), std::string("gemm=") + std::get<1>(GetParam()));
   }
   void TearDown() override {
-    unsetenv("LONGSTREAM_GEMM");
+    kernels_.reset();
     DeviceTest::TearDown();
   }
+  std::optional<vk::ScopedKernelPolicy> kernels_;
 };
 
 TEST_P(LinearTest, MatchesReference) {
@@ -98,12 +100,13 @@ class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<s
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    setenv("LONGSTREAM_GEMM", std::get<0>(GetParam()), 1);
+    kernels_.emplace(ctx().device(), std::string("gemm=") + std::get<0>(GetParam()));
   }
   void TearDown() override {
-    unsetenv("LONGSTREAM_GEMM");
+    kernels_.reset();
     DeviceTest::TearDown();
   }
+  std::optional<vk::ScopedKernelPolicy> kernels_;
 };
 
 TEST_P(LinearViewTest, StridedRowsAndOffsetViews) {

@@ -2,6 +2,7 @@
 // RoPE against the C++ reference.
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 
 #include "graph/ops/linear.hpp"
 #include "graph/ops/norm.hpp"
@@ -27,12 +28,13 @@ class LayerNormTest : public DeviceTest, public ::testing::WithParamInterface<st
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    if (!std::get<1>(GetParam())) setenv("LONGSTREAM_NO_SUBGROUPS", "1", 1);
+    kernels_.emplace(ctx().device(), std::get<1>(GetParam()) ? "norm=subgroup" : "norm=shared");
   }
   void TearDown() override {
-    unsetenv("LONGSTREAM_NO_SUBGROUPS");
+    kernels_.reset();
     DeviceTest::TearDown();
   }
+  std::optional<vk::ScopedKernelPolicy> kernels_;
 };
 
 TEST_P(LayerNormTest, AffineAndPlainAtBothEpsilons) {

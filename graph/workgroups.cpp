@@ -1,22 +1,8 @@
-#include "graph/kernel_choice.hpp"
+#include "graph/workgroups.hpp"
 
-#include <cstdlib>
 #include <stdexcept>
-#include <string>
-
-#include "runtime/device.hpp"
 
 namespace longstream::graph {
-
-GemmStrategy gemm_strategy(const vk::Device& device) {
-  if (const char* env = std::getenv("LONGSTREAM_GEMM")) {
-    std::string v = env;
-    if (v == "regblock") return GemmStrategy::RegisterBlocked;
-    if (v == "regblock-nosubgroups") return GemmStrategy::RegisterBlockedNoSubgroups;
-    if (v == "tiled") return GemmStrategy::SharedTiled;
-  }
-  return device.is_cpu() ? GemmStrategy::RegisterBlocked : GemmStrategy::SharedTiled;
-}
 
 void split_groups(uint64_t invocations, uint32_t workgroup_size, uint32_t groups[3]) {
   uint64_t n = (invocations + workgroup_size - 1) / workgroup_size;

@@ -1,0 +1,76 @@
+#pragma once
+// Which kernel family every op uses on a device, decided once: the device's capabilities
+// give the defaults (register-blocked GEMM and lanes attention on CPU Vulkan, shared-
+// memory tiles on GPUs, subgroup reductions where the subgroup size can be pinned), and
+// overrides from the environment and the command line replace them. The Device holds
+// the resolved policy; every Graph copies it; tests set it directly.
+//
+// Overrides, by key (`--kernels key=value,...`) and environment variable:
+//   gemm       LONGSTREAM_GEMM         regblock | regblock-nosubgroups | tiled
+//   attention  LONGSTREAM_ATTENTION    simple | lanes | tiled | tiled-nosubgroups
+//   norm       LONGSTREAM_NORM         subgroup | shared
+//   subgroups  LONGSTREAM_NO_SUBGROUPS on | off   (the variable is a flag: 1 = off)
+//   f16        LONGSTREAM_FORCE_FP32   on | off   (f16 storage for weights / K/V; 1 = off)
+//   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (cooperative matrices; no such kernels yet)
+// An unknown key or value, or a kernel the device cannot run, is a KernelPolicyError.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "runtime/device_info.hpp"
+
+namespace longstream::vk {
+
+enum class GemmKernel { RegisterBlocked, RegisterBlockedNoSubgroups, SharedTiled };
+enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups };
+enum class NormKernel { Subgroup, Shared };
+
+struct KernelPolicy {
+  GemmKernel gemm = GemmKernel::SharedTiled;
+  AttentionKernel attention = AttentionKernel::Simple;
+  NormKernel norm = NormKernel::Shared;
+  bool subgroups = false;           // subgroup operations in any kernel
+  bool fp16 = false;                // f16 storage (weights, K/V caches) may be used
+  bool cooperative_matrix = false;  // tensor-core kernels
+
+  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on coopmat=off"
+  std::string describe() const;
+  // The same as (key, value) pairs, for JSON reports.
+  std::vector<std::pair<std::string, std::string>> fields() const;
+  bool operator==(const KernelPolicy&) const = default;
+};
+
+struct KernelOverrides {
+  std::optional<GemmKernel> gemm;
+  std::optional<AttentionKernel> attention;
+  std::optional<NormKernel> norm;
+  std::optional<bool> subgroups, fp16, cooperative_matrix;
+  std::vector<std::string> sources;  // where each override came from, for messages
+
+  // Later overrides win: environment.then(command_line).
+  KernelOverrides then(const KernelOverrides& later) const;
+};
+
+class KernelPolicyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// "gemm=tiled,attention=lanes" (the --kernels value); `source` names it in errors.
+KernelOverrides parse_kernel_overrides(const std::string& text, const std::string& source = "--kernels");
+// LONGSTREAM_GEMM, LONGSTREAM_ATTENTION, LONGSTREAM_NORM, LONGSTREAM_NO_SUBGROUPS,
+// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_COOPMAT.
+KernelOverrides environment_kernel_overrides();
+
+// The device's best policy with the overrides applied; throws KernelPolicyError naming
+// the override when the device cannot run what it asks for.
+KernelPolicy resolve_kernel_policy(const DeviceCaps& caps, const KernelOverrides& overrides = {});
+// Throws KernelPolicyError when the device cannot run `policy` (for policies set directly).
+void check_kernel_policy(const DeviceCaps& caps, const KernelPolicy& policy);
+
+// What the keys accept, for help texts.
+std::string kernel_override_help();
+
+}  // namespace longstream::vk
