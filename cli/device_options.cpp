@@ -8,6 +8,7 @@ void add_device_options(ArgParser& parser) {
   parser.option("--device", "D", "Vulkan device index or name substring (default: $LONGSTREAM_DEVICE or the best)")
       .option("--weights-dtype", "f32|f16", "storage of weight matrices on the device", false, "f32")
       .option("--kv-dtype", "f32|f16", "storage of the streaming K/V caches (f16 halves their memory)", false, "f32")
+      .option("--kernels", "KEY=VALUE,...", "override the kernel policy: " + vk::kernel_override_help())
       .flag("--validation", "enable the Khronos validation layer (also LONGSTREAM_VALIDATION=1)");
 }
 
@@ -21,7 +22,16 @@ DeviceChoice device_choice(const ParsedArgs& args) {
   if (kv == "f16") c.kv_dtype = graph::DType::F16;
   else if (kv != "f32") throw UsageError("--kv-dtype must be f32 or f16, got '" + kv + "'", "");
   c.validation = args.has("--validation");
+  try {
+    c.kernels = vk::parse_kernel_overrides(args.get("--kernels"));
+  } catch (const vk::KernelPolicyError& e) {
+    throw UsageError(e.what(), "");
+  }
   return c;
+}
+
+vk::DeviceOptions device_options(const DeviceChoice& choice) {
+  return vk::DeviceOptions{choice.device, choice.validation, choice.kernels};
 }
 
 void check_dtypes_supported(const vk::Device& device, const DeviceChoice& choice) {

@@ -98,7 +98,7 @@ int run_run(int argc, char** argv) {
   so.camera = args.get("--camera");
   auto source = prefetching(open_frame_source(args.get("--input"), so));
 
-  vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  vk::Context ctx(device_options(choice));
   check_dtypes_supported(ctx.device(), choice);
   LoadedModel model = load_model(ctx, args, choice.weights_dtype, quiet);
 
@@ -163,6 +163,7 @@ int run_run(int argc, char** argv) {
 
   nlohmann::json summary;
   summary["device"] = ctx.device().caps().name;
+  for (const auto& [key, value] : ctx.device().kernel_policy().fields()) summary["kernels"][key] = value;
   summary["model"] = model.description;
   summary["weights_dtype"] = graph::dtype_name(choice.weights_dtype);
   summary["kv_dtype"] = graph::dtype_name(choice.kv_dtype);

@@ -46,7 +46,7 @@ int run_verify(int argc, char** argv) {
   const int64_t S = shape[0], H = shape[2], W = shape[3];
   auto images = io.to_f32("images");
 
-  vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  vk::Context ctx(device_options(choice));
   check_dtypes_supported(ctx.device(), choice);
   model::DeviceWeights weights(ctx, set, choice.weights_dtype);
   std::cout << weights.summary().line(ctx.device().caps().name) << "\n";

@@ -26,6 +26,27 @@ TEST_F(DeviceTest, PlannerReusesMemoryOfDeadTensors) {
   EXPECT_EQ(plan.offsets[x.storage], graph::MemoryPlan::kUnplaced);
 }
 
+// A dispatch's push constants must be its shader's block with every address slot set.
+TEST_F(DeviceTest, NodesWithUnsetOrMismatchedPushConstantsAreRefused) {
+  graph::Graph g(ctx().device());
+  auto x = g.input("x", Shape{16});
+  using S = shaders::binary;
+  graph::Node unset;
+  unset.label = "unset";
+  unset.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 64});
+  unset.set_push(S::Push{.a = unset.address(x), .b = unset.address(x), .n = 16, .nb = 16});  // c missing
+  EXPECT_THROW(g.add(unset), std::logic_error);
+  graph::Node other;
+  other.label = "other";
+  other.pipeline = vk::pipeline_key<S>({}, {.workgroup_size = 64});
+  other.set_push(shaders::mean_rows::Push{.x = other.address(x), .y = other.address(x), .rows = 1, .cols = 16, .ld = 16});
+  EXPECT_THROW(g.add(other), std::logic_error);
+  graph::Node ok = unset;
+  auto push = S::Push{.a = ok.address(x), .b = ok.address(x), .c = ok.address(x), .n = 16, .nb = 16};
+  ok.set_push(push);
+  EXPECT_NO_THROW(g.add(ok));
+}
+
 TEST_F(DeviceTest, RecordedOnceReplayedWithNewInputs) {
   graph::Graph g(ctx().device());
   auto x = g.input("x", Shape{5, 3});

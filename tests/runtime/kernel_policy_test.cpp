@@ -1,0 +1,125 @@
+// The kernel policy: defaults from capabilities (no device needed), overrides by name,
+// and refusals that name what is allowed or what the device lacks.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "runtime/kernel_policy.hpp"
+
+namespace longstream::vk {
+namespace {
+
+DeviceCaps lavapipe_like() {
+  DeviceCaps c;
+  c.name = "llvmpipe";
+  c.type = VK_PHYSICAL_DEVICE_TYPE_CPU;
+  c.subgroup_size = c.min_subgroup_size = c.max_subgroup_size = 8;
+  c.subgroup_in_compute = true;
+  c.subgroup_size_control = true;
+  c.subgroup_ops = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT;
+  c.shader_float16 = c.storage_buffer_16bit = true;
+  return c;
+}
+
+DeviceCaps gpu_like() {
+  DeviceCaps c = lavapipe_like();
+  c.name = "NVIDIA H100";
+  c.type = VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU;
+  c.subgroup_size = c.min_subgroup_size = c.max_subgroup_size = 32;
+  return c;
+}
+
+// No subgroup arithmetic, no f16 (like SwiftShader without the extensions).
+DeviceCaps bare() {
+  DeviceCaps c;
+  c.name = "bare";
+  c.type = VK_PHYSICAL_DEVICE_TYPE_CPU;
+  c.subgroup_size = 4;
+  return c;
+}
+
+std::string error_of(const DeviceCaps& caps, const std::string& overrides) {
+  try {
+    resolve_kernel_policy(caps, parse_kernel_overrides(overrides));
+  } catch (const KernelPolicyError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(KernelPolicy, DefaultsFollowTheDevice) {
+  EXPECT_EQ(resolve_kernel_policy(lavapipe_like()).describe(),
+            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on coopmat=off");
+  EXPECT_EQ(resolve_kernel_policy(gpu_like()).describe(),
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on coopmat=off");
+  EXPECT_EQ(resolve_kernel_policy(bare()).describe(),
+            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=off coopmat=off");
+  DeviceCaps no_control = gpu_like();
+  no_control.subgroup_size_control = false;  // reductions need a pinned size
+  EXPECT_EQ(resolve_kernel_policy(no_control).norm, NormKernel::Shared);
+}
+
+TEST(KernelPolicy, SwitchingSubgroupsOffChangesEveryDefault) {
+  auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("subgroups=off"));
+  EXPECT_EQ(p.describe(), "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=on coopmat=off");
+  auto g = resolve_kernel_policy(gpu_like(), parse_kernel_overrides("subgroups=off,f16=off"));
+  EXPECT_EQ(g.describe(), "gemm=tiled attention=tiled-nosubgroups norm=shared subgroups=off f16=off coopmat=off");
+}
+
+TEST(KernelPolicy, OverridesChooseAKernel) {
+  auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("gemm=tiled,attention=simple,norm=shared"));
+  EXPECT_EQ(p.gemm, GemmKernel::SharedTiled);
+  EXPECT_EQ(p.attention, AttentionKernel::Simple);
+  EXPECT_EQ(p.norm, NormKernel::Shared);
+  // Later overrides win.
+  auto both = parse_kernel_overrides("gemm=tiled", "LONGSTREAM_GEMM").then(parse_kernel_overrides("gemm=regblock"));
+  EXPECT_EQ(resolve_kernel_policy(lavapipe_like(), both).gemm, GemmKernel::RegisterBlocked);
+}
+
+TEST(KernelPolicy, UnknownKeysAndValuesNameWhatIsAllowed) {
+  EXPECT_EQ(error_of(lavapipe_like(), "gemm=fast"),
+            "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled)");
+  EXPECT_EQ(error_of(lavapipe_like(), "attention=flash"),
+            "--kernels attention: unknown value 'flash' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
+  EXPECT_NE(error_of(lavapipe_like(), "gem=tiled").find("unknown key 'gem' (keys: gemm, attention, norm"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "tiled").find("is not key=value"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "subgroups=maybe").find("(allowed: on, off)"), std::string::npos);
+}
+
+TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
+  EXPECT_NE(error_of(bare(), "gemm=regblock").find("needs subgroup shuffles"), std::string::npos);
+  EXPECT_NE(error_of(bare(), "attention=lanes").find("bare does not offer"), std::string::npos);
+  EXPECT_NE(error_of(bare(), "f16=on").find("shaderFloat16"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "subgroups=off,norm=subgroup").find("norm=subgroup"), std::string::npos);
+  EXPECT_NE(error_of(gpu_like(), "coopmat=on").find("no cooperative-matrix kernels"), std::string::npos);
+  KernelPolicy p = resolve_kernel_policy(lavapipe_like());
+  p.attention = AttentionKernel::Lanes;
+  EXPECT_THROW(check_kernel_policy(bare(), p), KernelPolicyError);
+  EXPECT_NO_THROW(check_kernel_policy(lavapipe_like(), p));
+}
+
+// The environment reader itself (the engine reads it once, when a device is created).
+TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
+  setenv("LONGSTREAM_GEMM", "tiled", 1);
+  setenv("LONGSTREAM_NO_SUBGROUPS", "1", 1);
+  auto o = environment_kernel_overrides();
+  EXPECT_EQ(o.gemm, GemmKernel::SharedTiled);
+  EXPECT_EQ(o.subgroups, false);
+  setenv("LONGSTREAM_ATTENTION", "fast", 1);
+  try {
+    environment_kernel_overrides();
+    ADD_FAILURE() << "expected an error";
+  } catch (const KernelPolicyError& e) {
+    EXPECT_STREQ(e.what(), "LONGSTREAM_ATTENTION: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
+  }
+  setenv("LONGSTREAM_ATTENTION", "simple", 1);
+  setenv("LONGSTREAM_FORCE_FP32", "perhaps", 1);
+  EXPECT_THROW(environment_kernel_overrides(), KernelPolicyError);
+  for (const char* v : {"LONGSTREAM_GEMM", "LONGSTREAM_NO_SUBGROUPS", "LONGSTREAM_ATTENTION", "LONGSTREAM_FORCE_FP32"})
+    unsetenv(v);
+  auto none = environment_kernel_overrides();
+  EXPECT_FALSE(none.gemm || none.attention || none.norm || none.subgroups || none.fp16 || none.cooperative_matrix);
+}
+
+}  // namespace
+}  // namespace longstream::vk
