@@ -39,6 +39,7 @@ add_library(longstream_args STATIC cli/args.cpp)
 target_include_directories(longstream_args PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(longstream_args PRIVATE longstream_warnings)
 
+add_subdirectory(numeric)
 add_subdirectory(shaders)
 add_subdirectory(runtime)
 add_subdirectory(graph)

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "numeric/float16.hpp"
 #include "runtime/transfer.hpp"
 #include "runtime/vk_error.hpp"
 
@@ -25,7 +26,7 @@ void DeviceTensor::upload(vk::Context& ctx, std::span<const float> values) {
     return;
   }
   std::vector<uint16_t> half(values.size());
-  for (size_t i = 0; i < values.size(); ++i) half[i] = float_to_half(values[i]);
+  for (size_t i = 0; i < values.size(); ++i) half[i] = numeric::float_to_half(values[i]);
   vk::upload_bytes(ctx, slice(), 0, half.data(), bytes());
 }
 
@@ -36,7 +37,7 @@ std::vector<float> DeviceTensor::download(vk::Context& ctx) const {
   } else {
     std::vector<uint16_t> half(out.size());
     vk::download_bytes(ctx, slice(), 0, half.data(), bytes());
-    for (size_t i = 0; i < out.size(); ++i) out[i] = half_to_float(half[i]);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = numeric::half_to_float(half[i]);
   }
   return out;
 }

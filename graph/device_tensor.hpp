@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "graph/float16.hpp"
 #include "graph/tensor.hpp"
 #include "runtime/context.hpp"
 

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "numeric/float16.hpp"
 #include "runtime/device.hpp"
 #include "runtime/instance.hpp"
 
@@ -128,7 +129,7 @@ void CompiledGraph::set_input(const Tensor& input, std::span<const float> values
     std::memcpy(dst, values.data(), values.size() * 4);
   } else {
     auto* h = reinterpret_cast<uint16_t*>(dst);
-    for (size_t i = 0; i < values.size(); ++i) h[i] = float_to_half(values[i]);
+    for (size_t i = 0; i < values.size(); ++i) h[i] = numeric::float_to_half(values[i]);
   }
 }
 
@@ -160,7 +161,7 @@ std::vector<float> CompiledGraph::read(const Tensor& t) const {
     std::memcpy(out.data(), src, out.size() * 4);
   } else {
     const auto* h = reinterpret_cast<const uint16_t*>(src);
-    for (size_t i = 0; i < out.size(); ++i) out[i] = half_to_float(h[i]);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = numeric::half_to_float(h[i]);
   }
   return out;
 }

@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "engine/convert/unpickler.hpp"
-#include "engine/weights/float16.hpp"
+#include "numeric/float16.hpp"
 
 namespace longstream::convert {
 
@@ -21,8 +21,8 @@ T load(const uint8_t* p) {
 float read_as_f32(const uint8_t* p, DType in) {
   switch (in) {
     case DType::F32: return load<float>(p);
-    case DType::F16: return weights::f16_to_f32(load<uint16_t>(p));
-    case DType::BF16: return weights::bf16_to_f32(load<uint16_t>(p));
+    case DType::F16: return numeric::half_to_float(load<uint16_t>(p));
+    case DType::BF16: return numeric::bfloat16_to_float(load<uint16_t>(p));
     case DType::F64: return static_cast<float>(load<double>(p));
     case DType::I64: return static_cast<float>(load<int64_t>(p));
     case DType::I32: return static_cast<float>(load<int32_t>(p));
@@ -38,7 +38,7 @@ void write_from_f32(float v, DType out, uint8_t* dst) {
   if (out == DType::F32) {
     std::memcpy(dst, &v, 4);
   } else {
-    uint16_t h = out == DType::F16 ? weights::f32_to_f16(v) : weights::f32_to_bf16(v);
+    uint16_t h = out == DType::F16 ? numeric::float_to_half(v) : numeric::float_to_bfloat16(v);
     std::memcpy(dst, &h, 2);
   }
 }

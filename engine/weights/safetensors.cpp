@@ -9,8 +9,8 @@
 #include <numeric>
 #include <unordered_map>
 
-#include "engine/weights/float16.hpp"
 #include "engine/weights/mapped_file.hpp"
+#include "numeric/float16.hpp"
 
 namespace longstream::weights {
 
@@ -101,8 +101,8 @@ double element_as_f64(const TensorView& t, size_t i) {
   switch (t.dtype) {
     case DType::F64: return load<double>(p);
     case DType::F32: return load<float>(p);
-    case DType::F16: return f16_to_f32(load<uint16_t>(p));
-    case DType::BF16: return bf16_to_f32(load<uint16_t>(p));
+    case DType::F16: return numeric::half_to_float(load<uint16_t>(p));
+    case DType::BF16: return numeric::bfloat16_to_float(load<uint16_t>(p));
     case DType::I64: return static_cast<double>(load<int64_t>(p));
     case DType::I32: return load<int32_t>(p);
     case DType::I16: return load<int16_t>(p);
@@ -152,7 +152,7 @@ void copy_as_f32(const TensorView& t, std::span<float> out) {
     return;
   }
   if (t.dtype == DType::F16) {
-    for (size_t i = 0; i < out.size(); ++i) out[i] = f16_to_f32(load<uint16_t>(t.data + 2 * i));
+    for (size_t i = 0; i < out.size(); ++i) out[i] = numeric::half_to_float(load<uint16_t>(t.data + 2 * i));
     return;
   }
   for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(element_as_f64(t, i));
@@ -165,10 +165,10 @@ void copy_as_f16(const TensorView& t, std::span<uint16_t> out) {
     return;
   }
   if (t.dtype == DType::F32) {
-    for (size_t i = 0; i < out.size(); ++i) out[i] = f32_to_f16(load<float>(t.data + 4 * i));
+    for (size_t i = 0; i < out.size(); ++i) out[i] = numeric::float_to_half(load<float>(t.data + 4 * i));
     return;
   }
-  for (size_t i = 0; i < out.size(); ++i) out[i] = f32_to_f16(static_cast<float>(element_as_f64(t, i)));
+  for (size_t i = 0; i < out.size(); ++i) out[i] = numeric::float_to_half(static_cast<float>(element_as_f64(t, i)));
 }
 
 struct SafetensorsFile::Impl {

@@ -9,7 +9,7 @@ endif()
 
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 set(src "${PROJECT_SOURCE_DIR}/engine")
-set(weights_sources ${src}/weights/safetensors.cpp ${src}/weights/float16.cpp ${src}/weights/mapped_file.cpp)
+set(weights_sources ${src}/weights/safetensors.cpp ${src}/weights/mapped_file.cpp)
 set(convert_sources ${src}/convert/zip_archive.cpp ${src}/convert/crc32.cpp ${src}/convert/unpickler.cpp
                     ${src}/convert/pickle_value.cpp ${src}/convert/torch_checkpoint.cpp)
 
@@ -18,7 +18,7 @@ function(longstream_fuzzer name)
   target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}")
   target_compile_options(${name} PRIVATE ${fuzz_flags})
   target_link_options(${name} PRIVATE ${fuzz_flags})
-  target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json longstream_warnings)
+  target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json longstream_float16 longstream_warnings)
 endfunction()
 
 longstream_fuzzer(safetensors_header_fuzzer safetensors_header_fuzzer.cpp ${weights_sources})

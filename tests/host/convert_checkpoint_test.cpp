@@ -9,9 +9,9 @@
 
 #include "engine/convert/convert_checkpoint.hpp"
 #include "engine/convert/torch_checkpoint.hpp"
-#include "engine/weights/float16.hpp"
 #include "engine/weights/model_config.hpp"
 #include "engine/weights/weight_set.hpp"
+#include "numeric/float16.hpp"
 #include "tests/support/golden.hpp"
 #include "tests/support/param_names.hpp"
 
@@ -151,7 +151,7 @@ TEST(ConvertCheckpoint, HalfPrecisionOutput) {
     for (size_t i = 0; i < ref.size(); ++i) {
       uint16_t h;
       std::memcpy(&h, m.data + 2 * i, 2);
-      ASSERT_EQ(h, weights::f32_to_f16(ref[i])) << g.name << "[" << i << "]";
+      ASSERT_EQ(h, numeric::float_to_half(ref[i])) << g.name << "[" << i << "]";
     }
   }
   EXPECT_EQ(weights::WeightSet::bind(mine).summary().line(), "4,079,673 parameters in 1104 tensors, F16, 7.8 MiB");

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/weights/float16.hpp"
 #include "engine/weights/safetensors.hpp"
+#include "numeric/float16.hpp"
 #include "tests/host/convert_test_archive.hpp"
 #include "tests/support/golden.hpp"
 
@@ -72,7 +72,7 @@ TEST(WeightsSafetensors, GoldenTinyWeightsOpen) {
 
 TEST(WeightsSafetensors, ReadsValuesAndConverts) {
   std::string data = longstream::testing::float_bytes({1.5f, -2.0f});
-  uint16_t halves[2] = {f32_to_f16(0.25f), f32_to_f16(-3.0f)};
+  uint16_t halves[2] = {numeric::float_to_half(0.25f), numeric::float_to_half(-3.0f)};
   data.append(reinterpret_cast<const char*>(halves), 4);
   const std::string bytes = image(kGoodHeader, data);
   auto f = SafetensorsFile::from_memory(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "mem");

@@ -11,6 +11,7 @@
 
 #include "graph/executor.hpp"
 #include "graph/graph.hpp"
+#include "numeric/float16.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/device_fixture.hpp"
 
@@ -58,6 +59,6 @@ inline std::vector<float> round_to_half(std::vector<float> v);
 
 #include "graph/device_tensor.hpp"
 inline std::vector<float> longstream::testing::round_to_half(std::vector<float> v) {
-  for (auto& x : v) x = graph::half_to_float(graph::float_to_half(x));
+  for (auto& x : v) x = numeric::half_to_float(numeric::float_to_half(x));
   return v;
 }

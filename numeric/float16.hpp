@@ -1,10 +1,11 @@
 #pragma once
-// float <-> IEEE half, round to nearest even (NaN payloads kept, overflow to inf).
-// Header-only and free of Vulkan, so the host-side weight code shares it.
+// float <-> IEEE half and float <-> bfloat16, round to nearest even (NaN payloads
+// kept, overflow to inf). Header-only and free of Vulkan: device tensors and the
+// host-side weight code share this one implementation.
 #include <bit>
 #include <cstdint>
 
-namespace longstream::graph {
+namespace longstream::numeric {
 
 inline float half_to_float(uint16_t h) {
   const uint32_t sign = static_cast<uint32_t>(h & 0x8000u) << 16;
@@ -57,4 +58,13 @@ inline uint16_t float_to_half(float f) {
   return static_cast<uint16_t>(sign | h);
 }
 
-}  // namespace longstream::graph
+inline float bfloat16_to_float(uint16_t b) { return std::bit_cast<float>(static_cast<uint32_t>(b) << 16); }
+
+inline uint16_t float_to_bfloat16(float f) {
+  const uint32_t x = std::bit_cast<uint32_t>(f);
+  if ((x & 0x7fffffffu) > 0x7f800000u) return static_cast<uint16_t>((x >> 16) | 0x40u);  // quiet nan
+  const uint32_t rounding = 0x7fffu + ((x >> 16) & 1u);
+  return static_cast<uint16_t>((x + rounding) >> 16);
+}
+
+}  // namespace longstream::numeric
