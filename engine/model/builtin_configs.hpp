@@ -1,7 +1,7 @@
 #pragma once
-// Model configurations the engine knows by name, for --random-weights: "released"
-// (the official LongStream release) and "tiny" (the small test architecture of the
-// golden reference data: 64 wide, 2-block ViT, 24 aggregator layers of 4 heads).
+// Model configurations by name, for --random-weights and --config: "released" (the
+// official LongStream release), "tiny" (the small architecture of the golden reference
+// data) or a config JSON file. The presets' values are in engine/weights/builtin_configs.cpp.
 #include <string>
 
 #include "engine/weights/model_config.hpp"

@@ -9,6 +9,7 @@
 //   cfg.embed_dim, cfg.dpt_layers, cfg.patch_grid(), ...
 //
 // ModelConfig::released() is the official configs/longstream_infer.yaml configuration.
+// The JSON keys, their rules and their order are one table: model_config_fields.cpp.
 #include <array>
 #include <cstdint>
 #include <stdexcept>
@@ -134,7 +135,8 @@ struct ModelConfig {
 
   // Parses a JSON object. Throws ConfigError naming the first missing or invalid field.
   static ModelConfig parse(const std::string& json_text);
-  // The released configuration (configs/longstream_infer.yaml of the official repo).
+  // The released configuration (configs/longstream_infer.yaml of the official repo);
+  // written in builtin_configs.cpp with the other presets.
   static ModelConfig released();
   // Compact JSON with every field; parse(to_json()) == *this.
   std::string to_json() const;
