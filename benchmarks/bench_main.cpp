@@ -11,8 +11,7 @@
 #include "benchmarks/frame_stats.hpp"
 #include "cli/args.hpp"
 #include "engine/model/builtin_configs.hpp"
-#include "engine/stream/batch_refresh.hpp"
-#include "engine/stream/stream_session.hpp"
+#include "engine/stream/frame_session.hpp"
 #include "engine/weights/random_weights.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
@@ -24,7 +23,7 @@ using Clock = std::chrono::steady_clock;
 
 struct RunConfig {
   std::string mode;  // stream-causal | stream-window | batch
-  stream::StreamOptions options;
+  stream::SessionOptions options;
 };
 
 uint64_t device_bytes(vk::Context& ctx) {
@@ -49,13 +48,10 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
                const RunConfig& rc, bool quiet, GraphMemory& memory) {
   FrameStats stats;
   auto t_start = Clock::now();
-  std::unique_ptr<stream::StreamSession> session;
-  std::unique_ptr<stream::BatchRefreshSession> batch;
-  if (rc.mode == "batch") batch = std::make_unique<stream::BatchRefreshSession>(ctx, weights, H, W, rc.options);
-  else session = std::make_unique<stream::StreamSession>(ctx, weights, H, W, rc.options);
-  if (session) {
-    memory.activation_bytes = session->frame_graph().activation_bytes();
-    memory.naive_bytes = session->frame_graph().plan().naive_bytes;
+  auto session = stream::make_session(ctx, weights, H, W, rc.options);
+  if (const graph::CompiledGraph* g = session->frame_graph()) {  // streaming: one recording, known up front
+    memory.activation_bytes = g->activation_bytes();
+    memory.naive_bytes = g->plan().naive_bytes;
     memory.session_bytes = session->device_bytes();
   }
   std::vector<float> img(size_t(3 * H * W));
@@ -68,12 +64,12 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
       s.latency_ms = ms / double(out.size());
       s.gpu_ms = f.gpu_ms;
       s.device_bytes = device_bytes(ctx);
-      s.cached_tokens = session ? session->cached_tokens() : 0;
+      s.cached_tokens = session->cached_tokens();
       stats.add(s);
       if (done++ == 0)
         stats.set_time_to_first_frame(std::chrono::duration<double, std::milli>(Clock::now() - t_start).count());
     }
-    const graph::CompiledGraph* timed = session ? &session->frame_graph() : batch->last_graph();
+    const graph::CompiledGraph* timed = session->last_graph();
     if (rc.options.timestamps && timed && !out.empty()) {
       for (const auto& t : timed->timings()) stats.add_op_time(t.label, t.ms);
       stats.add_op_frames(out.size());
@@ -86,11 +82,9 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
   for (int64_t s = 0; s < frames; ++s) {
     synthetic_frame(img, H, W, s);
     auto t0 = Clock::now();
-    std::vector<stream::StreamFrame> out;
-    if (session) out.push_back(session->feed(img));
-    else out = batch->push(img);
-    if (s + 1 == frames && batch) {
-      auto tail = batch->finish();
+    std::vector<stream::StreamFrame> out = session->push(img);
+    if (s + 1 == frames) {
+      auto tail = session->finish();
       out.insert(out.end(), tail.begin(), tail.end());
     }
     record(out, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -177,7 +171,7 @@ int bench_main(int argc, char** argv) {
   std::printf("device: %s (%s)\n%s (loaded in %.1f s)\n", ctx.device().caps().name.c_str(),
               ctx.device().caps().type_name().c_str(), weights->summary().line(ctx.device().caps().name).c_str(), load_s);
 
-  stream::StreamOptions base;
+  stream::SessionOptions base;
   base.window = a.get_int("--window", 48);
   base.refresh = a.get_int("--refresh", 4);
   base.keyframe_stride = a.get_int("--keyframe-stride", 8);
@@ -191,19 +185,22 @@ int bench_main(int argc, char** argv) {
   if (profile_frames < 0) throw cli::UsageError("--profile-frames must be at least 0", p.usage());
   base.kv_dtype = kv_dtype;
   std::vector<RunConfig> runs;
-  auto add = [&](const std::string& m, stream::AttentionMode am, int64_t refresh) {
+  using stream::AttentionMode;
+  using stream::SessionMode;
+  auto add = [&](const std::string& m, SessionMode sm, AttentionMode am, int64_t refresh) {
     RunConfig r{m, base};
-    r.options.mode = am;
+    r.options.mode = sm;
+    r.options.attention = am;
     r.options.refresh = refresh;
     runs.push_back(r);
   };
-  if (mode == "stream-causal") add(mode, stream::AttentionMode::Causal, base.refresh);
-  else if (mode == "stream-window") add(mode, stream::AttentionMode::Window, base.refresh);
-  else if (mode == "batch") add(mode, stream::AttentionMode::Causal, base.refresh);
+  if (mode == "stream-causal") add(mode, SessionMode::Streaming, AttentionMode::Causal, base.refresh);
+  else if (mode == "stream-window") add(mode, SessionMode::Streaming, AttentionMode::Window, base.refresh);
+  else if (mode == "batch") add(mode, SessionMode::BatchRefresh, AttentionMode::Causal, base.refresh);
   else if (mode == "cost") {
-    add("stream-causal, no refresh", stream::AttentionMode::Causal, 0);
-    add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), stream::AttentionMode::Window,
-        base.refresh ? base.refresh : 4);
+    add("stream-causal, no refresh", SessionMode::Streaming, AttentionMode::Causal, 0);
+    add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), SessionMode::Streaming,
+        AttentionMode::Window, base.refresh ? base.refresh : 4);
   } else {
     throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
   }
@@ -225,7 +222,7 @@ int bench_main(int argc, char** argv) {
       GraphMemory unused;
       // Batch mode profiles one whole chunk (a shorter tail is another recording).
       const int64_t chunk = (r.options.refresh - 1) * r.options.keyframe_stride + 1;
-      const int64_t n = r.mode == "batch" ? std::min(frames, std::max(profile_frames, chunk)) : profile_frames;
+      const int64_t n = r.options.mode == stream::SessionMode::BatchRefresh ? std::min(frames, std::max(profile_frames, chunk)) : profile_frames;
       results.back().take_ops(run(ctx, *weights, H, W, n, profile, true, unused));
     }
     print_table(r.mode, results.back());

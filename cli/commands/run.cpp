@@ -15,8 +15,7 @@
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/sequence_writer.hpp"
 #include "cli/progress.hpp"
-#include "engine/stream/batch_refresh.hpp"
-#include "engine/stream/stream_session.hpp"
+#include "engine/stream/frame_session.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
 
@@ -105,19 +104,17 @@ int run_run(int argc, char** argv) {
   auto first = source->next();
   if (!first) throw std::runtime_error(args.get("--input") + ": no frames");
   const int64_t H = first->rgb.height, W = first->rgb.width;
-  stream::StreamOptions o;
-  o.mode = attention == "window" ? stream::AttentionMode::Window : stream::AttentionMode::Causal;
+  stream::SessionOptions o;
+  o.mode = mode == "streaming" ? stream::SessionMode::Streaming : stream::SessionMode::BatchRefresh;
+  o.attention = attention == "window" ? stream::AttentionMode::Window : stream::AttentionMode::Causal;
   o.window = args.get_int("--window", 48);
   o.keyframe_stride = args.get_int("--keyframe-stride", 8);
   o.refresh = args.get_int("--refresh", 4);
   o.max_cache_frames = args.get_int("--max-cache-frames", 64);
   o.dense_outputs = !args.has("--poses-only");
   o.kv_dtype = choice.kv_dtype;
-  std::unique_ptr<stream::StreamSession> streaming;
-  std::unique_ptr<stream::BatchRefreshSession> batch;
-  if (mode == "streaming") streaming = std::make_unique<stream::StreamSession>(ctx, *model.weights, H, W, o);
-  else batch = std::make_unique<stream::BatchRefreshSession>(ctx, *model.weights, H, W, o);
-  const model::FrameGeometry geo = model::FrameGeometry::of(model.weights->config(), H, W);
+  auto session = stream::make_session(ctx, *model.weights, H, W, o);
+  const model::FrameGeometry& geo = session->geometry();
 
   OutputOptions oo;
   oo.overwrite = args.has("--overwrite");
@@ -155,10 +152,9 @@ int run_run(int argc, char** argv) {
     }
     pending[int64_t(frame->index)] = {frame->name, frame->timestamp,
                                       rgb8_from_model_input(frame->chw, int(H), int(W))};
-    if (streaming) emit({streaming->feed(frame->chw)});
-    else emit(batch->push(frame->chw));
+    emit(session->push(frame->chw));
   }
-  if (batch) emit(batch->finish());
+  emit(session->finish());
   progress.finish(done);
 
   nlohmann::json summary;

@@ -6,21 +6,21 @@
 namespace longstream::stream {
 
 BatchRefreshSession::BatchRefreshSession(vk::Context& ctx, const model::DeviceWeights& weights, int64_t height,
-                                         int64_t width, StreamOptions options)
-    : ctx_(ctx),
-      weights_(weights),
-      options_(options),
-      geo_(model::FrameGeometry::of(weights.config(), height, width)),
-      schedule_(options.keyframe_stride) {
-  if (options_.refresh < 2) throw std::invalid_argument("batch mode needs --refresh of at least 2");
-  chunk_ = (options_.refresh - 1) * options_.keyframe_stride + 1;
+                                         int64_t width, const SessionOptions& options)
+    : FrameSession(ctx, weights, height, width, options),
+      chunk_((options.refresh - 1) * options.keyframe_stride + 1) {}
+
+uint64_t BatchRefreshSession::device_bytes() const {
+  uint64_t total = 0;
+  for (const auto& entry : forwards_) total += entry.second->compiled().activation_bytes();
+  return total;
 }
 
 model::BatchForward& BatchRefreshSession::forward_for(int64_t frames) {
   auto& f = forwards_[frames];
   if (!f) {
     model::BatchForwardOptions o;
-    o.mask = options_.mode == AttentionMode::Window ? graph::ops::AttentionMask::Window : graph::ops::AttentionMask::BlockCausal;
+    o.mask = options_.attention == AttentionMode::Window ? graph::ops::AttentionMask::Window : graph::ops::AttentionMask::BlockCausal;
     o.window = options_.window;
     o.dense_outputs = options_.dense_outputs;
     o.timestamps = options_.timestamps;
@@ -33,6 +33,7 @@ std::vector<StreamFrame> BatchRefreshSession::push(std::span<const float> image)
   const size_t frame = size_t(3 * geo_.height * geo_.width);
   if (image.size() != frame) throw std::invalid_argument("frame has the wrong size for this session");
   buffer_.insert(buffer_.end(), image.begin(), image.end());
+  ++pushed_;
   if (int64_t(buffer_.size() / frame) < chunk_) return {};
   auto out = run_chunk();
   // The chunk's last frame opens the next chunk.
@@ -85,9 +86,7 @@ std::vector<StreamFrame> BatchRefreshSession::run_chunk() {
     f.reference = schedule_.reference(f.index);
     std::copy(rel.begin() + i * 9, rel.begin() + i * 9 + 9, f.rel_pose_enc.begin());
     f.scale = scale;
-    f.abs_pose_enc = chain_.add(f.rel_pose_enc, f.reference);
-    f.w2c = pose::extrinsics_from_encoding(f.abs_pose_enc);
-    f.intrinsics = pose::intrinsics_from_encoding(f.abs_pose_enc, int(geo_.height), int(geo_.width));
+    compose_pose(f);
     if (options_.dense_outputs) {
       auto slice = [&](const std::vector<float>& v, size_t per) {
         return std::vector<float>(v.begin() + long(size_t(i) * per), v.begin() + long(size_t(i + 1) * per));

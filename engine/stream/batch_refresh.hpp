@@ -10,33 +10,29 @@
 #include <vector>
 
 #include "engine/model/batch_forward.hpp"
-#include "engine/stream/stream_session.hpp"
+#include "engine/stream/frame_session.hpp"
 
 namespace longstream::stream {
 
-class BatchRefreshSession {
+class BatchRefreshSession final : public FrameSession {
  public:
   BatchRefreshSession(vk::Context& ctx, const model::DeviceWeights& weights, int64_t height, int64_t width,
-                      StreamOptions options);
+                      const SessionOptions& options);
 
-  // Adds a frame; returns the frames whose outputs became final (a whole chunk at once).
-  std::vector<StreamFrame> push(std::span<const float> image);
+  // Buffers the frame; returns the frames whose outputs became final (a whole chunk at once).
+  std::vector<StreamFrame> push(std::span<const float> image) override;
   // Processes the last, possibly shorter chunk.
-  std::vector<StreamFrame> finish();
+  std::vector<StreamFrame> finish() override;
   int64_t chunk_frames() const { return chunk_; }
+  // The recordings' activations (one per chunk length run so far).
+  uint64_t device_bytes() const override;
   // The recording of the last chunk run (its timings, for profiling); null before any.
-  const graph::CompiledGraph* last_graph() const { return last_ ? &last_->compiled() : nullptr; }
+  const graph::CompiledGraph* last_graph() const override { return last_ ? &last_->compiled() : nullptr; }
 
  private:
   std::vector<StreamFrame> run_chunk();
   model::BatchForward& forward_for(int64_t frames);
 
-  vk::Context& ctx_;
-  const model::DeviceWeights& weights_;
-  StreamOptions options_;
-  model::FrameGeometry geo_;
-  pose::KeyframeSchedule schedule_;
-  pose::PoseChain chain_;
   int64_t chunk_ = 0;
   int64_t start_ = 0;       // global index of the buffered chunk's first frame
   int64_t chunks_done_ = 0;

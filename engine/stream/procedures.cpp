@@ -4,8 +4,7 @@
 
 #include "engine/model/batch_forward.hpp"
 #include "engine/pose/pose_chain.hpp"
-#include "engine/stream/batch_refresh.hpp"
-#include "engine/stream/stream_session.hpp"
+#include "engine/stream/frame_session.hpp"
 
 namespace longstream::stream {
 
@@ -39,7 +38,7 @@ ProcedureOutputs run_procedure(vk::Context& ctx, const model::DeviceWeights& wei
   const size_t frame = size_t(3 * H * W);
   if (images.size() != frame * size_t(S)) throw std::invalid_argument("images do not match [S, 3, H, W]");
   ProcedureOutputs out;
-  StreamOptions o;
+  SessionOptions o;
   o.keyframe_stride = s.keyframe_stride;
   o.refresh = s.refresh;
   o.window = s.window;
@@ -66,17 +65,15 @@ ProcedureOutputs run_procedure(vk::Context& ctx, const model::DeviceWeights& wei
       out["extrinsics_w2c"].insert(out["extrinsics_w2c"].end(), e.begin(), e.end());
       out["intrinsics"].insert(out["intrinsics"].end(), k.begin(), k.end());
     }
-  } else if (procedure == "batch_refresh") {
-    BatchRefreshSession session(ctx, weights, H, W, o);
-    for (int64_t i = 0; i < S; ++i)
-      for (const auto& f : session.push(frame_at(i))) append(out, f, s.dense_outputs);
-    for (const auto& f : session.finish()) append(out, f, s.dense_outputs);
-  } else if (procedure == "stream_causal" || procedure == "stream_window") {
-    o.mode = procedure == "stream_window" ? AttentionMode::Window : AttentionMode::Causal;
-    StreamSession session(ctx, weights, H, W, o);
-    for (int64_t i = 0; i < S; ++i) append(out, session.feed(frame_at(i)), s.dense_outputs);
   } else {
-    throw std::invalid_argument("unknown procedure '" + procedure + "'");
+    if (procedure == "batch_refresh") o.mode = SessionMode::BatchRefresh;
+    else if (procedure == "stream_causal" || procedure == "stream_window") o.mode = SessionMode::Streaming;
+    else throw std::invalid_argument("unknown procedure '" + procedure + "'");
+    o.attention = procedure == "stream_window" ? AttentionMode::Window : AttentionMode::Causal;
+    auto session = make_session(ctx, weights, H, W, o);
+    for (int64_t i = 0; i < S; ++i)
+      for (const auto& f : session->push(frame_at(i))) append(out, f, s.dense_outputs);
+    for (const auto& f : session->finish()) append(out, f, s.dense_outputs);
   }
   return out;
 }

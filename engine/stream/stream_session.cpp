@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <map>
-#include <stdexcept>
+#include <string>
 
 #include "engine/model/aggregator.hpp"
 #include "engine/model/dense_heads.hpp"
@@ -25,28 +25,22 @@ struct StreamSession::Recording {
 
 namespace {
 
-int64_t segment_frames(const StreamOptions& o) {
+int64_t segment_frames(const SessionOptions& o) {
   if (o.refresh == 0) return o.max_cache_frames > 0 ? o.max_cache_frames : 64;
   return (o.refresh - 1) * o.keyframe_stride + 1;
 }
 
 // Ring frames after the anchor frame.
-int64_t ring_frames(const StreamOptions& o) {
+int64_t ring_frames(const SessionOptions& o) {
   int64_t seg = segment_frames(o) - 1;
-  return std::max<int64_t>(1, o.mode == AttentionMode::Window ? std::min(seg, o.window + 1) : seg);
+  return std::max<int64_t>(1, o.attention == AttentionMode::Window ? std::min(seg, o.window + 1) : seg);
 }
 
 }  // namespace
 
 StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weights, int64_t height, int64_t width,
-                             StreamOptions options)
-    : ctx_(ctx),
-      weights_(weights),
-      options_(options),
-      geo_(model::FrameGeometry::of(weights.config(), height, width)),
-      schedule_(options.keyframe_stride) {
-  if (options_.refresh == 1 || options_.refresh < 0) throw std::invalid_argument("--refresh must be 0 (never) or at least 2");
-  if (options_.mode == AttentionMode::Window && options_.window < 2) throw std::invalid_argument("--window must be at least 2");
+                             const SessionOptions& options)
+    : FrameSession(ctx, weights, height, width, options) {
   const auto& cfg = weights.config();
   const int64_t P = geo_.tokens, C = cfg.embed_dim, D = 2 * C;
   const int64_t frames = ring_frames(options_);
@@ -129,7 +123,7 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
 
 StreamSession::~StreamSession() = default;
 
-const graph::CompiledGraph& StreamSession::frame_graph() const { return *record_->compiled; }
+const graph::CompiledGraph* StreamSession::frame_graph() const { return record_->compiled.get(); }
 
 uint64_t StreamSession::device_bytes() const {
   uint64_t total = record_->compiled->activation_bytes() + seed_->compiled->activation_bytes();
@@ -179,7 +173,7 @@ void StreamSession::run_call(Recording& rec, std::span<const float> image, bool 
 }
 
 void StreamSession::after_call() {
-  if (options_.mode != AttentionMode::Window) return;
+  if (options_.attention != AttentionMode::Window) return;
   const auto& cfg = weights_.config();
   // The official session counts P' = P - 1 tokens per frame (it omits the scale token).
   const int64_t Pp = geo_.tokens - (cfg.enable_scale_token ? 1 : 0), W = options_.window;
@@ -187,9 +181,10 @@ void StreamSession::after_call() {
   pose_ring_.trim(W, 1, W - 1);
 }
 
-StreamFrame StreamSession::feed(std::span<const float> image) {
-  const int64_t s = next_++;
-  StreamFrame out;
+std::vector<StreamFrame> StreamSession::push(std::span<const float> image) {
+  const int64_t s = pushed_++;
+  std::vector<StreamFrame> frames(1);
+  StreamFrame& out = frames[0];
   out.index = s;
   out.is_keyframe = schedule_.is_keyframe(s);
   out.reference = schedule_.reference(s);
@@ -206,9 +201,7 @@ StreamFrame StreamSession::feed(std::span<const float> image) {
     out.points = c.read(record_->outputs.at("points"));
     out.points_conf = c.read(record_->outputs.at("points_conf"));
   }
-  out.abs_pose_enc = chain_.add(out.rel_pose_enc, out.reference);
-  out.w2c = pose::extrinsics_from_encoding(out.abs_pose_enc);
-  out.intrinsics = pose::intrinsics_from_encoding(out.abs_pose_enc, int(geo_.height), int(geo_.width));
+  compose_pose(out);
 
   if (s > 0 && out.is_keyframe) {
     ++keyframes_seen_;
@@ -220,7 +213,7 @@ StreamFrame StreamSession::feed(std::span<const float> image) {
       out.gpu_ms += seed_->compiled->last_gpu_ms();
     }
   }
-  return out;
+  return frames;
 }
 
 }  // namespace longstream::stream

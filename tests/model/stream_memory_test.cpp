@@ -6,7 +6,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "engine/stream/stream_session.hpp"
+#include "engine/stream/frame_session.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/golden.hpp"
@@ -24,22 +24,24 @@ uint64_t resident_bytes() {
 TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(ctx(), set, graph::DType::F32);
-  stream::StreamOptions o;
-  o.mode = stream::AttentionMode::Window;
+  stream::SessionOptions o;
+  o.attention = stream::AttentionMode::Window;
   o.window = 5;
   o.keyframe_stride = 4;
   o.refresh = 3;
   o.dense_outputs = false;
   const int64_t H = 28, W = 42;  // small frames: the test is about memory, not compute
-  stream::StreamSession session(ctx(), weights, H, W, o);
+  auto session = stream::make_session(ctx(), weights, H, W, o);
   std::vector<float> image(size_t(3 * H * W));
   uint64_t device_at_50 = 0, host_at_50 = 0;
   int64_t max_tokens = 0;
   for (int64_t s = 0; s < 2000; ++s) {
     for (size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.01f * float(i) + 0.05f * float(s));
-    auto f = session.feed(image);
+    auto frames = session->push(image);
+    ASSERT_EQ(frames.size(), 1u) << "frame " << s;
+    const auto& f = frames[0];
     ASSERT_TRUE(std::isfinite(f.rel_pose_enc[0]) && std::isfinite(f.scale)) << "frame " << s;
-    max_tokens = std::max(max_tokens, session.cached_tokens());
+    max_tokens = std::max(max_tokens, session->cached_tokens());
     const uint64_t device = ctx().device_memory().stats().reserved_bytes + ctx().upload_memory().stats().reserved_bytes +
                             ctx().readback_memory().stats().reserved_bytes;
     if (s == 50) {
@@ -49,7 +51,7 @@ TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
       ASSERT_EQ(device, device_at_50) << "device memory grew at frame " << s;
     }
   }
-  const int64_t P = session.geometry().tokens;
+  const int64_t P = session->geometry().tokens;
   EXPECT_LE(max_tokens, (o.window + 1) * P);  // window trimming bounds the cache
   EXPECT_LT(resident_bytes(), host_at_50 + (8u << 20)) << "host memory grew by more than 8 MiB";
 }
@@ -58,18 +60,18 @@ TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
 TEST_F(DeviceTest, F16KvCachesTakeHalfTheRingMemory) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(ctx(), set, graph::DType::F32);
-  stream::StreamOptions o;
-  o.mode = stream::AttentionMode::Window;
+  stream::SessionOptions o;
+  o.attention = stream::AttentionMode::Window;
   o.dense_outputs = false;
-  stream::StreamSession f32(ctx(), weights, 28, 42, o);
+  auto f32 = stream::make_session(ctx(), weights, 28, 42, o);
   o.kv_dtype = graph::DType::F16;
-  stream::StreamSession f16(ctx(), weights, 28, 42, o);
+  auto f16 = stream::make_session(ctx(), weights, 28, 42, o);
   // Window mode, refresh 4, stride 8: 1 anchor frame + 24 ring frames per layer.
   const auto& cfg = weights.config();
-  const uint64_t P = uint64_t(f32.geometry().tokens), C = uint64_t(cfg.embed_dim), frames = 25;
+  const uint64_t P = uint64_t(f32->geometry().tokens), C = uint64_t(cfg.embed_dim), frames = 25;
   const uint64_t f16_rings = 2 * (uint64_t(cfg.depth) * frames * P * 2 * C +
                                   uint64_t(cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth) * frames * 2 * 2 * C);
-  EXPECT_EQ(f32.device_bytes() - f16.device_bytes(), f16_rings);
+  EXPECT_EQ(f32->device_bytes() - f16->device_bytes(), f16_rings);
 }
 
 }  // namespace
@@ -83,16 +85,16 @@ namespace {
 TEST_F(DeviceTest, CausalWithoutRefreshStopsWhenTheCacheIsFull) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(ctx(), set, graph::DType::F32);
-  stream::StreamOptions o;
+  stream::SessionOptions o;
   o.refresh = 0;
   o.max_cache_frames = 3;
   o.keyframe_stride = 4;
   o.dense_outputs = false;
-  stream::StreamSession session(ctx(), weights, 28, 42, o);
+  auto session = stream::make_session(ctx(), weights, 28, 42, o);
   std::vector<float> image(size_t(3 * 28 * 42), 0.5f);
-  for (int i = 0; i < 3; ++i) EXPECT_NO_THROW(session.feed(image));
+  for (int i = 0; i < 3; ++i) EXPECT_NO_THROW(session->push(image));
   try {
-    session.feed(image);
+    session->push(image);
     FAIL() << "expected the cache to be full";
   } catch (const std::length_error& e) {
     EXPECT_NE(std::string(e.what()).find("KV cache full"), std::string::npos) << e.what();
