@@ -43,6 +43,11 @@ add_subdirectory(shaders)
 add_subdirectory(runtime)
 add_subdirectory(graph)
 add_subdirectory(engine)
+
+# The device and session options, declared once for the CLI and the benchmark harness.
+add_library(longstream_cli_options STATIC cli/device_options.cpp cli/session_options.cpp)
+target_link_libraries(longstream_cli_options PUBLIC longstream_args longstream_engine PRIVATE longstream_warnings)
+
 if(LONGSTREAM_BUILD_CLI)
   add_subdirectory(cli)
 endif()

@@ -10,7 +10,7 @@ target_include_directories(longstream_bench_support PUBLIC "${PROJECT_SOURCE_DIR
 # OpenCV (imgcodecs) only for the cost-vs-length PNG plot; the engine libraries stay free of it.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(longstream_bench_support PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_args ${OpenCV_LIBS}
+target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS}
                       PRIVATE longstream_warnings)
 foreach(src IN LISTS bench_mains)
   get_filename_component(stem "${src}" NAME_WE)

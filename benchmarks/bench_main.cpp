@@ -10,6 +10,8 @@
 #include "benchmarks/cost_plot.hpp"
 #include "benchmarks/frame_stats.hpp"
 #include "cli/args.hpp"
+#include "cli/device_options.hpp"
+#include "cli/session_options.hpp"
 #include "engine/model/builtin_configs.hpp"
 #include "engine/stream/frame_session.hpp"
 #include "engine/weights/random_weights.hpp"
@@ -121,18 +123,16 @@ int bench_main(int argc, char** argv) {
   p.option("--model", "FILE", "model weights (safetensors)")
       .flag("--random-weights", "deterministic random weights instead of a file")
       .option("--config", "released|tiny|FILE.json", "architecture for --random-weights", false, "released")
-      .option("--size", "HxW", "model input size (multiples of 14)", false, "154x518")
+      .option("--input-size", "HxW", "model input size (multiples of 14)", false, "154x518")
+      .retired("--size", "--size is now --input-size HxW (the model input; `longstream run --size N` is the long side)")
       .option("--frames", "N", "frames to stream", false, "50")
-      .option("--mode", "stream-causal|stream-window|batch|cost", "what to run; cost = causal without refresh vs window with refresh", false, "stream-causal")
-      .option("--window", "N", "window (frames)", false, "48")
-      .option("--refresh", "N", "keyframes per segment; 0 = never", false, "4")
-      .option("--keyframe-stride", "N", "keyframe stride", false, "8")
-      .option("--max-cache-frames", "N", "cache capacity without refresh", false, "0 (= --frames)")
-      .option("--device", "D", "Vulkan device index or name substring")
-      .option("--weights-dtype", "f32|f16", "weight matrices on the device", false, "f32")
-      .option("--kv-dtype", "f32|f16", "streaming K/V caches on the device", false, "f32")
-      .flag("--poses-only", "skip the depth and point heads")
-      .option("--profile-frames", "N", "frames of a separate run with per-op GPU timestamps (0: none)", false, "3")
+      .option("--mode", "stream-causal|stream-window|batch|cost",
+              "what to run: streaming causal or window, batch_refresh (causal), or cost = causal without refresh vs "
+              "window with refresh",
+              false, "stream-causal");
+  cli::add_session_options(p);
+  cli::add_device_options(p);
+  p.option("--profile-frames", "N", "frames of a separate run with per-op GPU timestamps (0: none)", false, "3")
       .flag("--no-timestamps", "the same as --profile-frames 0")
       .option("--json", "OUT.json", "write the results as JSON")
       .option("--csv", "OUT.csv", "per-frame rows: frame,latency_ms,device_memory_bytes,kv_cache_tokens")
@@ -140,20 +140,50 @@ int bench_main(int argc, char** argv) {
       .flag("--quiet", "no progress lines");
   cli::ParsedArgs a = p.parse(argc, argv);
   int64_t H = 0, W = 0;
-  if (std::sscanf(a.get("--size", "154x518").c_str(), "%ldx%ld", &H, &W) != 2) throw cli::UsageError("--size must be HxW", p.usage());
+  if (std::sscanf(a.get("--input-size", "154x518").c_str(), "%ldx%ld", &H, &W) != 2)
+    throw cli::UsageError("--input-size must be HxW, e.g. 154x518", p.usage());
   const int64_t frames = a.get_int("--frames", 50);
   if (frames < 1) throw cli::UsageError("--frames must be at least 1", p.usage());
   const std::string mode = a.get("--mode", "stream-causal");
-  auto dtype_option = [&](const char* name) {
-    const std::string v = a.get(name, "f32");
-    if (v != "f32" && v != "f16") throw cli::UsageError(std::string(name) + " must be f32 or f16, got '" + v + "'", p.usage());
-    return v == "f16" ? graph::DType::F16 : graph::DType::F32;
-  };
-  const graph::DType weights_dtype = dtype_option("--weights-dtype");
-  const graph::DType kv_dtype = dtype_option("--kv-dtype");
+  const cli::DeviceChoice choice = cli::device_choice(a);
+  const graph::DType weights_dtype = choice.weights_dtype, kv_dtype = choice.kv_dtype;
   if (a.has("--model") == a.has("--random-weights")) throw cli::UsageError("give exactly one of --model and --random-weights", p.usage());
 
-  vk::Context ctx(vk::DeviceOptions{a.get("--device"), false});
+  stream::SessionOptions base = cli::session_settings(a);
+  // Unlike run, whose inputs have any length (the rings are allocated up front), the bench
+  // knows its frame count: by default a run without refresh (--mode cost) keeps them all.
+  if (base.max_cache_frames == 0) base.max_cache_frames = frames + 1;
+  // Timing runs have no timestamp queries: on some devices (lavapipe) each one flushes
+  // the queue, which would slow small frames several times. The op breakdown comes from
+  // a separate, short run with timestamps.
+  base.timestamps = false;
+  const int64_t profile_frames = a.has("--no-timestamps") ? 0 : std::min<int64_t>(frames, a.get_int("--profile-frames", 3));
+  if (profile_frames < 0) throw cli::UsageError("--profile-frames must be at least 0", p.usage());
+  base.kv_dtype = kv_dtype;
+  std::vector<RunConfig> runs;
+  using stream::AttentionMode;
+  using stream::SessionMode;
+  auto add = [&](const std::string& m, SessionMode sm, AttentionMode am, int64_t refresh) {
+    RunConfig r{m, base};
+    r.options.mode = sm;
+    r.options.attention = am;
+    r.options.refresh = refresh;
+    cli::check_session_options(r.options, a);
+    runs.push_back(r);
+  };
+  if (mode == "stream-causal") add(mode, SessionMode::Streaming, AttentionMode::Causal, base.refresh);
+  else if (mode == "stream-window") add(mode, SessionMode::Streaming, AttentionMode::Window, base.refresh);
+  else if (mode == "batch") add(mode, SessionMode::BatchRefresh, AttentionMode::Causal, base.refresh);
+  else if (mode == "cost") {
+    add("stream-causal, no refresh", SessionMode::Streaming, AttentionMode::Causal, 0);
+    add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), SessionMode::Streaming,
+        AttentionMode::Window, base.refresh ? base.refresh : 4);
+  } else {
+    throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
+  }
+
+  vk::Context ctx(vk::DeviceOptions{choice.device, choice.validation});
+  cli::check_dtypes_supported(ctx.device(), choice);
   auto t0 = Clock::now();
   std::unique_ptr<weights::SafetensorsFile> file;
   std::unique_ptr<model::DeviceWeights> weights;
@@ -170,40 +200,6 @@ int bench_main(int argc, char** argv) {
   const double load_s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("device: %s (%s)\n%s (loaded in %.1f s)\n", ctx.device().caps().name.c_str(),
               ctx.device().caps().type_name().c_str(), weights->summary().line(ctx.device().caps().name).c_str(), load_s);
-
-  stream::SessionOptions base;
-  base.window = a.get_int("--window", 48);
-  base.refresh = a.get_int("--refresh", 4);
-  base.keyframe_stride = a.get_int("--keyframe-stride", 8);
-  base.max_cache_frames = a.get_int("--max-cache-frames", frames + 1);
-  base.dense_outputs = !a.has("--poses-only");
-  // Timing runs have no timestamp queries: on some devices (lavapipe) each one flushes
-  // the queue, which would slow small frames several times. The op breakdown comes from
-  // a separate, short run with timestamps.
-  base.timestamps = false;
-  const int64_t profile_frames = a.has("--no-timestamps") ? 0 : std::min<int64_t>(frames, a.get_int("--profile-frames", 3));
-  if (profile_frames < 0) throw cli::UsageError("--profile-frames must be at least 0", p.usage());
-  base.kv_dtype = kv_dtype;
-  std::vector<RunConfig> runs;
-  using stream::AttentionMode;
-  using stream::SessionMode;
-  auto add = [&](const std::string& m, SessionMode sm, AttentionMode am, int64_t refresh) {
-    RunConfig r{m, base};
-    r.options.mode = sm;
-    r.options.attention = am;
-    r.options.refresh = refresh;
-    runs.push_back(r);
-  };
-  if (mode == "stream-causal") add(mode, SessionMode::Streaming, AttentionMode::Causal, base.refresh);
-  else if (mode == "stream-window") add(mode, SessionMode::Streaming, AttentionMode::Window, base.refresh);
-  else if (mode == "batch") add(mode, SessionMode::BatchRefresh, AttentionMode::Causal, base.refresh);
-  else if (mode == "cost") {
-    add("stream-causal, no refresh", SessionMode::Streaming, AttentionMode::Causal, 0);
-    add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), SessionMode::Streaming,
-        AttentionMode::Window, base.refresh ? base.refresh : 4);
-  } else {
-    throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
-  }
 
   nlohmann::json out;
   out["device"] = ctx.device().caps().name;
@@ -222,7 +218,8 @@ int bench_main(int argc, char** argv) {
       GraphMemory unused;
       // Batch mode profiles one whole chunk (a shorter tail is another recording).
       const int64_t chunk = (r.options.refresh - 1) * r.options.keyframe_stride + 1;
-      const int64_t n = r.options.mode == stream::SessionMode::BatchRefresh ? std::min(frames, std::max(profile_frames, chunk)) : profile_frames;
+      const bool batch = r.options.mode == stream::SessionMode::BatchRefresh;
+      const int64_t n = batch ? std::min(frames, std::max(profile_frames, chunk)) : profile_frames;
       results.back().take_ops(run(ctx, *weights, H, W, n, profile, true, unused));
     }
     print_table(r.mode, results.back());

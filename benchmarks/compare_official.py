@@ -12,7 +12,7 @@ project. It needs Debian's python3-torch and python3-numpy (run with /usr/bin/py
 
 Example:
   /usr/bin/python3 benchmarks/compare_official.py --official /tmp/longstream-official \\
-      --weights ../shared/golden/tiny_weights.safetensors --size 56x70 --frames 20 \\
+      --weights ../shared/golden/tiny_weights.safetensors --input-size 56x70 --frames 20 \\
       --mode stream-causal --refresh 3 --keyframe-stride 4 --window 5 --threads 2 \\
       --bench build/benchmarks/longstream-bench
 """
@@ -40,7 +40,8 @@ def parse_args():
     p.add_argument("--official", required=True, help="checkout of github.com/3DAgentWorld/LongStream")
     p.add_argument("--weights", required=True, help="W.safetensors with official key names and a `config` metadata entry")
     p.add_argument("--frames", type=int, default=20)
-    p.add_argument("--size", default="56x70", help="HxW, multiples of the patch size")
+    p.add_argument("--input-size", dest="size", default="56x70", help="model input HxW, multiples of the patch size")
+    p.add_argument("--size", dest="old_size", default=None, help=argparse.SUPPRESS)
     p.add_argument("--mode", default="stream-causal", choices=["stream-causal", "stream-window", "batch"])
     p.add_argument("--refresh", type=int, default=None, help="keyframes per segment, 0 = never (default: the config's)")
     p.add_argument("--keyframe-stride", type=int, default=None, help="default: the config's")
@@ -54,9 +55,11 @@ def parse_args():
     p.add_argument("--no-check", action="store_true", help="skip the output agreement check")
     p.add_argument("--json", default=None, help="also write the figures as JSON")
     a = p.parse_args()
+    if a.old_size is not None:  # renamed as in longstream-bench, where --size would read as run's long side
+        fail("--size is now --input-size HxW (the model input size)")
     m = re.fullmatch(r"(\d+)x(\d+)", a.size)
     if not m:
-        fail("--size must be HxW, e.g. 56x70")
+        fail("--input-size must be HxW, e.g. 56x70")
     a.height, a.width = int(m.group(1)), int(m.group(2))
     if a.frames < 1:
         fail("--frames must be >= 1")
@@ -336,7 +339,7 @@ def engine_environment(threads):
 def run_engine_bench(args, settings, workdir):
     out_json = os.path.join(workdir, "engine.json")
     out_csv = os.path.join(workdir, "engine.csv")
-    cmd = [args.bench, "--model", args.weights, "--size", f"{args.height}x{args.width}", "--frames", str(args.frames),
+    cmd = [args.bench, "--model", args.weights, "--input-size", f"{args.height}x{args.width}", "--frames", str(args.frames),
            "--mode", args.mode, "--window", str(settings["window"]), "--refresh", str(settings["engine_refresh"]),
            "--keyframe-stride", str(settings["keyframe_stride"]), "--json", out_json, "--csv", out_csv, "--quiet",
            "--no-timestamps"]  # no GPU timestamp queries: the official side is not profiled either
@@ -416,7 +419,7 @@ def main():
         cfg.pop(key, None)
     patch = cfg["patch_size"]
     if args.height % patch or args.width % patch:
-        fail(f"--size {args.size}: height and width must be multiples of {patch}")
+        fail(f"--input-size {args.size}: height and width must be multiples of {patch}")
 
     settings = {"mode": args.mode, "iterations": int(cfg.get("rel_pose_iterations", 4)),
                 "keyframe_stride": args.keyframe_stride or int(cfg["keyframe_stride"]),

@@ -3,10 +3,12 @@
 # (commands self-register through static objects, which a static library would drop).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 file(GLOB_RECURSE cli_sources CONFIGURE_DEPENDS *.cpp)
-list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/args.cpp")
+# args and the device/session options are libraries of their own (the bench shares them).
+list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/args.cpp"
+     "${CMAKE_CURRENT_SOURCE_DIR}/device_options.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/session_options.cpp")
 add_library(longstream_cli_objects OBJECT ${cli_sources})
 target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}" ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_args ${OpenCV_LIBS} Threads::Threads
+target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS} Threads::Threads
                       PRIVATE longstream_warnings)
 add_executable(longstream main.cpp)
 target_link_libraries(longstream PRIVATE longstream_cli_objects longstream_warnings)

@@ -38,12 +38,17 @@ ArgParser::ArgParser(std::string command, std::string summary)
 ArgParser& ArgParser::option(const std::string& name, const std::string& metavar,
                              const std::string& help, bool required,
                              const std::string& default_text) {
-  specs_.push_back({name, metavar, help, default_text, true, required});
+  specs_.push_back({name, metavar, help, default_text, "", true, required});
   return *this;
 }
 
 ArgParser& ArgParser::flag(const std::string& name, const std::string& help) {
-  specs_.push_back({name, "", help, "", false, false});
+  specs_.push_back({name, "", help, "", "", false, false});
+  return *this;
+}
+
+ArgParser& ArgParser::retired(const std::string& name, const std::string& message) {
+  specs_.push_back({name, "", "", "", message, false, false});
   return *this;
 }
 
@@ -56,6 +61,7 @@ std::string ArgParser::usage() const {
   std::ostringstream out;
   out << "usage: " << command_;
   for (const auto& s : specs_) {
+    if (!s.retired.empty()) continue;
     std::string item = s.takes_value ? s.name + " " + s.metavar : s.name;
     out << (s.required ? " " + item : " [" + item + "]");
   }
@@ -69,6 +75,7 @@ std::string ArgParser::help() const {
   if (!specs_.empty() || !positionals_.empty()) out << "\noptions:\n";
   for (const auto& p : positionals_) out << "  " << p.first << "\n      " << p.second << "\n";
   for (const auto& s : specs_) {
+    if (!s.retired.empty()) continue;
     out << "  " << s.name << (s.takes_value ? " " + s.metavar : "") << "\n      " << s.help;
     if (!s.default_text.empty()) out << " (default: " << s.default_text << ")";
     if (s.required) out << " (required)";
@@ -101,6 +108,7 @@ ParsedArgs ArgParser::parse(int argc, char** argv) const {
     for (const auto& s : specs_)
       if (s.name == name) spec = &s;
     if (!spec) throw UsageError("unknown option '" + name + "'", parsed.usage_);
+    if (!spec->retired.empty()) throw UsageError(spec->retired, parsed.usage_);
     if (spec->takes_value) {
       if (!inline_value) {
         if (i + 1 >= argc) throw UsageError(name + " needs a value " + spec->metavar, parsed.usage_);

@@ -38,6 +38,8 @@ class ParsedArgs {
   long long get_int(const std::string& name, long long fallback) const;
   double get_double(const std::string& name, double fallback) const;
   const std::vector<std::string>& positional() const { return positional_; }
+  // The command's usage line, for usage errors raised after parsing.
+  const std::string& usage() const { return usage_; }
 
  private:
   friend class ArgParser;
@@ -54,6 +56,9 @@ class ArgParser {
                     const std::string& default_text = "");
   ArgParser& flag(const std::string& name, const std::string& help);
   ArgParser& positional(const std::string& metavar, const std::string& help);
+  // An option that no longer exists: giving it is a usage error saying `message` (what
+  // to use instead). Not listed in usage or help.
+  ArgParser& retired(const std::string& name, const std::string& message);
   // argv[0] must be the first argument after the subcommand name's own position
   // (i.e. pass argc/argv starting at the first option).
   ParsedArgs parse(int argc, char** argv) const;
@@ -63,6 +68,7 @@ class ArgParser {
  private:
   struct Spec {
     std::string name, metavar, help, default_text;
+    std::string retired;  // non-empty: the option is gone, this says what replaces it
     bool takes_value = true;
     bool required = false;
   };

@@ -16,10 +16,10 @@ DeviceChoice device_choice(const ParsedArgs& args) {
   c.device = args.get("--device");
   std::string dtype = args.get("--weights-dtype", "f32");
   if (dtype == "f16") c.weights_dtype = graph::DType::F16;
-  else if (dtype != "f32") throw UsageError("--weights-dtype must be f32 or f16, got '" + dtype + "'", "");
+  else if (dtype != "f32") throw UsageError("--weights-dtype must be f32 or f16, got '" + dtype + "'", args.usage());
   std::string kv = args.get("--kv-dtype", "f32");
   if (kv == "f16") c.kv_dtype = graph::DType::F16;
-  else if (kv != "f32") throw UsageError("--kv-dtype must be f32 or f16, got '" + kv + "'", "");
+  else if (kv != "f32") throw UsageError("--kv-dtype must be f32 or f16, got '" + kv + "'", args.usage());
   c.validation = args.has("--validation");
   return c;
 }

@@ -1,6 +1,6 @@
 #pragma once
-// Options every device-using subcommand shares: --device, --weights-dtype, --kv-dtype,
-// validation.
+// Options every device-using command shares (run, verify, longstream-bench): --device,
+// --weights-dtype, --kv-dtype, --validation. Declared only here.
 #include <string>
 
 #include "cli/args.hpp"

@@ -15,6 +15,7 @@
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/sequence_writer.hpp"
 #include "cli/progress.hpp"
+#include "cli/session_options.hpp"
 #include "engine/stream/frame_session.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
@@ -55,17 +56,12 @@ int run_run(int argc, char** argv) {
   parser.option("--input", "DIR|VIDEO", "image folder (png, else jpg, else jpeg; or scene/images/<camera>/) or video", true)
       .option("--output", "OUT_DIR", "output folder (refused if not empty, unless --overwrite)", true);
   add_model_options(parser);
-  parser.option("--mode", "streaming|batch", "streaming_refresh (KV caches) or batch_refresh", false, "batch")
-      .option("--attention", "causal|window", "global attention of the session", false, "causal")
-      .option("--window", "N", "window in frames (window attention)", false, "48")
-      .option("--keyframe-stride", "N", "keyframe every N frames", false, "8")
-      .option("--refresh", "N", "keyframes per segment including both ends; 0 = never (streaming)", false, "4")
-      .option("--max-cache-frames", "N", "cache capacity in frames when --refresh 0 (causal; 24 layers x 2 x P x C floats per frame)", false, "64")
-      .option("--size", "N", "long side before the snap to multiples of 14", false, "518")
+  add_procedure_options(parser);
+  add_session_options(parser);
+  parser.option("--size", "N", "long side before the snap to multiples of 14", false, "518")
       .option("--stride", "N", "use every N-th frame", false, "1")
       .option("--max-frames", "N", "stop after N frames (0 = all)", false, "0")
       .option("--camera", "NAME", "camera folder of the images/<camera>/ layout (default: the first)")
-      .flag("--poses-only", "skip the depth and point heads")
       .flag("--no-frame-points", "do not write per-frame PLY files")
       .flag("--no-videos", "do not write the MP4 previews (images/rgb.mp4, depth/dpt_plasma.mp4)")
       .option("--min-confidence", "C", "merged point clouds: drop points below this confidence", false, "0")
@@ -81,9 +77,8 @@ int run_run(int argc, char** argv) {
   const std::string out_dir = args.get("--output");
   if (fs::exists(out_dir) && !fs::is_empty(out_dir) && !args.has("--overwrite"))
     throw std::runtime_error("output folder " + out_dir + " is not empty (use --overwrite to replace its outputs)");
-  const std::string mode = args.get("--mode", "batch"), attention = args.get("--attention", "causal");
-  if (mode != "streaming" && mode != "batch") throw UsageError("--mode must be streaming or batch", parser.usage());
-  if (attention != "causal" && attention != "window") throw UsageError("--attention must be causal or window", parser.usage());
+  stream::SessionOptions o = session_options(args);
+  o.kv_dtype = choice.kv_dtype;
 
   // Cheap checks first: a bad model file or input fails before any device work.
   if (args.has("--model")) {
@@ -104,15 +99,6 @@ int run_run(int argc, char** argv) {
   auto first = source->next();
   if (!first) throw std::runtime_error(args.get("--input") + ": no frames");
   const int64_t H = first->rgb.height, W = first->rgb.width;
-  stream::SessionOptions o;
-  o.mode = mode == "streaming" ? stream::SessionMode::Streaming : stream::SessionMode::BatchRefresh;
-  o.attention = attention == "window" ? stream::AttentionMode::Window : stream::AttentionMode::Causal;
-  o.window = args.get_int("--window", 48);
-  o.keyframe_stride = args.get_int("--keyframe-stride", 8);
-  o.refresh = args.get_int("--refresh", 4);
-  o.max_cache_frames = args.get_int("--max-cache-frames", 64);
-  o.dense_outputs = !args.has("--poses-only");
-  o.kv_dtype = choice.kv_dtype;
   auto session = stream::make_session(ctx, *model.weights, H, W, o);
   const model::FrameGeometry& geo = session->geometry();
 
@@ -163,8 +149,8 @@ int run_run(int argc, char** argv) {
   summary["weights_dtype"] = graph::dtype_name(choice.weights_dtype);
   summary["kv_dtype"] = graph::dtype_name(choice.kv_dtype);
   summary["input"] = source->description();
-  summary["settings"] = {{"mode", mode},
-                         {"attention", attention},
+  summary["settings"] = {{"mode", mode_name(o.mode)},
+                         {"attention", attention_name(o.attention)},
                          {"window", o.window},
                          {"keyframe_stride", o.keyframe_stride},
                          {"refresh", o.refresh},

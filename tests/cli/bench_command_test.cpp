@@ -22,7 +22,7 @@ CliResult run_bench(const std::string& args, const std::string& dir) {
 TEST(BenchCommand, WritesJsonAndCsvWithAProfiledOpBreakdown) {
   const std::string dir = temp_dir("bench");
   auto r = run_bench("--model " + golden_path("tiny_weights.safetensors") +
-                         " --size 28x42 --frames 5 --mode stream-window --window 3 --refresh 3 --keyframe-stride 2"
+                         " --input-size 28x42 --frames 5 --mode stream-window --window 3 --refresh 3 --keyframe-stride 2"
                          " --profile-frames 2 --quiet --json " + dir + "/bench.json --csv " + dir + "/bench.csv",
                      dir);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
@@ -56,7 +56,7 @@ TEST(BenchCommand, WritesJsonAndCsvWithAProfiledOpBreakdown) {
 TEST(BenchCommand, BatchModeProfilesAWholeChunk) {
   const std::string dir = temp_dir("bench_batch");
   auto r = run_bench("--model " + golden_path("tiny_weights.safetensors") +
-                         " --size 28x42 --frames 4 --mode batch --refresh 2 --keyframe-stride 2 --profile-frames 1"
+                         " --input-size 28x42 --frames 4 --mode batch --refresh 2 --keyframe-stride 2 --profile-frames 1"
                          " --quiet --json " + dir + "/bench.json",
                      dir);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
@@ -69,13 +69,20 @@ TEST(BenchCommand, BatchModeProfilesAWholeChunk) {
 
 TEST(BenchCommand, BadOptionsAreUsageErrors) {
   const std::string dir = temp_dir("bench_bad");
-  const std::string model = " --model " + golden_path("tiny_weights.safetensors") + " --size 28x42";
+  const std::string model = " --model " + golden_path("tiny_weights.safetensors") + " --input-size 28x42";
   for (const std::string& args : {model + " --frames 0", model + " --kv-dtype f8", model + " --weights-dtype bf16",
-                                  model + " --mode sideways", std::string(" --frames 2"), model + " --bogus"}) {
+                                  model + " --mode sideways", std::string(" --frames 2"), model + " --bogus",
+                                  model + " --refresh 1", model + " --mode batch --refresh 0",
+                                  model + " --mode stream-window --window 1", model + " --keyframe-stride 0",
+                                  model + " --input-size 28by42"}) {
     auto r = run_bench(args, dir);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out << r.err;
     EXPECT_NE(r.err.find("usage: longstream-bench"), std::string::npos) << args << "\n" << r.err;
   }
+  // The model input size was --size, which in `longstream run` is the long side.
+  auto old = run_bench(" --model " + golden_path("tiny_weights.safetensors") + " --size 28x42", dir);
+  EXPECT_EQ(old.code, 2) << old.out << old.err;
+  EXPECT_NE(old.err.find("--input-size HxW"), std::string::npos) << old.err;
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST_F(DeviceTest, StreamingSessionReturnsEveryFrameAtOnce) {
   EXPECT_THROW(stream::make_session(ctx(), weights, 28, 42, o), std::invalid_argument);
 }
 
-TEST(SessionOptions, InvalidSettingsAreNamedByTheirOption) {
+TEST(SessionSettings, InvalidOnesAreNamedByTheirOption) {
   stream::SessionOptions o;
   EXPECT_EQ(stream::invalid_setting(o), "");
   struct Case {
