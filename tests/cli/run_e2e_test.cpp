@@ -108,6 +108,7 @@ void expect_outputs_match(const std::string& out, const stream::ProcedureOutputs
   EXPECT_EQ(cloud.xyz.size(), size_t(frames) * 56 * 70 * 3);
   auto summary = nlohmann::json::parse(read_text(out + "/summary.json"));
   EXPECT_EQ(summary["frames"], frames);
+  EXPECT_TRUE(summary["kernels"].contains("gemm") && summary["kernels"].contains("attention")) << summary.dump();
 }
 
 TEST_F(DeviceTest, RunStreamingOnAnImageFolderMatchesTheEngine) {
@@ -205,6 +206,25 @@ TEST(VerifyCommand, PassesOnTheGoldenFiles) {
   auto dump = weights::SafetensorsFile::open(dir + "/dump.safetensors");
   EXPECT_TRUE(dump.has("stream_window/world_points"));
   EXPECT_EQ(dump.tensor("full/depth").shape, golden_file("tiny_io.safetensors").tensor("full/depth").shape);
+}
+
+// --kernels forces kernel families end to end: the GPU families (shared-memory tiles) and
+// the portable ones without subgroups reproduce the golden outputs on this device too.
+TEST(VerifyCommand, PassesWithForcedKernelFamilies) {
+  const std::string dir = temp_dir("verify_kernels");
+  for (const char* kernels : {"gemm=tiled,attention=tiled,norm=shared", "subgroups=off,attention=tiled-nosubgroups"}) {
+    auto r = run_longstream(std::string("verify --kernels ") + kernels + " --weights " +
+                                golden_path("tiny_weights.safetensors") + " --io " + golden_path("tiny_io.safetensors"),
+                            dir);
+    EXPECT_EQ(r.code, 0) << kernels << "\n" << r.out << r.err;
+    EXPECT_NE(r.out.find("\nPASS"), std::string::npos) << kernels << "\n" << r.out;
+  }
+  auto bad = run_longstream("verify --kernels gemm=fast --weights " + golden_path("tiny_weights.safetensors") + " --io " +
+                                golden_path("tiny_io.safetensors"),
+                            dir);
+  EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.err.find("unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled)"), std::string::npos)
+      << bad.err;
 }
 
 // Where f16 storage is unavailable (here: switched off by LONGSTREAM_FORCE_FP32), asking
