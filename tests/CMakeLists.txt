@@ -23,8 +23,12 @@ else()
 endif()
 
 # One executable per folder; a folder with no tests yet adds nothing.
+# Files matching LONGSTREAM_TEST_EXCLUDE (a regex, when set) are left out.
 function(longstream_test_suite name folder)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${folder}/*.cpp")
+  if(LONGSTREAM_TEST_EXCLUDE)
+    list(FILTER sources EXCLUDE REGEX "${LONGSTREAM_TEST_EXCLUDE}")
+  endif()
   if(NOT sources)
     return()
   endif()
@@ -37,13 +41,26 @@ function(longstream_test_suite name folder)
 endfunction()
 
 longstream_test_suite(host_tests host longstream_test_support longstream_op_reference)
+# The fuzzers' entry functions, replayed on tests/fuzz/seeds and tests/fuzz/regressions
+# (tests/host/fuzz_regression_test.cpp) in the ordinary build.
+target_sources(host_tests PRIVATE fuzz/safetensors_header_fuzzer.cpp fuzz/torch_pickle_fuzzer.cpp
+               fuzz/torch_checkpoint_fuzzer.cpp fuzz/model_config_fuzzer.cpp)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference)
 longstream_test_suite(model_tests model longstream_test_support longstream_engine longstream_op_reference)
 if(LONGSTREAM_BUILD_CLI)
+  # Without the benchmark harness (e.g. the fuzz preset) its end-to-end test has nothing to run.
+  set(LONGSTREAM_TEST_EXCLUDE "")
+  if(NOT TARGET longstream-bench)
+    set(LONGSTREAM_TEST_EXCLUDE "/bench_command_test\\.cpp$")
+  endif()
   longstream_test_suite(cli_tests cli longstream_test_support longstream_cli_objects)
+  unset(LONGSTREAM_TEST_EXCLUDE)
   if(TARGET cli_tests)
-    add_dependencies(cli_tests longstream longstream-bench)
+    add_dependencies(cli_tests longstream)
+    if(TARGET longstream-bench)
+      add_dependencies(cli_tests longstream-bench)
+    endif()
   endif()
 endif()
 

@@ -77,8 +77,16 @@ const ZipEntry* ZipArchive::find(const std::string& name) const {
 }
 
 void ZipArchive::verify_crc(const ZipEntry& entry) const {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  // Fuzz builds only (tests/fuzz/CMakeLists.txt defines the macro): a mutated entry
+  // would almost always fail its CRC-32 here, so the fuzzer would never reach the
+  // pickle or the tensor copy. Every other build verifies the checksum.
+  (void)entry;
+  return;
+#else
   uint32_t actual = crc32(data(entry));
   if (actual != entry.crc32) fail("entry '" + entry.name + "' is corrupt (CRC-32 mismatch)");
+#endif
 }
 
 void ZipArchive::parse() {

@@ -37,7 +37,8 @@ class ZipArchive {
   const std::vector<ZipEntry>& entries() const { return entries_; }
   const ZipEntry* find(const std::string& name) const;
   std::span<const uint8_t> data(const ZipEntry& entry) const { return {bytes_ + entry.data_offset, entry.size}; }
-  // Throws CheckpointError if the entry's CRC-32 does not match its bytes.
+  // Throws CheckpointError if the entry's CRC-32 does not match its bytes. Fuzz builds
+  // (FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION defined) skip the check.
   void verify_crc(const ZipEntry& entry) const;
 
  private:

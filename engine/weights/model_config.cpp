@@ -146,19 +146,24 @@ void require(bool ok, const std::string& problem) {
 
 void check_consistency(const ModelConfig& c, const Fields& f, const Json& obj) {
   auto s = [](auto v) { return std::to_string(v); };
+  // Products of int fields in 64 bits: huge values must be rejected, not overflow.
+  auto mul = [](int a, int b) { return int64_t{a} * int64_t{b}; };
   require(c.image_height % c.patch_size == 0 && c.image_width % c.patch_size == 0,
           "image_height " + s(c.image_height) + " and image_width " + s(c.image_width) +
               " must be multiples of patch_size " + s(c.patch_size));
-  require(c.pos_embed_grid * c.patch_size == c.pos_embed_img_size,
+  // num_patches(), patch_start_idx() and tokens_per_frame() are ints.
+  require(mul(c.patch_grid_h(), c.patch_grid_w()) + 2 + c.num_register_tokens <= std::numeric_limits<int>::max(),
+          "image_height x image_width is too large for patch_size " + s(c.patch_size) + " (too many tokens per frame)");
+  require(mul(c.pos_embed_grid, c.patch_size) == c.pos_embed_img_size,
           "pos_embed_grid " + s(c.pos_embed_grid) + " x patch_size must equal pos_embed_img_size " +
               s(c.pos_embed_img_size));
-  require(c.vit_heads * c.vit_head_dim == c.vit_embed_dim, "vit_heads x vit_head_dim must equal vit_embed_dim");
-  require(c.num_heads * c.head_dim == c.embed_dim, "num_heads x head_dim must equal embed_dim");
-  require(c.rel_pose_heads * c.rel_pose_head_dim == c.rel_pose_dim,
+  require(mul(c.vit_heads, c.vit_head_dim) == c.vit_embed_dim, "vit_heads x vit_head_dim must equal vit_embed_dim");
+  require(mul(c.num_heads, c.head_dim) == c.embed_dim, "num_heads x head_dim must equal embed_dim");
+  require(mul(c.rel_pose_heads, c.rel_pose_head_dim) == c.rel_pose_dim,
           "rel_pose_heads x rel_pose_head_dim must equal rel_pose_dim");
   require(c.vit_embed_dim == c.embed_dim, "vit_embed_dim must equal embed_dim (patch tokens enter the aggregator)");
-  require(c.rel_pose_dim == 2 * c.embed_dim, "rel_pose_dim must be 2 x embed_dim (frame and global outputs are concatenated)");
-  require(c.scale_head.front() == 2 * c.embed_dim && c.scale_head.back() == 1,
+  require(c.rel_pose_dim == mul(2, c.embed_dim), "rel_pose_dim must be 2 x embed_dim (frame and global outputs are concatenated)");
+  require(c.scale_head.front() == mul(2, c.embed_dim) && c.scale_head.back() == 1,
           "scale_head must start with 2 x embed_dim and end with 1");
   require(c.dpt_out_channels.size() == 4, "dpt_out_channels must have 4 entries");
   require(c.dpt_layers.size() == 4, "dpt_layers must have 4 entries");

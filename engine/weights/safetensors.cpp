@@ -148,7 +148,7 @@ size_t TensorView::numel() const {
 void copy_as_f32(const TensorView& t, std::span<float> out) {
   check_out_size(t, out.size());
   if (t.dtype == DType::F32) {
-    std::memcpy(out.data(), t.data, t.nbytes);
+    if (t.nbytes) std::memcpy(out.data(), t.data, t.nbytes);  // an empty span's data() may be null
     return;
   }
   if (t.dtype == DType::F16) {
@@ -161,7 +161,7 @@ void copy_as_f32(const TensorView& t, std::span<float> out) {
 void copy_as_f16(const TensorView& t, std::span<uint16_t> out) {
   check_out_size(t, out.size());
   if (t.dtype == DType::F16) {
-    std::memcpy(out.data(), t.data, t.nbytes);
+    if (t.nbytes) std::memcpy(out.data(), t.data, t.nbytes);
     return;
   }
   if (t.dtype == DType::F32) {

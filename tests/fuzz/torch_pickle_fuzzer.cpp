@@ -4,13 +4,20 @@
 #include <cstdint>
 
 #include "engine/convert/unpickler.hpp"
+#include "tests/fuzz/fuzz_targets.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+namespace longstream::fuzz {
+
+bool torch_pickle(const uint8_t* data, size_t size) {
   using namespace longstream::convert;
   try {
     PickleDocument doc = unpickle({data, size}, "fuzz", [](const StorageRef&) {});
+    if (!doc.root) throw InvariantError("unpickle returned a document without a root");
     (void)doc.root->describe();
+    return true;
   } catch (const CheckpointError&) {
+    return false;
   }
-  return 0;
 }
+
+}  // namespace longstream::fuzz

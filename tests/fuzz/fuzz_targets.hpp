@@ -1,0 +1,30 @@
+#pragma once
+// One entry function per parser of untrusted input. The libFuzzer executables
+// (fuzz_main.cpp) and the host test that replays tests/fuzz/seeds/ and
+// tests/fuzz/regressions/ (tests/host/fuzz_regression_test.cpp) call the same functions.
+//
+// Contract of every entry: it returns true when the parser accepted the input, false
+// when the parser rejected it with its own documented error type (CheckpointError,
+// SafetensorsError, ConfigError). It throws InvariantError when the parser accepted
+// the input but broke one of its guarantees (a view outside the input, a round trip
+// that changes the value, ...). Anything else escaping -- another exception type, a
+// crash, a sanitizer report, a leak -- is a bug in the parser.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+namespace longstream::fuzz {
+
+class InvariantError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+bool safetensors_header(const uint8_t* data, size_t size);  // weights::SafetensorsFile::from_memory
+bool torch_pickle(const uint8_t* data, size_t size);        // convert::unpickle on raw data.pkl bytes
+bool torch_checkpoint(const uint8_t* data, size_t size);    // whole .pt: ZIP, pickle, state dict, tensor copy
+bool model_config(const uint8_t* data, size_t size);        // weights::ModelConfig::parse + to_json round trip
+
+}  // namespace longstream::fuzz
