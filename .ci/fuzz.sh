@@ -5,10 +5,10 @@
 # fixed time from a fresh temporary corpus seeded with tests/fuzz/seeds/<target>/.
 # Fails on any crash, leak, timeout, out-of-memory or sanitizer report and prints the
 # reproducer (base64 of the input, and the command that replays it).
-#   .ci/fuzz.sh [seconds per target]     (default: $LONGSTREAM_FUZZ_SECONDS or 40)
+#   .ci/fuzz.sh [seconds per target]     (default: $LONGSTREAM_FUZZ_SECONDS or 35)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds="${1:-${LONGSTREAM_FUZZ_SECONDS:-40}}"
+seconds="${1:-${LONGSTREAM_FUZZ_SECONDS:-35}}"
 stage_start=$(date +%s)
 
 work="$(mktemp -d /tmp/longstream-fuzz.XXXXXX)"

@@ -1,5 +1,6 @@
 #include "cli/outputs/npy_file.hpp"
 
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -112,8 +113,14 @@ NpyArray read_npy(const std::string& path) {
     while (p < shape.size() && (shape[p] == ' ' || shape[p] == ',')) ++p;
     if (p >= shape.size() || shape[p] == ')') break;
     size_t used = 0;
-    const long long d = std::stoll(shape.substr(p), &used);
+    long long d = 0;
+    try {
+      d = std::stoll(shape.substr(p), &used);
+    } catch (const std::logic_error&) {  // std::invalid_argument, std::out_of_range
+      throw std::runtime_error(path + ": malformed npy shape " + shape);
+    }
     if (d < 0) throw std::runtime_error(path + ": negative npy dimension");
+    if (d > 0 && count > SIZE_MAX / 8 / size_t(d)) throw std::runtime_error(path + ": npy shape " + shape + " is too large");
     a.shape.push_back(d);
     count *= size_t(d);
     p += used;
@@ -122,6 +129,12 @@ NpyArray read_npy(const std::string& path) {
   if (a.descr == "<f4") elem = 4;
   else if (a.descr == "<f8") elem = 8;
   else throw std::runtime_error(path + ": npy dtype " + a.descr + " is not float32 or float64");
+  // Check the size against the file before allocating (same message as the read below).
+  const std::streampos data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const uint64_t available = uint64_t(std::streamoff(in.tellg() - data_start));
+  in.seekg(data_start);
+  if (count * elem > available) throw std::runtime_error(path + ": npy data shorter than its shape");
   std::vector<char> raw(count * elem);
   if (!in.read(raw.data(), std::streamsize(raw.size())))
     throw std::runtime_error(path + ": npy data shorter than its shape");

@@ -116,6 +116,15 @@ PlyCloud read_ply(const std::string& path) {
   if (colour)
     for (int c : {ir, ig, ib})
       if (type_size(props[size_t(c)].type) != 1) throw std::runtime_error(path + ": PLY colours must be uchar");
+  // A header must not make us allocate more than the file holds: check the vertex count
+  // against the bytes after the header first (same message as the read loop below).
+  const std::streampos data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const uint64_t available = uint64_t(std::streamoff(in.tellg() - data_start));
+  in.seekg(data_start);
+  if (count > available / record)
+    throw std::runtime_error(path + ": PLY data ends after " + std::to_string(available / record) + " of " +
+                             std::to_string(count) + " vertices");
   PlyCloud cloud;
   cloud.xyz.resize(count * 3);
   if (colour) cloud.rgb.resize(count * 3);

@@ -66,7 +66,9 @@ std::vector<TrajectoryEntry> read_trajectory(const std::string& path, Trajectory
     switch (format) {
       case TrajectoryFormat::W2C: {
         if (v.size() == 13) {
-          if (v[0] != std::floor(v[0]) || v[0] < 0) throw std::runtime_error(where + ": bad frame index");
+          // Also bounded (2^53: every integer exact), so the cast below is defined for inf/1e300.
+          if (v[0] != std::floor(v[0]) || v[0] < 0 || v[0] > 9007199254740992.0)
+            throw std::runtime_error(where + ": bad frame index");
           e.index = int64_t(v[0]);
           e.timestamp = v[0];
           e.c2w = from_w2c(&v[1], &v[10]);

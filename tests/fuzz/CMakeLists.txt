@@ -22,6 +22,8 @@ set(weights_sources ${src}/weights/safetensors.cpp ${src}/weights/float16.cpp ${
 set(convert_sources ${src}/convert/zip_archive.cpp ${src}/convert/crc32.cpp ${src}/convert/unpickler.cpp
                     ${src}/convert/pickle_value.cpp ${src}/convert/torch_checkpoint.cpp)
 set(model_config_sources ${src}/weights/model_config.cpp)
+set(eval_input_sources ${src}/eval/trajectory_files.cpp ${src}/pose/rotation.cpp
+                       ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
 
 # Instrumented parser objects (no libFuzzer main: -fsanitize=fuzzer-no-link).
 function(longstream_fuzz_objects name)
@@ -34,6 +36,7 @@ endfunction()
 longstream_fuzz_objects(longstream_fuzz_weights ${weights_sources})
 longstream_fuzz_objects(longstream_fuzz_convert ${convert_sources})
 longstream_fuzz_objects(longstream_fuzz_model_config ${model_config_sources})
+longstream_fuzz_objects(longstream_fuzz_eval_inputs ${eval_input_sources})
 
 # longstream_fuzzer(<name> <object libraries>...): <name>_fuzzer from <name>_fuzzer.cpp,
 # whose entry function longstream::fuzz::<name> fuzz_main.cpp drives.
@@ -55,6 +58,7 @@ longstream_fuzzer(safetensors_header longstream_fuzz_weights)
 longstream_fuzzer(torch_pickle longstream_fuzz_convert longstream_fuzz_weights)
 longstream_fuzzer(torch_checkpoint longstream_fuzz_convert longstream_fuzz_weights)
 longstream_fuzzer(model_config longstream_fuzz_model_config longstream_fuzz_weights)
+longstream_fuzzer(eval_inputs longstream_fuzz_eval_inputs)
 
 get_property(all_fuzzers GLOBAL PROPERTY longstream_fuzzers)
 add_custom_target(fuzzers DEPENDS ${all_fuzzers})

@@ -5,10 +5,11 @@
 //
 // Contract of every entry: it returns true when the parser accepted the input, false
 // when the parser rejected it with its own documented error type (CheckpointError,
-// SafetensorsError, ConfigError). It throws InvariantError when the parser accepted
-// the input but broke one of its guarantees (a view outside the input, a round trip
-// that changes the value, ...). Anything else escaping -- another exception type, a
-// crash, a sanitizer report, a leak -- is a bug in the parser.
+// SafetensorsError, ConfigError; std::runtime_error for the eval readers). It throws
+// InvariantError when the parser accepted the input but broke one of its guarantees (a
+// view outside the input, a round trip that changes the value, ...). Anything else
+// escaping -- another exception type, a crash, a sanitizer report, a leak -- is a bug
+// in the parser.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -26,5 +27,8 @@ bool safetensors_header(const uint8_t* data, size_t size);  // weights::Safetens
 bool torch_pickle(const uint8_t* data, size_t size);        // convert::unpickle on raw data.pkl bytes
 bool torch_checkpoint(const uint8_t* data, size_t size);    // whole .pt: ZIP, pickle, state dict, tensor copy
 bool model_config(const uint8_t* data, size_t size);        // weights::ModelConfig::parse + to_json round trip
+// `longstream eval`'s ground truth: data[0] % 5 picks read_trajectory (0 w2c, 1 kitti,
+// 2 tum), read_ply (3) or read_npy (4); the rest is the file. Errors: std::runtime_error.
+bool eval_inputs(const uint8_t* data, size_t size);
 
 }  // namespace longstream::fuzz

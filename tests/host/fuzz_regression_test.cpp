@@ -37,6 +37,7 @@ const std::vector<Target>& targets() {
       {"torch_pickle", torch_pickle},
       {"torch_checkpoint", torch_checkpoint},
       {"model_config", model_config},
+      {"eval_inputs", eval_inputs},
   };
   return list;
 }

@@ -438,6 +438,40 @@ std::string config_with_provenance() {
   return c.to_json();
 }
 
+// `longstream eval` ground truth, prefixed with the eval_inputs fuzzer's reader byte.
+std::vector<FuzzSeed> eval_input_seeds() {
+  auto seed = [](const char* name, char kind, const std::string& file) {
+    return FuzzSeed{"eval_inputs", name, std::string(1, kind) + file};
+  };
+  std::string ply_double =
+      "ply\nformat binary_little_endian 1.0\ncomment fuzz seed\nelement vertex 2\nproperty double x\n"
+      "property double y\nproperty double z\nproperty float confidence\nend_header\n";
+  ply_double += raw_bytes<double>({0.5, -1.0, 2.0}) + raw_bytes<float>({0.9f}) + raw_bytes<double>({1e3, 0, -2.5}) +
+                raw_bytes<float>({0.1f});
+  std::string ply_colour =
+      "ply\nformat binary_little_endian 1.0\r\nelement vertex 2\r\nproperty float x\r\nproperty float y\r\n"
+      "property float z\r\nproperty uchar red\r\nproperty uchar green\r\nproperty uchar blue\r\nend_header\n";
+  ply_colour += raw_bytes<float>({1, 2, 3}) + "\x01\x02\x03" + raw_bytes<float>({-1, 0.5f, 4}) + std::string("\xff\x80\x00", 3);
+  std::string npy_v1 = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }";
+  npy_v1 = std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(npy_v1.size() + 1) + '\0' + npy_v1 + "\n";
+  npy_v1 += raw_bytes<float>({1, 2, 3, 4, 5, 6});
+  std::string npy_v2 = "{'descr': '<f8', 'fortran_order': False, 'shape': (3,), }";
+  npy_v2 = std::string("\x93NUMPY\x02\x00", 8) + static_cast<char>(npy_v2.size() + 1) + std::string(3, '\0') +
+           npy_v2 + "\n" + raw_bytes<double>({1.5, -2, 1e10});
+  return {
+      seed("w2c_indexed.txt", 0,
+           "# i r00 r01 r02 r10 r11 r12 r20 r21 r22 t0 t1 t2\n0 1 0 0 0 1 0 0 0 1 0 0 0\n\n"
+           "4 0 -1 0 1 0 0 0 0 1 +0.5 -1e-3 2\r\n"),
+      seed("w2c_rows.txt", 0, "1,0,0,0.1, 0,1,0,0.2, 0,0,1,0.3\n"),
+      seed("kitti.txt", 1, "1 0 0 0 0 1 0 0 0 0 1 0\n0.99 -0.1 0 1.5 0.1 0.99 0 -2 0 0 1 3e2\n"),
+      seed("tum.txt", 2, "# timestamp tx ty tz qx qy qz qw\n1403636579.76 0 0 0 0 0 0 1\n1403636579.81 1 2 3 0.5 0.5 0.5 0.5\n"),
+      seed("cloud_double.ply", 3, ply_double),
+      seed("cloud_colour.ply", 3, ply_colour),
+      seed("points_v1.npy", 4, npy_v1),
+      seed("points_v2.npy", 4, npy_v2),
+  };
+}
+
 }  // namespace
 
 std::vector<FuzzSeed> generated_fuzz_seeds() {
@@ -450,6 +484,7 @@ std::vector<FuzzSeed> generated_fuzz_seeds() {
   seeds.push_back({"safetensors_header", "every_dtype.safetensors", safetensors_every_dtype()});
   seeds.push_back({"model_config", "released.json", weights::ModelConfig::released().to_json()});
   seeds.push_back({"model_config", "with_provenance.json", config_with_provenance()});
+  for (FuzzSeed& s : eval_input_seeds()) seeds.push_back(std::move(s));
   return seeds;
 }
 
