@@ -1,11 +1,13 @@
 // Attention throughput of the aggregator's cached-frame attention at 518x154: 407 queries
 // (one frame of 37x11 patches) over 407*K keys (K frames of a KV cache, read through a
 // key table over the whole cache), 16 heads, head dim 64, no mask; for every kernel, with
-// f32 K/V and with an f16 K/V cache (--kv-dtype f16).
+// f32 K/V and with an f16 K/V cache (--kv-dtype f16); lanes also in its noint64 variant
+// (the kernel for devices without shaderInt64).
 // GFLOP/s counts 4 * Nq * Nk * C (the QK^T and PV products, C = heads * head_dim).
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "benchmarks/perf_cases.hpp"
@@ -22,12 +24,21 @@ void attention_cases(PerfRunner& runner) {
     std::vector<float> pattern(size_t(keys * width));
     for (size_t i = 0; i < pattern.size(); ++i) pattern[i] = float(int((i * 2654435761u) % 1999) - 999) * 1e-3f;
     for (graph::DType kv_dtype : {graph::DType::F32, graph::DType::F16}) {
+      if (kv_dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) {
+        std::printf("  f16 K/V K=%ld: skipped (%s)\n", long(frames), runner.ctx().device().fp16_unavailable().c_str());
+        continue;
+      }
       graph::DeviceTensor k(runner.ctx(), graph::Shape{keys, width}, kv_dtype, "k");
       graph::DeviceTensor v(runner.ctx(), graph::Shape{keys, width}, kv_dtype, "v");
       k.upload(runner.ctx(), pattern);
       v.upload(runner.ctx(), pattern);
-      for (const char* variant : {"lanes", "simple", "tiled", "tiled-nosubgroups"}) {
-        vk::ScopedKernelPolicy kernels(runner.ctx().device(), std::string("attention=") + variant);
+      const std::pair<const char*, const char*> variants[] = {{"lanes", "attention=lanes"},
+                                                              {"lanes-noint64", "attention=lanes,int64=off"},
+                                                              {"simple", "attention=simple"},
+                                                              {"tiled", "attention=tiled"},
+                                                              {"tiled-nosubgroups", "attention=tiled-nosubgroups"}};
+      for (const auto& [variant, overrides] : variants) {
+        vk::ScopedKernelPolicy kernels(runner.ctx().device(), overrides);
         char label[160];
         std::snprintf(label, sizeof label, "%s %s K/V K=%ld (%ld keys)", variant, graph::dtype_name(kv_dtype),
                       long(frames), long(keys));

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "graph/ops/conv.hpp"
@@ -58,9 +59,21 @@ void gemm_cases(PerfRunner& runner) {
                         {407, 4096, 1024, "ViT/aggregator fc1 at 518x154"},
                         {407, 1024, 4096, "fc2"},
                         {407, 3072, 1024, "qkv"}};
-  for (const char* strategy : {"regblock", "regblock-nosubgroups", "tiled"}) {
-    vk::ScopedKernelPolicy kernels(runner.ctx().device(), std::string("gemm=") + strategy);
+  // The noint64 rows are the register-blocked kernels' variants for devices without
+  // shaderInt64 (uvec2 loads), timed here too; they need no device support themselves.
+  const std::pair<const char*, const char*> strategies[] = {
+      {"regblock", "gemm=regblock"},
+      {"regblock-noint64", "gemm=regblock,int64=off"},
+      {"regblock-nosubgroups", "gemm=regblock-nosubgroups"},
+      {"regblock-nosubgroups-noint64", "gemm=regblock-nosubgroups,int64=off"},
+      {"tiled", "gemm=tiled"}};
+  for (const auto& [strategy, overrides] : strategies) {
+    vk::ScopedKernelPolicy kernels(runner.ctx().device(), overrides);
     for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
+      if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) {
+        std::printf("  %s f16: skipped (%s)\n", strategy, runner.ctx().device().fp16_unavailable().c_str());
+        continue;
+      }
       for (const auto& c : cases) {
         Weights w;
         auto& wt = w.make(runner.ctx(), graph::Shape{c.N, c.K}, dtype);

@@ -11,11 +11,13 @@
 # From the shader and the files it includes, the generator also reads
 #   layout(local_size_x_id = 0) in;                       -> Constants::workgroup_size
 #   layout(constant_id = N) const uint|int|float|bool NAME = DEFAULT;  -> Constants::NAME
-#   layout(push_constant) uniform ... { uint64_t a, b; uint n; float eps; } p;  -> Push
+#   layout(push_constant) uniform ... { uvec2 a, b; uint n; float eps; } p;  -> Push
 # and writes, per family, a Constants struct (specialization constants by name, in
 # constant-id order) and a Push struct laid out exactly as the shader's block (device
 # addresses as shaders::Address slots, which must come first), both checked at compile
-# time against the 128-byte push-constant limit. Everything is read at configure time:
+# time against the 128-byte push-constant limit. A device address is a uvec2 member
+# (GL_EXT_buffer_reference_uvec2); a uint64_t member is refused, since it would give
+# every variant the Int64 capability, which devices without shaderInt64 lack. Everything is read at configure time:
 # editing a shader or an include re-runs the configure step.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
@@ -78,12 +80,16 @@ function(_shader_interface src include_dir stem first_id axes out)
     elseif(in_push)
       if(code MATCHES "^}")
         set(in_push FALSE)
-      elseif(code MATCHES "^ *(uint64_t|uint|int|float) +([A-Za-z0-9_, ]+)<SEMI>")
+      elseif(code MATCHES "^ *(uvec2|uint64_t|uint|int|float) +([A-Za-z0-9_, ]+)<SEMI>")
         set(type "${CMAKE_MATCH_1}")
         string(REPLACE " " "" names "${CMAKE_MATCH_2}")
         string(REPLACE "," ";" name_list "${names}")
         list(LENGTH name_list n)
         if(type STREQUAL "uint64_t")
+          message(FATAL_ERROR "${src}: push-constant member '${names}' is uint64_t: declare device addresses as "
+                              "uvec2 (GL_EXT_buffer_reference_uvec2), which needs no shaderInt64")
+        endif()
+        if(type STREQUAL "uvec2")
           if(scalars GREATER 0)
             message(FATAL_ERROR "${src}: push-constant addresses must come before the scalars")
           endif()

@@ -90,8 +90,10 @@ void CompiledGraph::record() {
     for (uint32_t slot = 0; slot < node.address_slots; ++slot) {
       shaders::Address ref;
       std::memcpy(&ref, push + 8 * slot, sizeof ref);
+      // The shader reads the address as a uvec2: low word, then high word.
       const uint64_t a = address_of(node.addresses[ref.tensor]);
-      std::memcpy(push + 8 * slot, &a, 8);
+      const uint32_t words[2] = {static_cast<uint32_t>(a), static_cast<uint32_t>(a >> 32)};
+      std::memcpy(push + 8 * slot, words, sizeof words);
     }
     const size_t at = node.push.size();
     commands_.dispatch(pipelines_[i], ctx_.pipelines().layout(), push, static_cast<uint32_t>((at + 3) / 4 * 4),

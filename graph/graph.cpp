@@ -4,10 +4,18 @@
 #include <stdexcept>
 
 #include "runtime/pipeline.hpp"
+#include "runtime/vk_error.hpp"
 
 namespace longstream::graph {
 
 Tensor Graph::make(StorageKind kind, Shape shape, DType dtype, const std::string& name) {
+  // Without f16 storage no kernel may touch an f16 tensor (its module would need
+  // StorageBuffer16BitAccess); say so here rather than at pipeline creation.
+  if (dtype == DType::F16 && !policy_.fp16)
+    throw vk::DeviceUnsupported("f16 tensor" + (name.empty() ? std::string() : " '" + name + "'") + ": " +
+                                (device_->fp16_unavailable().empty() ? std::string("f16 is off in this graph's kernel policy")
+                                                                     : device_->fp16_unavailable()) +
+                                "; use f32");
   Storage s;
   s.kind = kind;
   s.bytes = static_cast<uint64_t>(shape.numel()) * element_size(dtype);

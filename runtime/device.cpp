@@ -38,8 +38,9 @@ Device::Device(DeviceOptions options) {
   VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
   f11.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
   VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
+  // Addresses are uvec2 in every kernel, so shaderInt64 is optional: where the device has
+  // it, the CPU kernels' 64-bit loads may use uint64_t (policy key int64).
   feats.features.shaderInt64 = caps_.shader_int64;
-  if (!caps_.shader_int64) throw DeviceUnsupported(caps_.name + " lacks shaderInt64 (needed for device addresses)");
 
   float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

@@ -50,6 +50,7 @@ bool subgroups_possible(const DeviceCaps& c) {
   return c.subgroup_in_compute && (c.subgroup_ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
 }
 bool fp16_possible(const DeviceCaps& c) { return c.shader_float16 && c.storage_buffer_16bit; }
+bool int64_possible(const DeviceCaps& c) { return c.shader_int64; }
 bool shuffles(const DeviceCaps& c, const KernelPolicy& p) {
   return p.subgroups && (c.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
 }
@@ -97,6 +98,7 @@ std::vector<std::pair<std::string, std::string>> KernelPolicy::fields() const {
           {"norm", name_of(kNorm, norm)},
           {"subgroups", subgroups ? "on" : "off"},
           {"f16", fp16 ? "on" : "off"},
+          {"int64", int64 ? "on" : "off"},
           {"coopmat", cooperative_matrix ? "on" : "off"}};
 }
 
@@ -113,6 +115,7 @@ KernelOverrides KernelOverrides::then(const KernelOverrides& later) const {
   if (later.norm) o.norm = later.norm;
   if (later.subgroups) o.subgroups = later.subgroups;
   if (later.fp16) o.fp16 = later.fp16;
+  if (later.int64) o.int64 = later.int64;
   if (later.cooperative_matrix) o.cooperative_matrix = later.cooperative_matrix;
   o.sources.insert(o.sources.end(), later.sources.begin(), later.sources.end());
   return o;
@@ -126,7 +129,7 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     const std::string item = text.substr(at, end - at);
     const size_t eq = item.find('=');
     if (eq == std::string::npos)
-      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, coopmat)");
+      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, int64, coopmat)");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
     const std::string where = source + " " + key;
     if (key == "gemm") o.gemm = lookup(kGemm, value, where);
@@ -134,8 +137,9 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     else if (key == "norm") o.norm = lookup(kNorm, value, where);
     else if (key == "subgroups") o.subgroups = lookup(kSwitch, value, where);
     else if (key == "f16") o.fp16 = lookup(kSwitch, value, where);
+    else if (key == "int64") o.int64 = lookup(kSwitch, value, where);
     else if (key == "coopmat") o.cooperative_matrix = lookup(kSwitch, value, where);
-    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, coopmat)");
+    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, int64, coopmat)");
     at = end + 1;
   }
   if (!text.empty()) o.sources.push_back(source + " " + text);
@@ -154,6 +158,7 @@ KernelOverrides environment_kernel_overrides() {
   if (const char* v = env("LONGSTREAM_NORM")) o.norm = lookup(kNorm, v, "LONGSTREAM_NORM");
   if (const char* v = env("LONGSTREAM_NO_SUBGROUPS"); v && lookup(kFlag, v, "LONGSTREAM_NO_SUBGROUPS")) o.subgroups = false;
   if (const char* v = env("LONGSTREAM_FORCE_FP32"); v && lookup(kFlag, v, "LONGSTREAM_FORCE_FP32")) o.fp16 = false;
+  if (const char* v = env("LONGSTREAM_NO_INT64"); v && lookup(kFlag, v, "LONGSTREAM_NO_INT64")) o.int64 = false;
   if (const char* v = env("LONGSTREAM_NO_COOPMAT"); v && lookup(kFlag, v, "LONGSTREAM_NO_COOPMAT"))
     o.cooperative_matrix = false;
   return o;
@@ -166,6 +171,8 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (p.subgroups && !subgroups_possible(c)) refuse(c, source, "subgroups=on needs subgroup arithmetic in compute shaders");
   p.fp16 = o.fp16.value_or(fp16_possible(c));
   if (p.fp16 && !fp16_possible(c)) refuse(c, source, "f16=on needs shaderFloat16 and 16-bit storage buffers");
+  p.int64 = o.int64.value_or(int64_possible(c));
+  if (p.int64 && !int64_possible(c)) refuse(c, source, "int64=on needs shaderInt64");
   // No cooperative-matrix kernel exists yet, so the default is off on every device.
   p.cooperative_matrix = o.cooperative_matrix.value_or(false);
   if (p.cooperative_matrix) throw KernelPolicyError(source + ": coopmat=on: this build has no cooperative-matrix kernels yet");
@@ -193,6 +200,7 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
 void check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) {
   if (p.subgroups && !subgroups_possible(c)) refuse(c, "subgroups=on", "needs subgroup arithmetic in compute shaders");
   if (p.fp16 && !fp16_possible(c)) refuse(c, "f16=on", "needs shaderFloat16 and 16-bit storage buffers");
+  if (p.int64 && !int64_possible(c)) refuse(c, "int64=on", "needs shaderInt64");
   if (p.cooperative_matrix) throw KernelPolicyError("coopmat=on: this build has no cooperative-matrix kernels yet");
   if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, std::string("gemm=") + name_of(kGemm, p.gemm), e);
   if (auto e = attention_problem(c, p); !e.empty()) refuse(c, std::string("attention=") + name_of(kAttention, p.attention), e);
@@ -201,7 +209,7 @@ void check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) {
 
 std::string kernel_override_help() {
   return "gemm=" + allowed(kGemm) + "; attention=" + allowed(kAttention) + "; norm=" + allowed(kNorm) +
-         "; subgroups, f16, coopmat=on|off";
+         "; subgroups, f16, int64, coopmat=on|off";
 }
 
 }  // namespace longstream::vk

@@ -11,6 +11,7 @@
 //   norm       LONGSTREAM_NORM         subgroup | shared
 //   subgroups  LONGSTREAM_NO_SUBGROUPS on | off   (the variable is a flag: 1 = off)
 //   f16        LONGSTREAM_FORCE_FP32   on | off   (f16 storage for weights / K/V; 1 = off)
+//   int64      LONGSTREAM_NO_INT64     on | off   (64-bit integer loads in the CPU kernels; 1 = off)
 //   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (cooperative matrices; no such kernels yet)
 // An unknown key or value, or a kernel the device cannot run, is a KernelPolicyError.
 #include <optional>
@@ -33,9 +34,13 @@ struct KernelPolicy {
   NormKernel norm = NormKernel::Shared;
   bool subgroups = false;           // subgroup operations in any kernel
   bool fp16 = false;                // f16 storage (weights, K/V caches) may be used
+  // 64-bit integer loads (uint64_t, the Int64 capability) in linear_regblock and
+  // attention_lanes; off selects their noint64 variants (uvec2 loads). Addresses never
+  // need it (they are uvec2 in every kernel). Default: the device's shaderInt64.
+  bool int64 = false;
   bool cooperative_matrix = false;  // tensor-core kernels
 
-  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on coopmat=off"
+  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off"
   std::string describe() const;
   // The same as (key, value) pairs, for JSON reports.
   std::vector<std::pair<std::string, std::string>> fields() const;
@@ -46,7 +51,7 @@ struct KernelOverrides {
   std::optional<GemmKernel> gemm;
   std::optional<AttentionKernel> attention;
   std::optional<NormKernel> norm;
-  std::optional<bool> subgroups, fp16, cooperative_matrix;
+  std::optional<bool> subgroups, fp16, int64, cooperative_matrix;
   std::vector<std::string> sources;  // where each override came from, for messages
 
   // Later overrides win: environment.then(command_line).
@@ -61,7 +66,7 @@ class KernelPolicyError : public std::runtime_error {
 // "gemm=tiled,attention=lanes" (the --kernels value); `source` names it in errors.
 KernelOverrides parse_kernel_overrides(const std::string& text, const std::string& source = "--kernels");
 // LONGSTREAM_GEMM, LONGSTREAM_ATTENTION, LONGSTREAM_NORM, LONGSTREAM_NO_SUBGROUPS,
-// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_COOPMAT.
+// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_INT64, LONGSTREAM_NO_COOPMAT.
 KernelOverrides environment_kernel_overrides();
 
 // The device's best policy with the overrides applied; throws KernelPolicyError naming

@@ -11,7 +11,9 @@ inline constexpr uint32_t kPushConstantBytes = 128;
 
 // A device-address slot of a generated Push struct: the index of a tensor in the
 // dispatch's address list, replaced by the tensor's 64-bit device address when the
-// dispatch is recorded. A slot left unset is an error at recording time.
+// dispatch is recorded. A slot left unset is an error at recording time. In the shader
+// the slot is a uvec2 (low word first, so the little-endian uint64_t written here), which
+// needs no shaderInt64.
 struct Address {
   uint32_t tensor = ~0u;
   uint32_t reserved = 0;

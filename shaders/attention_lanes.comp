@@ -11,15 +11,15 @@
 // zeros) as attention.comp; keep those in step.
 // Needs D a multiple of 2*SG and 8-byte aligned K/V rows (graph/ops/attention.cpp).
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache: four values per 64-bit load, D a
-// multiple of 4*SG; the arithmetic stays fp32).
-// variants: f16kv=KV_F16
+// multiple of 4*SG; the arithmetic stays fp32). The 64-bit loads are uint64_t, or uvec2
+// in the noint64 variant (wide_loads.glsl).
+// variants: f16kv=KV_F16 noint64=NO_INT64
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_shuffle : require
 #include "common.glsl"
-
-layout(buffer_reference, std430, buffer_reference_align = 8) buffer Words64 { uint64_t v[]; };
+#include "wide_loads.glsl"
 
 layout(local_size_x_id = 0) in;  // a multiple of SG
 layout(constant_id = 1) const uint D = 64;
@@ -34,9 +34,9 @@ const float kNegInf = -1.0 / 0.0;
 
 #ifdef KV_F16
 // DS consecutive halves from element index `at` (a multiple of 4), as floats.
-void load_run(uint64_t base, uint at, out float v[DS]) {
+void load_run(uvec2 base, uint at, out float v[DS]) {
   [[unroll]] for (uint c = 0; c < DS; c += 4) {
-    const uvec2 u = unpack32(Words64(base).v[(at + c) >> 2]);
+    const uvec2 u = load64(base, (at + c) >> 2);
     const vec2 lo = unpackHalf2x16(u.x), hi = unpackHalf2x16(u.y);
     v[c] = lo.x;
     v[c + 1] = lo.y;
@@ -46,9 +46,9 @@ void load_run(uint64_t base, uint at, out float v[DS]) {
 }
 #else
 // DS consecutive floats from element index `at` (even).
-void load_run(uint64_t base, uint at, out float v[DS]) {
+void load_run(uvec2 base, uint at, out float v[DS]) {
   [[unroll]] for (uint c = 0; c < DS; c += 2) {
-    uvec2 u = unpack32(Words64(base).v[(at + c) >> 1]);
+    uvec2 u = load64(base, (at + c) >> 1);
     v[c] = uintBitsToFloat(u.x);
     v[c + 1] = uintBitsToFloat(u.y);
   }

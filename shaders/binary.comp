@@ -8,7 +8,7 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint OP = 0;  // 0 add, 1 mul
 
 layout(push_constant) uniform Params {
-  uint64_t a, b, c;
+  uvec2 a, b, c;
   uint n, nb;
 } p;
 

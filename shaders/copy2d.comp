@@ -8,7 +8,7 @@
 layout(local_size_x_id = 0) in;
 
 layout(push_constant) uniform Params {
-  uint64_t src, dst;
+  uvec2 src, dst;
   uint rows, cols, src_ld, dst_ld;
 } p;
 

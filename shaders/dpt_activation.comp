@@ -11,7 +11,7 @@ layout(constant_id = 2) const uint CONF_ACT = 3;  // same codes
 layout(constant_id = 3) const uint SCALED = 0;    // 1: multiply the values by scale[0]
 
 layout(push_constant) uniform Params {
-  uint64_t x, values, conf, scale;
+  uvec2 x, values, conf, scale;
   uint pixels, channels;
 } p;
 

@@ -17,7 +17,7 @@ layout(constant_id = 1) const uint MODE = 0;
 layout(constant_id = 2) const bool AFFINE = true;
 
 layout(push_constant) uniform Params {
-  uint64_t x, y, gamma, beta, mod;
+  uvec2 x, y, gamma, beta, mod;
   uint rows, C, x_ld, y_ld;
   float eps;
 } p;

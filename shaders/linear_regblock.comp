@@ -12,9 +12,10 @@
 //   - x is loaded once per subgroup and shared by shuffles: the lanes split into XR row
 //     groups of LK lanes; for a chunk of KC = LK*KV k, lane l loads KV consecutive k of
 //     each row of its row group;
-//   - with WIDE every load is 64 bits: two f32 of x or W, or four f16 of W.
+//   - with WIDE every load is 64 bits: two f32 of x or W, or four f16 of W (uint64_t
+//     loads, or uvec2 ones in the noint64 variant: wide_loads.glsl).
 // Measured on lavapipe, see docs/performance.md.
-// variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS
+// variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS noint64=NO_INT64
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS
@@ -24,8 +25,8 @@
 #include "common.glsl"
 #include "activations.glsl"
 #include "linear_common.glsl"
+#include "wide_loads.glsl"
 
-layout(buffer_reference, std430, buffer_reference_align = 8) buffer Words64 { uint64_t v[]; };
 layout(buffer_reference, std430, buffer_reference_align = 4) buffer Words32 { uint v[]; };
 
 layout(local_size_x_id = 0) in;                  // a multiple of SG
@@ -54,7 +55,7 @@ const uint WR = WIDE ? 2 : 1;
 // KV consecutive x values from element index `at` (a multiple of KV); zero where `pad`.
 void load_x_run(uint at, bool pad, out float v[KV]) {
   if (WIDE) {
-    uvec2 u = unpack32(Words64(p.x).v[at >> 1]);
+    uvec2 u = load64(p.x, at >> 1);
     v[0] = uintBitsToFloat(u.x);
     v[KV - 1] = uintBitsToFloat(u.y);
   } else {
@@ -70,7 +71,7 @@ void load_x_run(uint at, bool pad, out float v[KV]) {
 void load_w_run(uint i, out float v[WR]) {
 #ifdef WEIGHT_F16
   if (WR == 4) {
-    uvec2 u = unpack32(Words64(p.w).v[i >> 2]);
+    uvec2 u = load64(p.w, i >> 2);
     vec2 a = unpackHalf2x16(u.x), b = unpackHalf2x16(u.y);
     v[0] = a.x;
     v[1 % WR] = a.y;
@@ -85,7 +86,7 @@ void load_w_run(uint i, out float v[WR]) {
   }
 #else
   if (WIDE) {
-    uvec2 u = unpack32(Words64(p.w).v[i >> 1]);
+    uvec2 u = load64(p.w, i >> 1);
     v[0] = uintBitsToFloat(u.x);
     v[WR - 1] = uintBitsToFloat(u.y);
   } else {

@@ -6,7 +6,7 @@
 layout(local_size_x_id = 0) in;
 
 layout(push_constant) uniform Params {
-  uint64_t x, y;
+  uvec2 x, y;
   uint rows, cols, ld;
 } p;
 

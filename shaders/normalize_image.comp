@@ -7,7 +7,7 @@
 layout(local_size_x_id = 0) in;
 
 layout(push_constant) uniform Params {
-  uint64_t x, y;
+  uvec2 x, y;
   uint frames, H, W;
   float mean0, mean1, mean2, std0, std1, std2;
 } p;

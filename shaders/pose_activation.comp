@@ -7,7 +7,7 @@
 layout(local_size_x_id = 0) in;
 
 layout(push_constant) uniform Params {
-  uint64_t x, y, scale;
+  uvec2 x, y, scale;
   uint rows, has_scale;
 } p;
 

@@ -15,7 +15,7 @@ layout(constant_id = 2) const bool NORM = true;
 layout(constant_id = 3) const bool ROPE = true;
 
 layout(push_constant) uniform Params {
-  uint64_t qkv, q_gamma, q_beta, k_gamma, k_beta, positions, cos_table, sin_table;
+  uvec2 qkv, q_gamma, q_beta, k_gamma, k_beta, positions, cos_table, sin_table;
   uint tokens, heads, ld, part_stride;  // part_stride: channels from q to k (= C)
   uint pos_period;                      // positions repeat every pos_period tokens (one frame)
   float eps;

@@ -10,7 +10,7 @@
 layout(local_size_x_id = 0) in;
 
 layout(push_constant) uniform Params {
-  uint64_t src, ring, slot;
+  uvec2 src, ring, slot;
   uint rows, cols, src_ld, ring_ld, anchor_rows, ring_rows;
 } p;
 

@@ -9,7 +9,7 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint OP = 0;  // 0 silu 1 relu 2 gelu 3 exp 4 inv_log 5 expp1 6 scale-by-scalar
 
 layout(push_constant) uniform Params {
-  uint64_t x, y, scalar;  // scalar: device float multiplied in by OP 6 (metric scale)
+  uvec2 x, y, scalar;  // scalar: device float multiplied in by OP 6 (metric scale)
   uint rows, cols, x_ld, y_ld;
 } p;
 

@@ -7,7 +7,7 @@
 layout(local_size_x_id = 0) in;
 
 layout(push_constant) uniform Params {
-  uint64_t x, y;
+  uvec2 x, y;
   uint in_h, in_w, out_h, out_w, C;
 } p;
 

@@ -75,7 +75,8 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
     const uint32_t lanes = g.device().caps().subgroup_size, wg = 64, kb = 8;
     const uint32_t ql = static_cast<uint32_t>(std::clamp<int64_t>(256 / D, 1, 8));
     node.pipeline = vk::pipeline_key<shaders::attention_lanes>(
-        {.f16kv = kv_f16}, {.workgroup_size = wg, .D = d, .MASK = mask, .SG = lanes, .QL = ql, .KB = kb},
+        {.f16kv = kv_f16, .noint64 = !g.policy().int64},
+        {.workgroup_size = wg, .D = d, .MASK = mask, .SG = lanes, .QL = ql, .KB = kb},
         g.device().caps().subgroup_size_control ? lanes : 0);
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + lanes * ql - 1) / (lanes * ql);
     split_groups(blocks * static_cast<uint64_t>(a.heads) * lanes, wg, node.groups);

@@ -56,7 +56,7 @@ void gemm(Graph& g, const GemmArgs& a) {
     const int64_t run = a.conv ? a.cin : x_ld;
     const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0;
     node.pipeline = vk::pipeline_key<shaders::linear_regblock>(
-        {.f16w = f16, .nosg = lanes == 1},
+        {.f16w = f16, .nosg = lanes == 1, .noint64 = !g.policy().int64},
         {.workgroup_size = wg, .BM = bm, .TN = tn, .EPILOGUE = epilogue, .WIDE = wide ? 1u : 0u, .SG = lanes,
          .XR = xr, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode},
         lanes > 1 && g.device().caps().subgroup_size_control ? lanes : 0);

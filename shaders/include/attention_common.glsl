@@ -4,7 +4,7 @@
 // after the shader's MASK specialization constant.
 
 layout(push_constant) uniform Params {
-  uint64_t q, k, v, o, key_table, visible;
+  uvec2 q, k, v, o, key_table, visible;
   uint Tq, heads, q_ld, kv_ld, out_ld;
   uint q_per_frame, k_per_frame, q_frame_offset, window, visible_cols;
   float scale;
@@ -20,7 +20,7 @@ bool key_visible(uint query_frame, uint key_frame) {
 }
 
 // The vec4 at index `at` (in vec4 units) of a K or V row buffer.
-vec4 load_kv4(uint64_t base, uint at) {
+vec4 load_kv4(uvec2 base, uint at) {
 #ifdef KV_F16
   return vec4(Halfs4(base).v[at]);
 #else

@@ -1,9 +1,13 @@
 // Shared declarations for every kernel. Tensors are addressed by 64-bit buffer device
 // addresses passed in push constants, so no descriptor binding range limit applies
-// (tensors larger than maxStorageBufferRange work unchanged).
+// (tensors larger than maxStorageBufferRange work unchanged). An address is a uvec2
+// (low word, high word: GL_EXT_buffer_reference_uvec2), never a uint64_t, so no module
+// needs the Int64 capability just to take its tensors: devices without shaderInt64
+// (SwiftShader) run every kernel. Only the int64 variants of linear_regblock and
+// attention_lanes declare 64-bit integers (their 64-bit loads; `noint64` replaces them).
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_buffer_reference2 : require
-#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_buffer_reference_uvec2 : require
 #extension GL_EXT_shader_explicit_arithmetic_types_float16 : require
 #extension GL_EXT_shader_16bit_storage : require
 

@@ -12,7 +12,7 @@ layout(constant_id = 9) const bool X_RELU = false;  // relu(x) on load (residual
 layout(constant_id = 10) const uint OUT_MODE = 0;
 
 layout(push_constant) uniform LinearParams {
-  uint64_t x, w, b, y, res, gamma;
+  uvec2 x, w, b, y, res, gamma;
   uint M, N, K;
   uint ldx, ldy;  // row strides of x and of y / res, in elements
   uint has_bias;

@@ -167,7 +167,8 @@ class DptHeadTest : public DeviceTest {
     const auto& file = golden_file("tiny_weights.safetensors");
     auto set = weights::WeightSet::bind(file);
     f32_ = std::make_unique<model::DeviceWeights>(shared_context(), set, graph::DType::F32);
-    f16_ = std::make_unique<model::DeviceWeights>(shared_context(), set, graph::DType::F16);
+    if (shared_context().device().fp16_unavailable().empty())  // else the f16 test skips
+      f16_ = std::make_unique<model::DeviceWeights>(shared_context(), set, graph::DType::F16);
   }
   static void TearDownTestSuite() {
     f32_.reset();
@@ -253,6 +254,7 @@ TEST_F(DptHeadTest, DispatchCountPerFrame) {
 }
 
 TEST_F(DptHeadTest, F16WeightsErrorReport) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   // f16 matrices are measured against the golden data, not held to the float32 bound; the
   // sanity bound only catches a broken f16 path.
   auto taps = golden_taps(f16_->config());

@@ -54,6 +54,7 @@ TEST_P(ProcedureTest, MatchesGolden) { run_golden(GetParam(), graph::DType::F32,
 class F16KvProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
 
 TEST_P(F16KvProcedureTest, ErrorReport) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   double worst = 0;
   run_golden(GetParam(), graph::DType::F16, false, &worst);
   std::printf("  f16 K/V worst max abs / max|ref|: %.3g\n", worst);

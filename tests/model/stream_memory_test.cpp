@@ -56,6 +56,7 @@ TEST_F(DeviceTest, TwoThousandFramesInWindowModeWithRefreshKeepMemoryFlat) {
 
 // --kv-dtype f16 halves the K/V rings (the activations do not change).
 TEST_F(DeviceTest, F16KvCachesTakeHalfTheRingMemory) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(ctx(), set, graph::DType::F32);
   stream::StreamOptions o;

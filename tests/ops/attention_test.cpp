@@ -1,9 +1,11 @@
 // Attention: every mask kind, key tables over wrapped rings, all-masked rows, head dims
-// 4/16/32/64/128, 1 to several thousand keys; for each kernel, forced by
-// LONGSTREAM_ATTENTION: the portable one (attention.comp), the CPU one sharing K/V rows
-// over subgroup lanes (attention_lanes.comp; head dim 4 falls back to the portable one)
-// and the GPU one with K/V tiles in shared memory (attention_tiled.comp), with and
-// without subgroup shuffles; and each kernel's f16kv variant (an f16 K/V cache).
+// 4/16/32/64/128, 1 to several thousand keys; for each kernel, forced by the kernel
+// policy: the portable one (attention.comp), the CPU one sharing K/V rows over subgroup
+// lanes (attention_lanes.comp, with 64-bit integer loads and with its no-int64 variant as
+// on devices without shaderInt64; head dim 4 falls back to the portable one) and the GPU
+// one with K/V tiles in shared memory (attention_tiled.comp), with and without subgroup
+// shuffles; and each kernel's f16kv variant (an f16 K/V cache; skipped where f16 storage
+// is unavailable).
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -27,17 +29,22 @@ struct AttnCase {
   int64_t q_frame_offset = 0;  // block-causal / window: frame of the first query
 };
 
-const char* const kVariants[] = {"simple", "lanes", "tiled", "tiled-nosubgroups"};
-
-std::string test_name(std::string s) {
-  std::replace(s.begin(), s.end(), '-', '_');
-  return s;
-}
+// An attention kernel as a kernel policy override (int64=off: lanes' noint64 variant,
+// the default where the device lacks shaderInt64).
+struct Variant {
+  const char* name;  // in test names
+  const char* kernels;
+};
+const Variant kVariants[] = {{"simple", "attention=simple"},
+                             {"lanes", "attention=lanes"},
+                             {"lanes_noint64", "attention=lanes,int64=off"},
+                             {"tiled", "attention=tiled"},
+                             {"tiled_nosubgroups", "attention=tiled-nosubgroups"}};
 
 // Forces one attention kernel for the duration of a test.
 class AttentionVariantTest : public DeviceTest {
  protected:
-  void use_variant(const char* variant) { kernels_.emplace(ctx().device(), std::string("attention=") + variant); }
+  void use_variant(const Variant& variant) { kernels_.emplace(ctx().device(), variant.kernels); }
   void TearDown() override {
     kernels_.reset();
     DeviceTest::TearDown();
@@ -79,7 +86,7 @@ reference::AttentionMask reference_mask(const AttnCase& c, const std::vector<uin
 }
 
 class AttentionTest : public AttentionVariantTest,
-                      public ::testing::WithParamInterface<std::tuple<AttnCase, const char*>> {
+                      public ::testing::WithParamInterface<std::tuple<AttnCase, Variant>> {
  protected:
   // Runs case `c` with K and V stored as `kv_dtype` and compares with the reference. With
   // f16, K and V are f16-exact, so the kernel's fp32 arithmetic is held to the f32 bound.
@@ -143,7 +150,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::Combine(::testing::Va
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
                                   "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
                                   (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" +
-                                  test_name(std::get<1>(info.param));
+                                  std::get<1>(info.param).name;
                          });
 
 // f16 K/V on a subset of the cases: every mask kind, head dims 16 (the lanes kernel falls
@@ -153,6 +160,7 @@ const AttnCase kF16KvCases[] = {kCases[1], kCases[4], kCases[5], kCases[7], kCas
 class AttentionF16KvTest : public AttentionTest {};
 
 TEST_P(AttentionF16KvTest, MatchesReference) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   auto [c, variant] = GetParam();
   use_variant(variant);
   check(c, graph::DType::F16);
@@ -164,12 +172,12 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
                            const auto& c = std::get<0>(info.param);
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" +
                                   std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) + "_" +
-                                  test_name(std::get<1>(info.param));
+                                  std::get<1>(info.param).name;
                          });
 
 // A KV ring: anchor frame at rows [0, P), a wrapped ring of recent frames read in two
 // pieces, with per-run (params) ranges that change between runs of one recording.
-class AttentionRingTest : public AttentionVariantTest, public ::testing::WithParamInterface<const char*> {};
+class AttentionRingTest : public AttentionVariantTest, public ::testing::WithParamInterface<Variant> {};
 
 TEST_P(AttentionRingTest, WrappedKvRingWithPerRunRanges) {
   use_variant(GetParam());
@@ -209,7 +217,7 @@ TEST_P(AttentionRingTest, WrappedKvRingWithPerRunRanges) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, AttentionRingTest, ::testing::ValuesIn(kVariants),
-                         [](const auto& info) { return test_name(info.param); });
+                         [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace longstream::testing

@@ -67,6 +67,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, ElementwiseTest, ::testing::ValuesIn(kShapes), 
 });
 
 TEST_F(DeviceTest, CopyConvertsBetweenF32AndF16) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   auto a = round_to_half(random_values(37, 6));
   OpRun run(ctx());
   auto ta = run.input(Shape{37}, a);

@@ -1,5 +1,6 @@
-// linear: register-blocked (with and without subgroup shuffles) and shared-tiled GEMMs,
-// f32 and f16 weights, every fused epilogue, strided and offset views, the GEMM's conv
+// linear: register-blocked (with and without subgroup shuffles, with 64-bit integer loads
+// and with their no-int64 variants, as on devices without shaderInt64) and shared-tiled
+// GEMMs, f32 and f16 weights (skipped where f16 storage is unavailable), every fused epilogue, strided and offset views, the GEMM's conv
 // modes with f16 weights, against double-accumulating C++ references.
 #include <algorithm>
 #include <cmath>
@@ -29,13 +30,25 @@ const LinearCase kCases[] = {{1, 1, 1},     {1, 7, 3},    {5, 1, 9},     {3, 5, 
                              {64, 64, 64},  {65, 63, 17}, {33, 129, 8},  {100, 24, 257}, {407, 96, 64},
                              {6, 50, 36},   {30, 33, 132}, {50, 70, 1030}, {47, 129, 40}, {24, 24, 2}};
 
-const char* const kStrategies[] = {"regblock", "regblock-nosubgroups", "tiled"};
+// A GEMM family as a kernel policy override; int64=off selects the register-blocked
+// kernels' noint64 variants (uvec2 loads; where the device lacks shaderInt64 they are the
+// default, so the first and second rows then run the same kernel).
+struct Strategy {
+  const char* name;  // in test names
+  const char* kernels;
+};
+const Strategy kStrategies[] = {{"regblock", "gemm=regblock"},
+                                {"regblock_noint64", "gemm=regblock,int64=off"},
+                                {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
+                                {"regblock_nosubgroups_noint64", "gemm=regblock-nosubgroups,int64=off"},
+                                {"tiled", "gemm=tiled"}};
 
-class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<LinearCase, const char*, DType>> {
+class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<LinearCase, Strategy, DType>> {
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    kernels_.emplace(ctx().device(), std::string("gemm=") + std::get<1>(GetParam()));
+    if (std::get<2>(GetParam()) == DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    kernels_.emplace(ctx().device(), std::get<1>(GetParam()).kernels);
   }
   void TearDown() override {
     kernels_.reset();
@@ -46,6 +59,7 @@ class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::
 
 TEST_P(LinearTest, MatchesReference) {
   auto [c, strategy, wdtype] = GetParam();
+  (void)strategy;
   auto x = random_values(size_t(c.M * c.K), 1);
   auto w = random_values(size_t(c.N * c.K), 2, 1.0f / std::sqrt(float(c.K)));
   auto b = random_values(size_t(c.N), 3, 0.1f);
@@ -87,20 +101,20 @@ INSTANTIATE_TEST_SUITE_P(Shapes, LinearTest,
                                             ::testing::Values(DType::F32, DType::F16)),
                          [](const auto& info) {
                            const auto& c = std::get<0>(info.param);
-                           std::string strategy = std::get<1>(info.param);
-                           std::replace(strategy.begin(), strategy.end(), '-', '_');
                            return std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) + "_" +
-                                  strategy + (std::get<2>(info.param) == DType::F16 ? "_f16w" : "_f32w");
+                                  std::get<1>(info.param).name +
+                                  (std::get<2>(info.param) == DType::F16 ? "_f16w" : "_f32w");
                          });
 
 // Views the register-blocked kernel must read with scalar loads (odd row strides, x or W
 // at an offset that is not 8-byte aligned) or may read with 64-bit loads (even strides,
 // 8-byte aligned offsets), for every strategy and weight dtype.
-class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<const char*, DType>> {
+class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<Strategy, DType>> {
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    kernels_.emplace(ctx().device(), std::string("gemm=") + std::get<0>(GetParam()));
+    if (std::get<1>(GetParam()) == DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    kernels_.emplace(ctx().device(), std::get<0>(GetParam()).kernels);
   }
   void TearDown() override {
     kernels_.reset();
@@ -213,9 +227,8 @@ TEST_P(LinearViewTest, ConvModes) {
 INSTANTIATE_TEST_SUITE_P(Strategies, LinearViewTest,
                          ::testing::Combine(::testing::ValuesIn(kStrategies), ::testing::Values(DType::F32, DType::F16)),
                          [](const auto& info) {
-                           std::string strategy = std::get<0>(info.param);
-                           std::replace(strategy.begin(), strategy.end(), '-', '_');
-                           return strategy + (std::get<1>(info.param) == DType::F16 ? "_f16w" : "_f32w");
+                           return std::string(std::get<0>(info.param).name) +
+                                  (std::get<1>(info.param) == DType::F16 ? "_f16w" : "_f32w");
                          });
 
 TEST_F(DeviceTest, LinearResidualEpilogueInPlaceAndStridedOutput) {
@@ -246,10 +259,14 @@ TEST_F(DeviceTest, LinearResidualEpilogueInPlaceAndStridedOutput) {
 }
 
 // A weight larger than lavapipe's 128 MiB maxStorageBufferRange works unchanged,
-// because kernels address tensors by device address, not through a binding.
+// because kernels address tensors by device address, not through a binding. (Where the
+// range is larger, as SwiftShader's 1 GiB, equal to its largest allocation, there is no
+// tensor beyond it to test.)
 TEST_F(DeviceTest, LinearWithA160MiBWeight) {
   const int64_t M = 3, N = 10240, K = 4096;  // 160 MiB of f32 weights
-  ASSERT_GT(uint64_t(N * K * 4), ctx().device().caps().max_storage_buffer_range);
+  const uint64_t range = ctx().device().caps().max_storage_buffer_range;
+  if (uint64_t(N * K * 4) <= range)
+    GTEST_SKIP() << "maxStorageBufferRange is " << range / (1024 * 1024) << " MiB here: a 160 MiB weight is within it";
   std::vector<float> w(size_t(N * K));
   for (int64_t n = 0; n < N; ++n)
     for (int64_t k = 0; k < K; ++k) w[size_t(n * K + k)] = float((n * 7 + k * 13) % 17) / 17.0f - 0.5f;

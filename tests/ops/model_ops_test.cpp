@@ -57,6 +57,7 @@ class RingWriteTest : public DeviceTest, public ::testing::WithParamInterface<gr
 
 TEST_P(RingWriteTest, GoesToTheAnchorOrTheWrappedRingTail) {
   const graph::DType dtype = GetParam();
+  if (dtype == graph::DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   const int64_t rows = 3, cols = 5, ld = 7, anchor = 3, ring = 7;
   auto src = random_values(size_t(rows * ld), 3);
   src[0] = 65504.0f;               // the largest f16

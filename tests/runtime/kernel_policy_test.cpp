@@ -18,6 +18,7 @@ DeviceCaps lavapipe_like() {
   c.subgroup_size_control = true;
   c.subgroup_ops = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT;
   c.shader_float16 = c.storage_buffer_16bit = true;
+  c.shader_int64 = true;
   return c;
 }
 
@@ -29,7 +30,18 @@ DeviceCaps gpu_like() {
   return c;
 }
 
-// No subgroup arithmetic, no f16 (like SwiftShader without the extensions).
+// SwiftShader (Chromium's): subgroups of 4 with shuffles and a pinnable size, no f16
+// storage, no shaderInt64.
+DeviceCaps swiftshader_like() {
+  DeviceCaps c = lavapipe_like();
+  c.name = "SwiftShader Device (Subzero)";
+  c.subgroup_size = c.min_subgroup_size = c.max_subgroup_size = 4;
+  c.shader_float16 = c.storage_buffer_16bit = false;
+  c.shader_int64 = false;
+  return c;
+}
+
+// No subgroup arithmetic, no f16, no int64.
 DeviceCaps bare() {
   DeviceCaps c;
   c.name = "bare";
@@ -49,11 +61,13 @@ std::string error_of(const DeviceCaps& caps, const std::string& overrides) {
 
 TEST(KernelPolicy, DefaultsFollowTheDevice) {
   EXPECT_EQ(resolve_kernel_policy(lavapipe_like()).describe(),
-            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on coopmat=off");
+            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off");
   EXPECT_EQ(resolve_kernel_policy(gpu_like()).describe(),
-            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on coopmat=off");
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off");
+  EXPECT_EQ(resolve_kernel_policy(swiftshader_like()).describe(),
+            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=off int64=off coopmat=off");
   EXPECT_EQ(resolve_kernel_policy(bare()).describe(),
-            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=off coopmat=off");
+            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=off int64=off coopmat=off");
   DeviceCaps no_control = gpu_like();
   no_control.subgroup_size_control = false;  // reductions need a pinned size
   EXPECT_EQ(resolve_kernel_policy(no_control).norm, NormKernel::Shared);
@@ -61,9 +75,22 @@ TEST(KernelPolicy, DefaultsFollowTheDevice) {
 
 TEST(KernelPolicy, SwitchingSubgroupsOffChangesEveryDefault) {
   auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("subgroups=off"));
-  EXPECT_EQ(p.describe(), "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=on coopmat=off");
+  EXPECT_EQ(p.describe(),
+            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=on int64=on coopmat=off");
   auto g = resolve_kernel_policy(gpu_like(), parse_kernel_overrides("subgroups=off,f16=off"));
-  EXPECT_EQ(g.describe(), "gemm=tiled attention=tiled-nosubgroups norm=shared subgroups=off f16=off coopmat=off");
+  EXPECT_EQ(g.describe(),
+            "gemm=tiled attention=tiled-nosubgroups norm=shared subgroups=off f16=off int64=on coopmat=off");
+}
+
+// int64=off keeps every kernel family and selects the no-int64 variants of the CPU kernels.
+TEST(KernelPolicy, Int64IsASwitchOfItsOwn) {
+  auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("int64=off"));
+  EXPECT_EQ(p.describe(), "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=off coopmat=off");
+  EXPECT_NE(error_of(swiftshader_like(), "int64=on").find("int64=on needs shaderInt64"), std::string::npos);
+  KernelPolicy q = resolve_kernel_policy(swiftshader_like());
+  EXPECT_NO_THROW(check_kernel_policy(swiftshader_like(), q));
+  q.int64 = true;
+  EXPECT_THROW(check_kernel_policy(swiftshader_like(), q), KernelPolicyError);
 }
 
 TEST(KernelPolicy, OverridesChooseAKernel) {
@@ -102,9 +129,11 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
 TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
   setenv("LONGSTREAM_GEMM", "tiled", 1);
   setenv("LONGSTREAM_NO_SUBGROUPS", "1", 1);
+  setenv("LONGSTREAM_NO_INT64", "yes", 1);
   auto o = environment_kernel_overrides();
   EXPECT_EQ(o.gemm, GemmKernel::SharedTiled);
   EXPECT_EQ(o.subgroups, false);
+  EXPECT_EQ(o.int64, false);
   setenv("LONGSTREAM_ATTENTION", "fast", 1);
   try {
     environment_kernel_overrides();
@@ -115,10 +144,12 @@ TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
   setenv("LONGSTREAM_ATTENTION", "simple", 1);
   setenv("LONGSTREAM_FORCE_FP32", "perhaps", 1);
   EXPECT_THROW(environment_kernel_overrides(), KernelPolicyError);
-  for (const char* v : {"LONGSTREAM_GEMM", "LONGSTREAM_NO_SUBGROUPS", "LONGSTREAM_ATTENTION", "LONGSTREAM_FORCE_FP32"})
+  for (const char* v :
+       {"LONGSTREAM_GEMM", "LONGSTREAM_NO_SUBGROUPS", "LONGSTREAM_NO_INT64", "LONGSTREAM_ATTENTION", "LONGSTREAM_FORCE_FP32"})
     unsetenv(v);
   auto none = environment_kernel_overrides();
-  EXPECT_FALSE(none.gemm || none.attention || none.norm || none.subgroups || none.fp16 || none.cooperative_matrix);
+  EXPECT_FALSE(none.gemm || none.attention || none.norm || none.subgroups || none.fp16 || none.int64 ||
+               none.cooperative_matrix);
 }
 
 }  // namespace

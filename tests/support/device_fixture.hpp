@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "runtime/context.hpp"
@@ -21,6 +22,15 @@ inline vk::Context& shared_context() {
   }();
   return *ctx;
 }
+
+// Where f16 storage is unavailable (a device without 16-bit storage buffers or
+// shaderFloat16, such as SwiftShader, or the policy's f16=off), a test of f16 weights or
+// caches skips, saying why. Use in a test body or SetUp.
+#define LONGSTREAM_SKIP_WITHOUT_F16(ctx)                                                      \
+  do {                                                                                        \
+    if (const std::string why = (ctx).device().fp16_unavailable(); !why.empty()) GTEST_SKIP() \
+        << "needs f16 storage: " << why;                                                      \
+  } while (0)
 
 class DeviceTest : public ::testing::Test {
  protected:
