@@ -1,6 +1,6 @@
 // Op perf mode: GFLOP/s (or GB/s) per op and shape on the chosen device, timed with GPU
 // timestamps over repeated runs of a one-op graph.
-//   op_perf [--device D] [--op gemm|conv|attention|all] [--reps N]
+//   op_perf [--device D] [--op gemm|conv|attention|all] [--reps N] [--filter S1,S2,...]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,7 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace longstream;
-  std::string device, op = "all";
+  std::string device, op = "all", filter;
   int reps = 3;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -28,18 +28,19 @@ int main(int argc, char** argv) {
     if (a == "--device") device = value();
     else if (a == "--op") op = value();
     else if (a == "--reps") reps = std::atoi(value().c_str());
+    else if (a == "--filter") filter = value();
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: op_perf [--device D] [--op gemm|conv|attention|all] [--reps N]\n");
+      std::printf("usage: op_perf [--device D] [--op gemm|conv|attention|all] [--reps N] [--filter S1,S2,...]\n");
       return 0;
     } else {
-      std::fprintf(stderr, "op_perf: unknown option '%s'\nusage: op_perf [--device D] [--op gemm|conv|attention|all] [--reps N]\n", a.c_str());
+      std::fprintf(stderr, "op_perf: unknown option '%s'\nusage: op_perf [--device D] [--op gemm|conv|attention|all] [--reps N] [--filter S1,S2,...]\n", a.c_str());
       return 2;
     }
   }
   try {
     vk::Context ctx(vk::DeviceOptions{device, false});
     std::printf("device: %s (%s)\n", ctx.device().caps().name.c_str(), ctx.device().caps().type_name().c_str());
-    bench::PerfRunner runner(ctx, reps);
+    bench::PerfRunner runner(ctx, reps, filter);
     if (op == "gemm" || op == "all") bench::gemm_cases(runner);
     if (op == "conv" || op == "all") bench::conv_cases(runner);
     if (op == "attention" || op == "all") bench::attention_cases(runner);

@@ -13,7 +13,19 @@
 
 namespace longstream::bench {
 
+bool PerfRunner::selected(const std::string& label) const {
+  if (filter_.empty()) return true;
+  for (size_t at = 0; at <= filter_.size();) {
+    const size_t end = std::min(filter_.find(',', at), filter_.size());
+    const std::string part = filter_.substr(at, end - at);
+    if (!part.empty() && label.find(part) != std::string::npos) return true;
+    at = end + 1;
+  }
+  return false;
+}
+
 void PerfRunner::measure(const std::string& label, const std::function<void(graph::Graph&)>& build, int reps) {
+  if (!selected(label)) return;
   graph::Graph g(ctx_.device());
   build(g);
   double flops = 0, bytes = 0;
