@@ -10,7 +10,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(LONGSTREAM_BUILD_TESTS "Build the test suites" ON)
-option(LONGSTREAM_BUILD_CLI "Build the longstream CLI (needs OpenCV)" ON)
+option(LONGSTREAM_BUILD_CLI "Build the longstream CLI" ON)
+# OFF: nothing links OpenCV. `longstream` then has the commands that need no images
+# (devices, verify, convert; run, eval and example say that this build lacks them),
+# longstream-bench has no --plot, and cli_tests are not built. benchmarks/device/bundle.sh
+# packs such a build for bare GPU hosts (docs/performance.md, "Device check").
+option(LONGSTREAM_WITH_OPENCV "Build the image commands (run, eval, example), the bench's --plot and cli_tests with OpenCV" ON)
 option(LONGSTREAM_BUILD_BENCHMARKS "Build the benchmark harness" ON)
 option(LONGSTREAM_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(LONGSTREAM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)

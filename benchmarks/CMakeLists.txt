@@ -5,13 +5,21 @@ set(bench_support ${bench_all})
 if(bench_mains)
   list(REMOVE_ITEM bench_support ${bench_mains})
 endif()
+if(NOT LONGSTREAM_WITH_OPENCV)
+  # No PNG plot: --plot is refused up front (without_opencv/cost_plot.cpp).
+  list(REMOVE_ITEM bench_support "${CMAKE_CURRENT_SOURCE_DIR}/cost_plot.cpp")
+  list(APPEND bench_support "${CMAKE_CURRENT_SOURCE_DIR}/without_opencv/cost_plot.cpp")
+endif()
 add_library(longstream_bench_support STATIC ${bench_support})
 target_include_directories(longstream_bench_support PUBLIC "${PROJECT_SOURCE_DIR}")
-# OpenCV (imgcodecs) only for the cost-vs-length PNG plot; the engine libraries stay free of it.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_include_directories(longstream_bench_support PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS}
+target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_cli_options
                       PRIVATE longstream_warnings)
+if(LONGSTREAM_WITH_OPENCV)
+  # OpenCV (imgcodecs) only for the cost-vs-length PNG plot; the engine libraries stay free of it.
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  target_include_directories(longstream_bench_support PUBLIC ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(longstream_bench_support PUBLIC ${OpenCV_LIBS})
+endif()
 foreach(src IN LISTS bench_mains)
   get_filename_component(stem "${src}" NAME_WE)
   string(REGEX REPLACE "_main$" "" name "${stem}")

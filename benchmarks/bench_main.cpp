@@ -1,6 +1,7 @@
 // longstream-bench: FPS, latency percentiles, time to first frame, memory, per-op GPU
 // time and cost vs sequence length for any model file or the released architecture
 // with random weights, on any device.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -26,7 +27,20 @@ using Clock = std::chrono::steady_clock;
 struct RunConfig {
   std::string mode;  // stream-causal | stream-window | batch
   stream::SessionOptions options;
+  int64_t H = 0, W = 0;  // model input size
 };
+
+// "a,b,c" -> {"a", "b", "c"} (empty items dropped).
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(',', start), text.size());
+    if (end > start) items.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return items;
+}
 
 uint64_t device_bytes(vk::Context& ctx) {
   return ctx.device_memory().stats().reserved_bytes + ctx.upload_memory().stats().reserved_bytes +
@@ -46,9 +60,13 @@ struct GraphMemory {
   uint64_t activation_bytes = 0, naive_bytes = 0, session_bytes = 0;
 };
 
+// Streams up to `frames` frames; with time_limit_s > 0, the last one is the first frame
+// (from the third on) that ends after that many seconds of streaming, so a slow device
+// still reports figures in a bounded time (`time_limited` tells).
 FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H, int64_t W, int64_t frames,
-               const RunConfig& rc, bool quiet, GraphMemory& memory) {
+               const RunConfig& rc, bool quiet, GraphMemory& memory, double time_limit_s, bool& time_limited) {
   FrameStats stats;
+  time_limited = false;
   auto t_start = Clock::now();
   auto session = stream::make_session(ctx, weights, H, W, rc.options);
   if (const graph::CompiledGraph* g = session->frame_graph()) {  // streaming: one recording, known up front
@@ -81,15 +99,23 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
       std::fprintf(stderr, "  %s: %lld/%lld frames, %.2f FPS\n", rc.mode.c_str(), (long long)done, (long long)frames, stats.fps());
     }
   };
+  const auto t_stream = Clock::now();
   for (int64_t s = 0; s < frames; ++s) {
     synthetic_frame(img, H, W, s);
     auto t0 = Clock::now();
     std::vector<stream::StreamFrame> out = session->push(img);
-    if (s + 1 == frames) {
+    const bool out_of_time = time_limit_s > 0 && s + 1 >= 3 && s + 1 < frames &&
+                             std::chrono::duration<double>(Clock::now() - t_stream).count() > time_limit_s;
+    const bool last = s + 1 == frames || out_of_time;
+    if (last) {
       auto tail = session->finish();
       out.insert(out.end(), tail.begin(), tail.end());
     }
     record(out, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    if (out_of_time) {
+      time_limited = true;
+      break;
+    }
   }
   return stats;
 }
@@ -123,28 +149,52 @@ int bench_main(int argc, char** argv) {
   p.option("--model", "FILE", "model weights (safetensors)")
       .flag("--random-weights", "deterministic random weights instead of a file")
       .option("--config", "released|tiny|FILE.json", "architecture for --random-weights", false, "released")
-      .option("--input-size", "HxW", "model input size (multiples of 14)", false, "154x518")
+      .option("--input-size", "HxW[,HxW...]", "model input size (multiples of 14); a comma list runs each", false,
+              "154x518")
       .retired("--size", "--size is now --input-size HxW (the model input; `longstream run --size N` is the long side)")
       .option("--frames", "N", "frames to stream", false, "50")
       .option("--mode", "stream-causal|stream-window|batch|cost",
               "what to run: streaming causal or window, batch_refresh (causal), or cost = causal without refresh vs "
-              "window with refresh",
+              "window with refresh; a comma list of the first three runs each (for every size, on the weights "
+              "loaded once)",
               false, "stream-causal");
   cli::add_session_options(p);
   cli::add_device_options(p);
   p.option("--profile-frames", "N", "frames of a separate run with per-op GPU timestamps (0: none)", false, "3")
       .flag("--no-timestamps", "the same as --profile-frames 0")
-      .option("--json", "OUT.json", "write the results as JSON")
-      .option("--csv", "OUT.csv", "per-frame rows: frame,latency_ms,device_memory_bytes,kv_cache_tokens")
-      .option("--plot", "OUT.png", "cost vs length plot (latency and cache occupancy per frame)")
+      .option("--json", "OUT.json", "write the results as JSON (rewritten after every run, so finished runs survive "
+                                    "an interruption)")
+      .option("--csv", "OUT.csv",
+              "per-frame rows: frame,latency_ms,device_memory_bytes,kv_cache_tokens (several runs: OUT_0.csv, ...)")
+      .option("--plot", "OUT.png",
+              std::string("cost vs length plot (latency and cache occupancy per frame)") +
+                  (cost_plot_available() ? "" : "; not in this build (no OpenCV)"))
+      .option("--time-limit", "SECONDS",
+              "stop each run after the first frame (from the third on) that ends after this much streaming time, "
+              "so a slow device still reports figures (0: no limit)",
+              false, "0")
       .flag("--quiet", "no progress lines");
   cli::ParsedArgs a = p.parse(argc, argv);
-  int64_t H = 0, W = 0;
-  if (std::sscanf(a.get("--input-size", "154x518").c_str(), "%ldx%ld", &H, &W) != 2)
-    throw cli::UsageError("--input-size must be HxW, e.g. 154x518", p.usage());
+  std::vector<std::pair<int64_t, int64_t>> sizes;
+  for (const std::string& item : split_list(a.get("--input-size", "154x518"))) {
+    int64_t h = 0, w = 0;
+    char tail = 0;
+    if (std::sscanf(item.c_str(), "%ldx%ld%c", &h, &w, &tail) != 2 || h < 1 || w < 1)
+      throw cli::UsageError("--input-size must be HxW (or a comma list of them), e.g. 154x518", p.usage());
+    sizes.emplace_back(h, w);
+  }
+  if (sizes.empty()) throw cli::UsageError("--input-size must be HxW, e.g. 154x518", p.usage());
   const int64_t frames = a.get_int("--frames", 50);
   if (frames < 1) throw cli::UsageError("--frames must be at least 1", p.usage());
-  const std::string mode = a.get("--mode", "stream-causal");
+  const std::vector<std::string> modes = split_list(a.get("--mode", "stream-causal"));
+  if (modes.empty()) throw cli::UsageError("--mode must name a mode", p.usage());
+  if (a.has("--plot") && !cost_plot_available())
+    throw cli::UsageError("--plot: this build has no image support (configured with -DLONGSTREAM_WITH_OPENCV=OFF), "
+                          "so it cannot write the PNG; --csv writes the same per-frame figures",
+                          p.usage());
+  const double time_limit_s = a.get_double("--time-limit", 0);
+  if (!(time_limit_s >= 0))
+    throw cli::UsageError("--time-limit must be a number of seconds, at least 0", p.usage());
   const cli::DeviceChoice choice = cli::device_choice(a);
   const graph::DType weights_dtype = choice.weights_dtype, kv_dtype = choice.kv_dtype;
   if (a.has("--model") == a.has("--random-weights")) throw cli::UsageError("give exactly one of --model and --random-weights", p.usage());
@@ -163,23 +213,30 @@ int bench_main(int argc, char** argv) {
   std::vector<RunConfig> runs;
   using stream::AttentionMode;
   using stream::SessionMode;
-  auto add = [&](const std::string& m, SessionMode sm, AttentionMode am, int64_t refresh) {
-    RunConfig r{m, base};
-    r.options.mode = sm;
-    r.options.attention = am;
-    r.options.refresh = refresh;
-    cli::check_session_options(r.options, a);
-    runs.push_back(r);
-  };
-  if (mode == "stream-causal") add(mode, SessionMode::Streaming, AttentionMode::Causal, base.refresh);
-  else if (mode == "stream-window") add(mode, SessionMode::Streaming, AttentionMode::Window, base.refresh);
-  else if (mode == "batch") add(mode, SessionMode::BatchRefresh, AttentionMode::Causal, base.refresh);
-  else if (mode == "cost") {
-    add("stream-causal, no refresh", SessionMode::Streaming, AttentionMode::Causal, 0);
-    add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), SessionMode::Streaming,
-        AttentionMode::Window, base.refresh ? base.refresh : 4);
-  } else {
-    throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
+  const bool cost = std::find(modes.begin(), modes.end(), "cost") != modes.end();
+  if (cost && (modes.size() > 1 || sizes.size() > 1))
+    throw cli::UsageError("--mode cost is one comparison of its own: give it alone, with one --input-size", p.usage());
+  for (const auto& [H, W] : sizes) {
+    auto add = [&](const std::string& m, SessionMode sm, AttentionMode am, int64_t refresh) {
+      RunConfig r{m, base, H, W};
+      r.options.mode = sm;
+      r.options.attention = am;
+      r.options.refresh = refresh;
+      cli::check_session_options(r.options, a);
+      runs.push_back(r);
+    };
+    for (const std::string& mode : modes) {
+      if (mode == "stream-causal") add(mode, SessionMode::Streaming, AttentionMode::Causal, base.refresh);
+      else if (mode == "stream-window") add(mode, SessionMode::Streaming, AttentionMode::Window, base.refresh);
+      else if (mode == "batch") add(mode, SessionMode::BatchRefresh, AttentionMode::Causal, base.refresh);
+      else if (mode == "cost") {
+        add("stream-causal, no refresh", SessionMode::Streaming, AttentionMode::Causal, 0);
+        add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), SessionMode::Streaming,
+            AttentionMode::Window, base.refresh ? base.refresh : 4);
+      } else {
+        throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
+      }
+    }
   }
 
   vk::Context ctx(cli::device_options(choice));
@@ -209,11 +266,13 @@ int bench_main(int argc, char** argv) {
   out["model"] = model_name;
   out["weights"] = {{"dtype", graph::dtype_name(weights_dtype)}, {"device_bytes", weights->summary().device_bytes}, {"load_s", load_s}};
   out["kv_dtype"] = graph::dtype_name(kv_dtype);
-  out["size"] = {{"height", H}, {"width", W}};
+  out["size"] = {{"height", runs.front().H}, {"width", runs.front().W}};  // the first run's (each run has its own)
   std::vector<FrameStats> results;
   for (const auto& r : runs) {
+    const int64_t H = r.H, W = r.W;
     GraphMemory memory;
-    results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet"), memory));
+    bool time_limited = false, unused_limited = false;
+    results.push_back(run(ctx, *weights, H, W, frames, r, a.has("--quiet"), memory, time_limit_s, time_limited));
     if (profile_frames > 0) {
       RunConfig profile = r;
       profile.options.timestamps = true;
@@ -222,9 +281,9 @@ int bench_main(int argc, char** argv) {
       const int64_t chunk = (r.options.refresh - 1) * r.options.keyframe_stride + 1;
       const bool batch = r.options.mode == stream::SessionMode::BatchRefresh;
       const int64_t n = batch ? std::min(frames, std::max(profile_frames, chunk)) : profile_frames;
-      results.back().take_ops(run(ctx, *weights, H, W, n, profile, true, unused));
+      results.back().take_ops(run(ctx, *weights, H, W, n, profile, true, unused, time_limit_s, unused_limited));
     }
-    print_table(r.mode, results.back());
+    print_table(sizes.size() > 1 ? std::to_string(H) + "x" + std::to_string(W) + " " + r.mode : r.mode, results.back());
     auto j = results.back().summary();
     if (memory.activation_bytes) {
       std::printf("  frame graph activations %.1f MiB (%.1f MiB without lifetime reuse); session total %.1f MiB\n",
@@ -234,24 +293,30 @@ int bench_main(int argc, char** argv) {
       j["frame_activation_bytes_without_reuse"] = memory.naive_bytes;
       j["session_device_bytes"] = memory.session_bytes;
     }
+    if (time_limited)
+      std::printf("  stopped by --time-limit %g s after %zu of %lld frames\n", time_limit_s, results.back().samples().size(),
+                  (long long)frames);
+    j["frames_requested"] = frames;
+    j["time_limited"] = time_limited;
     j["mode"] = r.mode;
+    j["size"] = {{"height", H}, {"width", W}};
     j["settings"] = {{"window", r.options.window}, {"refresh", r.options.refresh},
                      {"keyframe_stride", r.options.keyframe_stride}, {"dense_outputs", r.options.dense_outputs}};
-    out["runs"].push_back(j);
     if (a.has("--csv")) {
       std::string path = a.get("--csv");
       if (runs.size() > 1) path = path.substr(0, path.rfind('.')) + "_" + std::to_string(results.size() - 1) + ".csv";
       results.back().write_csv(path);
+      j["csv"] = path;
     }
-  }
-  if (a.has("--json")) {
-    std::ofstream(a.get("--json")) << out.dump(2) << "\n";
+    out["runs"].push_back(j);
+    if (a.has("--json")) std::ofstream(a.get("--json")) << out.dump(2) << "\n";
   }
   if (a.has("--plot")) {
     std::vector<CostCurve> curves;
     for (size_t i = 0; i < runs.size(); ++i) curves.push_back({runs[i].mode, &results[i]});
     write_cost_plot(a.get("--plot"), curves,
-                    "LongStream cost vs length, " + std::to_string(H) + "x" + std::to_string(W) + ", " + ctx.device().caps().name);
+                    "LongStream cost vs length, " + std::to_string(runs.front().H) + "x" + std::to_string(runs.front().W) +
+                        ", " + ctx.device().caps().name);
   }
   return 0;
 }

@@ -39,6 +39,8 @@ void panel(cv::Mat& img, cv::Rect area, const std::vector<CostCurve>& curves, bo
 
 }  // namespace
 
+bool cost_plot_available() { return true; }
+
 void write_cost_plot(const std::string& path, const std::vector<CostCurve>& curves, const std::string& title) {
   cv::Mat img(520, 900, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(img, title, {20, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);

@@ -13,6 +13,8 @@ struct CostCurve {
   const FrameStats* stats = nullptr;
 };
 
+// False in a build without OpenCV (-DLONGSTREAM_WITH_OPENCV=OFF), where write_cost_plot throws.
+bool cost_plot_available();
 void write_cost_plot(const std::string& path, const std::vector<CostCurve>& curves, const std::string& title);
 
 }  // namespace longstream::bench

@@ -1,14 +1,24 @@
 # The longstream executable. Only cli/ touches images, video and the terminal (OpenCV).
 # Everything but main.cpp is an object library so cli_tests can link the same code
 # (commands self-register through static objects, which a static library would drop).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-file(GLOB_RECURSE cli_sources CONFIGURE_DEPENDS *.cpp)
-# args and the device/session options are libraries of their own (the bench shares them).
-list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/args.cpp"
-     "${CMAKE_CURRENT_SOURCE_DIR}/device_options.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/session_options.cpp")
-add_library(longstream_cli_objects OBJECT ${cli_sources})
-target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}" ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS} Threads::Threads
-                      PRIVATE longstream_warnings)
+if(LONGSTREAM_WITH_OPENCV)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+  file(GLOB_RECURSE cli_sources CONFIGURE_DEPENDS *.cpp)
+  # args and the device/session options are libraries of their own (the bench shares them).
+  list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/args.cpp"
+       "${CMAKE_CURRENT_SOURCE_DIR}/device_options.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/session_options.cpp")
+  list(FILTER cli_sources EXCLUDE REGEX "/without_opencv/")
+  add_library(longstream_cli_objects OBJECT ${cli_sources})
+  target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}" ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS} Threads::Threads
+                        PRIVATE longstream_warnings)
+else()
+  # The commands that need no images, and run/eval/example as one clear error each.
+  add_library(longstream_cli_objects OBJECT command_registry.cpp commands/convert.cpp commands/devices.cpp
+              commands/verify.cpp without_opencv/image_commands.cpp)
+  target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options Threads::Threads
+                        PRIVATE longstream_warnings)
+endif()
 add_executable(longstream main.cpp)
 target_link_libraries(longstream PRIVATE longstream_cli_objects longstream_warnings)

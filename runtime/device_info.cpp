@@ -31,7 +31,92 @@ std::string mib(uint64_t bytes) {
   return o.str();
 }
 
+// VK_KHR_cooperative_matrix is newer than Debian 12's Vulkan headers (1.3.239): its
+// properties struct and query, as the specification defines them.
+struct CooperativeMatrixPropertiesKHR {
+  VkStructureType sType;
+  void* pNext;
+  uint32_t MSize, NSize, KSize;
+  uint32_t AType, BType, CType, ResultType;  // VkComponentTypeKHR
+  VkBool32 saturatingAccumulation;
+  uint32_t scope;  // VkScopeKHR
+};
+constexpr auto kCooperativeMatrixPropertiesKHR = static_cast<VkStructureType>(1000506001);
+using GetCooperativeMatrixPropertiesKHR = VkResult(VKAPI_PTR*)(VkPhysicalDevice, uint32_t*, CooperativeMatrixPropertiesKHR*);
+
+std::string component_name(uint32_t t) {  // VkComponentTypeKHR (the NV values are the same)
+  switch (t) {
+    case 0: return "f16";
+    case 1: return "f32";
+    case 2: return "f64";
+    case 3: return "s8";
+    case 4: return "s16";
+    case 5: return "s32";
+    case 6: return "s64";
+    case 7: return "u8";
+    case 8: return "u16";
+    case 9: return "u32";
+    case 10: return "u64";
+    case 1000141000: return "bf16";
+    case 1000491000: return "s8-packed";
+    case 1000491001: return "u8-packed";
+    case 1000491002: return "e4m3";
+    case 1000491003: return "e5m2";
+    default: return "type" + std::to_string(t);
+  }
+}
+
+std::string scope_name(uint32_t s) {  // VkScopeKHR / VkScopeNV
+  switch (s) {
+    case 1: return "device";
+    case 2: return "workgroup";
+    case 3: return "subgroup";
+    case 5: return "queue family";
+    default: return "scope" + std::to_string(s);
+  }
+}
+
+// The shapes the driver lists; empty when it lists none or the query is unavailable.
+std::vector<CooperativeMatrixShape> cooperative_matrix_shapes(VkInstance instance, VkPhysicalDevice pd, bool khr, bool nv) {
+  std::vector<CooperativeMatrixShape> out;
+  if (khr) {
+    auto get = reinterpret_cast<GetCooperativeMatrixPropertiesKHR>(
+        vkGetInstanceProcAddr(instance, "vkGetPhysicalDeviceCooperativeMatrixPropertiesKHR"));
+    uint32_t n = 0;
+    if (get && get(pd, &n, nullptr) == VK_SUCCESS && n > 0) {
+      std::vector<CooperativeMatrixPropertiesKHR> props(n, CooperativeMatrixPropertiesKHR{kCooperativeMatrixPropertiesKHR});
+      if (const VkResult r = get(pd, &n, props.data()); r == VK_SUCCESS || r == VK_INCOMPLETE) {
+        props.resize(n);
+        for (const auto& p : props)
+          out.push_back({p.MSize, p.NSize, p.KSize, component_name(p.AType), component_name(p.BType), component_name(p.CType),
+                         component_name(p.ResultType), scope_name(p.scope), p.saturatingAccumulation != VK_FALSE, "KHR"});
+        return out;
+      }
+    }
+  }
+  if (nv) {
+    auto get = reinterpret_cast<PFN_vkGetPhysicalDeviceCooperativeMatrixPropertiesNV>(
+        vkGetInstanceProcAddr(instance, "vkGetPhysicalDeviceCooperativeMatrixPropertiesNV"));
+    uint32_t n = 0;
+    if (get && get(pd, &n, nullptr) == VK_SUCCESS && n > 0) {
+      std::vector<VkCooperativeMatrixPropertiesNV> props(n, VkCooperativeMatrixPropertiesNV{VK_STRUCTURE_TYPE_COOPERATIVE_MATRIX_PROPERTIES_NV});
+      if (const VkResult r = get(pd, &n, props.data()); r == VK_SUCCESS || r == VK_INCOMPLETE) {
+        props.resize(n);
+        for (const auto& p : props)
+          out.push_back({p.MSize, p.NSize, p.KSize, component_name(p.AType), component_name(p.BType), component_name(p.CType),
+                         component_name(p.DType), scope_name(p.scope), false, "NV"});
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string CooperativeMatrixShape::describe() const {
+  return std::to_string(m) + "x" + std::to_string(n) + "x" + std::to_string(k) + " " + a + "*" + b + "+" + c + "->" + result +
+         " (" + scope + (saturating ? ", saturating" : "") + ", " + api + ")";
+}
 
 uint64_t DeviceCaps::device_local_bytes() const {
   uint64_t total = 0;
@@ -81,7 +166,13 @@ std::string DeviceCaps::describe() const {
     << ", shaderInt64: " << (shader_int64 ? "yes" : "no")
     << ", bufferDeviceAddress: " << (buffer_device_address ? "yes" : "no") << "\n"
     << "    cooperative matrix: NV " << (nv_cooperative_matrix ? "yes" : "no") << ", KHR "
-    << (khr_cooperative_matrix ? "yes (not used: Debian 12 glslang cannot compile it)" : "no") << "\n"
+    << (khr_cooperative_matrix ? "yes (not used: Debian 12 glslang cannot compile it)" : "no") << "\n";
+  if (!cooperative_matrix_shapes.empty()) {
+    o << "    cooperative matrix shapes (MxNxK A*B+C->D):";
+    for (const auto& shape : cooperative_matrix_shapes) o << "\n      " << shape.describe();
+    o << "\n";
+  }
+  o
     << "    timestamps: period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " valid bits\n";
   return o.str();
 }
@@ -149,6 +240,8 @@ std::vector<DeviceCaps> query_devices(VkInstance instance) {
       if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) c.nv_cooperative_matrix = true;
       if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
     }
+    if (c.khr_cooperative_matrix || c.nv_cooperative_matrix)
+      c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, c.khr_cooperative_matrix, c.nv_cooperative_matrix);
 
     VkPhysicalDeviceMemoryProperties mem;
     vkGetPhysicalDeviceMemoryProperties(pd, &mem);

@@ -14,6 +14,17 @@ struct MemoryHeapInfo {
   bool device_local = false;
 };
 
+// One cooperative-matrix shape the driver offers (VK_KHR_cooperative_matrix when the
+// device has it, else VK_NV_cooperative_matrix): D (MxN, result) = A (MxK) x B (KxN) + C.
+struct CooperativeMatrixShape {
+  uint32_t m = 0, n = 0, k = 0;
+  std::string a, b, c, result;  // component types: "f16", "f32", "bf16", "s8", ...
+  std::string scope;            // "subgroup", "workgroup", ...
+  bool saturating = false;      // KHR only
+  std::string api;              // "KHR" or "NV"
+  std::string describe() const;  // "16x16x16 f16*f16+f32->f32 (subgroup, KHR)"
+};
+
 struct DeviceCaps {
   uint32_t index = 0;
   std::string name;
@@ -43,6 +54,7 @@ struct DeviceCaps {
   bool host_query_reset = false;
   bool nv_cooperative_matrix = false;   // GL_NV_cooperative_matrix (Debian 12 glslang compiles it)
   bool khr_cooperative_matrix = false;  // reported only; Debian 12 glslang cannot compile it
+  std::vector<CooperativeMatrixShape> cooperative_matrix_shapes;  // reported only (no such kernels yet)
   float timestamp_period_ns = 0;
   uint32_t timestamp_valid_bits = 0;
   uint32_t compute_queue_family = UINT32_MAX;

@@ -199,6 +199,16 @@ void check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) {
   if (auto e = norm_problem(c, p); !e.empty()) refuse(c, std::string("norm=") + name_of(kNorm, p.norm), e);
 }
 
+std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_values() {
+  auto names = [](const auto& table) {
+    std::vector<std::string> v;
+    for (const auto& e : table) v.push_back(e.name);
+    return v;
+  };
+  return {{"gemm", names(kGemm)},           {"attention", names(kAttention)}, {"norm", names(kNorm)},
+          {"subgroups", names(kSwitch)},    {"f16", names(kSwitch)},          {"coopmat", names(kSwitch)}};
+}
+
 std::string kernel_override_help() {
   return "gemm=" + allowed(kGemm) + "; attention=" + allowed(kAttention) + "; norm=" + allowed(kNorm) +
          "; subgroups, f16, coopmat=on|off";

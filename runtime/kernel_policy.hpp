@@ -72,5 +72,7 @@ void check_kernel_policy(const DeviceCaps& caps, const KernelPolicy& policy);
 
 // What the keys accept, for help texts.
 std::string kernel_override_help();
+// Every key with the values it accepts, in the order of kernel_override_help().
+std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_values();
 
 }  // namespace longstream::vk

@@ -40,11 +40,24 @@ longstream_test_suite(host_tests host longstream_test_support longstream_op_refe
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference longstream_float16)
 longstream_test_suite(model_tests model longstream_test_support longstream_engine longstream_op_reference)
-if(LONGSTREAM_BUILD_CLI)
+if(LONGSTREAM_BUILD_CLI AND LONGSTREAM_WITH_OPENCV)  # the CLI tests read and write images
   longstream_test_suite(cli_tests cli longstream_test_support longstream_cli_objects)
   if(TARGET cli_tests)
     add_dependencies(cli_tests longstream longstream-bench)
   endif()
+endif()
+
+# The device bundle for bare GPU hosts (benchmarks/device/bundle.sh) exists only in an
+# OpenCV-free build: `cmake --build B --target device-bundle` builds what it packs, and the
+# test packs it, checks it and runs the quick device check on lavapipe from it.
+if(NOT LONGSTREAM_WITH_OPENCV AND LONGSTREAM_BUILD_CLI AND LONGSTREAM_BUILD_BENCHMARKS AND TARGET runtime_tests
+   AND TARGET op_tests AND TARGET model_tests)
+  add_custom_target(device-bundle)
+  add_dependencies(device-bundle longstream longstream-bench longstream-op-perf runtime_tests op_tests model_tests)
+  add_test(NAME DeviceBundle.PackCheckAndQuickCheckOnLavapipe
+           COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/device/bundle_test.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}"
+                   "${LONGSTREAM_GOLDEN_DIR}")
+  set_tests_properties(DeviceBundle.PackCheckAndQuickCheckOnLavapipe PROPERTIES LABELS device-bundle TIMEOUT 1200)
 endif()
 
 # libFuzzer targets (clang only, off by default).

@@ -3,6 +3,8 @@
 // be chosen.
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
 #include "runtime/device_info.hpp"
@@ -12,10 +14,61 @@
 namespace longstream::cli {
 namespace {
 
+std::string version_text(uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+         std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+// One device for --json: identity, the capabilities the kernel choice reads, the policy it
+// would get, and for every kernel override whether it can run it ("ok" or why not).
+nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOverrides& overrides) {
+  nlohmann::ordered_json j;
+  j["index"] = d.index;
+  j["name"] = d.name;
+  j["type"] = d.type_name();
+  j["vendor_id"] = d.vendor_id;
+  j["device_id"] = d.device_id;
+  j["driver_name"] = d.driver_name;
+  j["driver_info"] = d.driver_info;
+  j["api_version"] = version_text(d.api_version);
+  j["device_local_bytes"] = d.device_local_bytes();
+  j["max_shared_memory"] = d.max_shared_memory;
+  j["subgroup"] = {{"size", d.subgroup_size}, {"min", d.min_subgroup_size}, {"max", d.max_subgroup_size},
+                   {"size_control", d.subgroup_size_control}, {"compute", d.subgroup_in_compute},
+                   {"arithmetic", (d.subgroup_ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT) != 0},
+                   {"shuffle", (d.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT) != 0}};
+  j["shader_float16"] = d.shader_float16;
+  j["storage_buffer_16bit"] = d.storage_buffer_16bit;
+  j["shader_int64"] = d.shader_int64;
+  nlohmann::ordered_json shapes = nlohmann::ordered_json::array();
+  for (const auto& s : d.cooperative_matrix_shapes)
+    shapes.push_back({{"m", s.m}, {"n", s.n}, {"k", s.k}, {"a", s.a}, {"b", s.b}, {"c", s.c}, {"result", s.result},
+                      {"scope", s.scope}, {"saturating", s.saturating}, {"api", s.api}});
+  j["cooperative_matrix"] = {{"nv", d.nv_cooperative_matrix}, {"khr", d.khr_cooperative_matrix}, {"shapes", shapes}};
+  j["timestamp_period_ns"] = d.timestamp_period_ns;
+  try {
+    for (const auto& [key, value] : vk::resolve_kernel_policy(d, overrides).fields()) j["kernels"][key] = value;
+  } catch (const vk::KernelPolicyError& e) {
+    j["kernels"] = nullptr;
+    j["kernels_error"] = e.what();
+  }
+  for (const auto& [key, values] : vk::kernel_override_values())
+    for (const auto& value : values) {
+      try {
+        vk::resolve_kernel_policy(d, overrides.then(vk::parse_kernel_overrides(key + "=" + value)));
+        j["kernel_choices"][key][value] = "ok";
+      } catch (const vk::KernelPolicyError& e) {
+        j["kernel_choices"][key][value] = e.what();
+      }
+    }
+  return j;
+}
+
 int run_devices(int argc, char** argv) {
   ArgParser parser("longstream devices", "List every Vulkan device with its type, driver, memory and limits.");
   parser.option("--device", "D", "mark the device an index or name substring selects (default: $LONGSTREAM_DEVICE or the best)")
-      .option("--kernels", "KEY=VALUE,...", "show the policy with these overrides: " + vk::kernel_override_help());
+      .option("--kernels", "KEY=VALUE,...", "show the policy with these overrides: " + vk::kernel_override_help())
+      .flag("--json", "print the devices as JSON, with every kernel choice each can run (for scripts)");
   ParsedArgs args = parser.parse(argc, argv);
   vk::KernelOverrides overrides;
   try {
@@ -33,6 +86,14 @@ int run_devices(int argc, char** argv) {
   if (selector.empty())
     if (const char* env = std::getenv("LONGSTREAM_DEVICE")) selector = env;
   const auto& chosen = vk::choose_device(devices, selector);
+  if (args.has("--json")) {
+    nlohmann::ordered_json out;
+    out["selected"] = chosen.index;
+    out["devices"] = nlohmann::ordered_json::array();
+    for (const auto& d : devices) out["devices"].push_back(device_json(d, overrides));
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
   for (const auto& d : devices) {
     std::string policy;
     try {

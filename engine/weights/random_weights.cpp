@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "engine/version.hpp"
+#include "numeric/float16.hpp"
+
 namespace longstream::weights {
 
 namespace {
@@ -119,6 +122,37 @@ std::vector<float> RandomWeights::generate(const std::string& name) const {
   std::vector<float> out(static_cast<size_t>(w.numel()));
   fill(w, out);
   return out;
+}
+
+RandomWeightsFile write_random_weights(const ModelConfig& config, uint64_t seed, DType dtype, const std::string& path,
+                                       bool overwrite) {
+  if (dtype != DType::F32 && dtype != DType::F16)
+    throw std::invalid_argument("random weights: the file dtype must be F32 or F16");
+  const RandomWeights random(config, seed);
+  SafetensorsWriter writer;
+  RandomWeightsFile report;
+  for (const WeightSpec& w : random.manifest()) {
+    writer.add_deferred(w.name, dtype, w.shape, [&random, &w, dtype](uint8_t* dst, size_t nbytes) {
+      const size_t n = static_cast<size_t>(w.numel());
+      if (dtype == DType::F32) {  // generated in place: one buffer, the writer's
+        if (nbytes != n * sizeof(float)) throw std::logic_error("random weights: buffer size mismatch");
+        random.fill(w, std::span<float>(reinterpret_cast<float*>(dst), n));
+        return;
+      }
+      std::vector<float> values(n);
+      random.fill(w, values);
+      auto* out = reinterpret_cast<uint16_t*>(dst);
+      for (size_t i = 0; i < n; ++i) out[i] = numeric::float_to_half(values[i]);
+    });
+    report.tensors++;
+    report.parameters += w.numel();
+  }
+  writer.set_metadata("config", config.to_json());
+  writer.set_metadata("generator", std::string("longstream convert --random-weights ") + version());
+  writer.set_metadata("random_weights_seed", std::to_string(seed));
+  report.bytes = writer.data_bytes();
+  writer.write(path, overwrite);
+  return report;
 }
 
 }  // namespace longstream::weights

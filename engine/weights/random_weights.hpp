@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "engine/weights/model_config.hpp"
+#include "engine/weights/safetensors.hpp"
 #include "engine/weights/weight_manifest.hpp"
 
 namespace longstream::weights {
@@ -38,5 +39,21 @@ class RandomWeights {
   std::vector<WeightSpec> manifest_;
   uint64_t seed_;
 };
+
+struct RandomWeightsFile {
+  size_t tensors = 0;
+  int64_t parameters = 0;
+  uint64_t bytes = 0;  // data block
+};
+
+// Writes the random weights of `config` and `seed` as a weight file: every tensor of the
+// manifest (read by inference or not, as the official state dict has them) under its
+// official name, F32 or F16, and the config in the `config` metadata, so
+// `--model FILE` gives the same network as `--random-weights` (bit for bit with F32) and
+// the official code can load it. Tensors are generated one at a time while the file is
+// written, so the released model (4.4 GiB in F32) is never held in memory. Refuses to
+// replace an existing file unless `overwrite`; a failed write leaves nothing behind.
+RandomWeightsFile write_random_weights(const ModelConfig& config, uint64_t seed, DType dtype, const std::string& path,
+                                       bool overwrite);
 
 }  // namespace longstream::weights

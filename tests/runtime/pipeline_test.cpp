@@ -6,6 +6,7 @@
 #include "runtime/pipeline.hpp"
 #include "runtime/shader_table.hpp"
 #include "tests/support/device_fixture.hpp"
+#include "tests/support/temp_root.hpp"
 
 namespace longstream::vk {
 namespace {
@@ -44,7 +45,7 @@ TEST_F(DeviceTest, AKeyWithTheWrongNumberOfConstantsIsRefused) {
 }
 
 TEST_F(DeviceTest, PipelineCacheIsPersistedUnderXdgCacheHome) {
-  auto dir = std::filesystem::path(LONGSTREAM_BINARY_DIR) / "test_tmp" / "xdg_cache";
+  auto dir = longstream::testing::test_tmp_root() / "xdg_cache";
   std::filesystem::remove_all(dir);
   const char* old = std::getenv("XDG_CACHE_HOME");
   std::string saved = old ? old : "";

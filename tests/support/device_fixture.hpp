@@ -1,11 +1,12 @@
 #pragma once
 // One Vulkan context per test process (device creation is slow on lavapipe), with the
-// validation layer always on. Every test fails if any validation message appeared
-// while it ran.
+// validation layer on. Every test fails if any validation message appeared while it ran.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "runtime/context.hpp"
@@ -13,10 +14,17 @@
 
 namespace longstream::testing {
 
+// Validation is on unless LONGSTREAM_VALIDATION=0 (for the device check on a host whose
+// layer cannot load, benchmarks/device/check.sh, which then says so in its summary).
+inline bool test_validation() {
+  const char* v = std::getenv("LONGSTREAM_VALIDATION");
+  return !(v && std::string(v) == "0");
+}
+
 inline vk::Context& shared_context() {
   static std::unique_ptr<vk::Context> ctx = [] {
     vk::DeviceOptions options;
-    options.validation = true;
+    options.validation = test_validation();
     return std::make_unique<vk::Context>(options);
   }();
   return *ctx;

@@ -1,5 +1,7 @@
 #include "tests/support/golden.hpp"
 
+#include "tests/support/temp_root.hpp"
+
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -46,7 +48,7 @@ std::string temp_dir(const std::string& label) {
   else name += "_pid" + std::to_string(::getpid());
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  std::filesystem::path p = std::filesystem::path(LONGSTREAM_BINARY_DIR) / "test_tmp" / name;
+  std::filesystem::path p = test_tmp_root() / name;
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();

@@ -14,7 +14,7 @@ std::string golden_path(const std::string& relative);
 // Opened once per process and cached.
 const weights::SafetensorsFile& golden_file(const std::string& relative);
 // A fresh, empty temporary directory for this test (removed at process exit is not
-// guaranteed; it lives under the build tree's test_tmp/).
+// guaranteed; it lives under the build tree's test_tmp/, or $LONGSTREAM_TEST_TMP).
 std::string temp_dir(const std::string& label);
 
 }  // namespace longstream::testing
