@@ -17,6 +17,17 @@ option(LONGSTREAM_BUILD_CLI "Build the longstream CLI" ON)
 # packs such a build for bare GPU hosts (docs/performance.md, "Device check").
 option(LONGSTREAM_WITH_OPENCV "Build the image commands (run, eval, example), the bench's --plot and cli_tests with OpenCV" ON)
 option(LONGSTREAM_BUILD_BENCHMARKS "Build the benchmark harness" ON)
+# The device bundle's hosts may have another libstdc++ than the build machine (Debian 12's
+# needs glibc 2.36); linked in (with cmake/glibc_compat.cpp), the executables need only
+# glibc >= 2.34 and the host's libgcc_s. On by default in an OpenCV-free build, the one
+# benchmarks/device/bundle.sh packs.
+if(LONGSTREAM_WITH_OPENCV)
+  set(longstream_static_cxx_default OFF)
+else()
+  set(longstream_static_cxx_default ON)
+endif()
+option(LONGSTREAM_STATIC_LIBSTDCXX "Link libstdc++ and libgcc statically into the executables"
+       ${longstream_static_cxx_default})
 option(LONGSTREAM_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(LONGSTREAM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 set(LONGSTREAM_GOLDEN_DIR "${CMAKE_SOURCE_DIR}/../shared/golden" CACHE PATH
@@ -25,6 +36,21 @@ set(LONGSTREAM_GOLDEN_DIR "${CMAKE_SOURCE_DIR}/../shared/golden" CACHE PATH
 if(LONGSTREAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(LONGSTREAM_STATIC_LIBSTDCXX)
+  # Compiled at configure time so that every link line can name it (an object file is
+  # always linked, wherever it stands on the line).
+  set(longstream_glibc_compat "${CMAKE_BINARY_DIR}/glibc_compat.o")
+  execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -O2 -fPIC -c "${CMAKE_SOURCE_DIR}/cmake/glibc_compat.cpp"
+                          -o "${longstream_glibc_compat}"
+                  RESULT_VARIABLE longstream_glibc_compat_result)
+  if(NOT longstream_glibc_compat_result EQUAL 0)
+    message(FATAL_ERROR "cannot compile cmake/glibc_compat.cpp for LONGSTREAM_STATIC_LIBSTDCXX")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/cmake/glibc_compat.cpp")
+  # --gc-sections drops the unused parts of the static libstdc++ (about a fifth of each executable).
+  add_link_options(-static-libstdc++ -Wl,--gc-sections "${longstream_glibc_compat}")
 endif()
 
 # Warnings as errors on project code only (applied per target).

@@ -37,6 +37,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import traceback
 import types
 from functools import partial
 
@@ -624,7 +625,16 @@ def main():
     if args.bench and not os.path.isfile(args.bench):
         fail(f"--bench {args.bench}: no such file (build the longstream-bench target)")
     if device.type != "cuda" and "tf32" in args.precisions:
-        fail("--precision tf32: TF32 exists on CUDA devices only (this run is on the CPU)")
+        if args.precisions == ["tf32"]:
+            fail("--precision tf32: TF32 exists on CUDA devices only (this run is on the CPU)")
+        args.precisions = [p for p in args.precisions if p != "tf32"]
+        print("note: --precision tf32 skipped: TF32 exists on CUDA devices only (this run is on the CPU)", file=sys.stderr)
+    if device.type != "cuda" and torch_version(torch) < (2, 0) and "bf16" in args.precisions and len(args.precisions) > 1:
+        # CPU autocast of PyTorch 1.x leaves layer_norm out of its float32 list, and the official
+        # q/k norms then see bfloat16 inputs with float32 weights.
+        args.precisions = [p for p in args.precisions if p != "bf16"]
+        print(f"note: --precision bf16 skipped: CPU autocast of PyTorch {torch.__version__} cannot run the official "
+              f"model (layer_norm is not autocast on the CPU before 2.0)", file=sys.stderr)
 
     tensors, metadata = read_safetensors(np, args.weights)
     cfg = dict(RELEASED)
@@ -700,7 +710,8 @@ def main():
                                          "frame_ms": frame_ms, "device": official_device_name(torch, device, precision)}
                     except Exception as e:  # noqa: BLE001  (one failing configuration must not stop the others)
                         r["frames"], r["time_limited"] = 0, False
-                        r["official"] = {"error": f"{type(e).__name__}: {e}",
+                        where = traceback.extract_tb(e.__traceback__)[-1]
+                        r["official"] = {"error": f"{type(e).__name__}: {e} (at {where.filename}:{where.lineno})",
                                          "device": official_device_name(torch, device, precision)}
                     r["engine"] = engine
                     r["ratios"] = {label: {"fps": ratio(e["fps"], r["official"].get("fps")),

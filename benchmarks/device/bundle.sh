@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Packs an OpenCV-free build (-DLONGSTREAM_WITH_OPENCV=OFF) into one folder that runs on a
-# bare x86-64 Linux host with only a GPU driver: the executables, every shared library
-# they need beyond a base glibc system (the Vulkan loader, libstdc++, libgcc_s) in lib/,
-# found through RPATH $ORIGIN/lib, the Khronos validation layer (gzip-compressed;
-# check.sh unpacks it), the golden files the device tests and `verify` read, and the
-# device check scripts. See docs/performance.md, "Device check".
+# bare x86-64 Linux host with only a GPU driver: the executables (libstdc++ linked in,
+# LONGSTREAM_STATIC_LIBSTDCXX), every shared library they need beyond a base glibc
+# system (the Vulkan loader) in lib/, found through RPATH $ORIGIN/lib, the Khronos
+# validation layer (gzip-compressed; check.sh unpacks it), the golden files the device
+# tests and `verify` read, and the device check scripts. See docs/performance.md,
+# "Device check".
 #
 #   benchmarks/device/bundle.sh --build build-bundle --output out/device-bundle
 #
@@ -83,10 +84,11 @@ if top="$(git -C "$OUTPUT" rev-parse --show-toplevel 2>/dev/null)"; then
 fi
 mkdir -p "$OUTPUT/lib" "$OUTPUT/golden"
 
-# Libraries every glibc system has; everything else the executables load is bundled.
+# Libraries every glibc system has (libgcc_s too: glibc itself loads it to unwind threads);
+# everything else the executables load is bundled.
 is_base_library() {
   case "$1" in
-    linux-vdso.so.*|ld-linux*.so.*|libc.so.*|libm.so.*|libdl.so.*|libpthread.so.*|librt.so.*|libresolv.so.*|libutil.so.*|libmvec.so.*) return 0 ;;
+    linux-vdso.so.*|ld-linux*.so.*|libc.so.*|libm.so.*|libdl.so.*|libpthread.so.*|librt.so.*|libresolv.so.*|libutil.so.*|libmvec.so.*|libgcc_s.so.1) return 0 ;;
     *) return 1 ;;
   esac
 }
@@ -114,6 +116,10 @@ for entry in "${EXECUTABLES[@]}"; do
   name="${entry%%:*}"
   src="$BUILD/${entry#*:}"
   if ldd "$src" | grep -qi opencv; then die "$src links OpenCV; rebuild it with -DLONGSTREAM_WITH_OPENCV=OFF"; fi
+  if ldd "$src" | grep -q 'libstdc++'; then
+    echo "bundle.sh: warning: $src links libstdc++ dynamically: the bundle then carries the build machine's," \
+         "which needs its glibc on the host (-DLONGSTREAM_STATIC_LIBSTDCXX=ON avoids that)" >&2
+  fi
   cp "$src" "$OUTPUT/$name"
   strip --strip-unneeded "$OUTPUT/$name"
   patchelf --set-rpath '$ORIGIN/lib' "$OUTPUT/$name"
@@ -121,9 +127,10 @@ for entry in "${EXECUTABLES[@]}"; do
 done
 [ -e "$OUTPUT/lib/libvulkan.so.1" ] || die "the executables do not link libvulkan.so.1 (unexpected)"
 
-# The validation layer, compressed (22 MB as a .so, ~6.5 MB gzipped): check.sh unpacks it
-# into its output folder and points VK_LAYER_PATH there. Its own dependencies
-# (libstdc++, libgcc_s) are the bundle's, already loaded by the executables.
+# The validation layer, compressed (22 MB as a .so, 6.4 MiB gzipped): check.sh unpacks it
+# into its output folder and points VK_LAYER_PATH there. It is a C++ library and takes
+# libstdc++ (GLIBCXX_3.4.30, GCC 12) from the host; where that fails to load, check.sh runs
+# the device tests without it and says so.
 LAYER_NOTE="not bundled (--no-layer)"
 if [ "$LAYER" = 1 ]; then
   manifest=""
@@ -147,7 +154,6 @@ m = json.load(open(sys.argv[1]))
 m["layer"]["library_path"] = "./libVkLayer_khronos_validation.so"  # next to the manifest once unpacked
 json.dump(m, open(sys.argv[2], "w"), indent=2)
 PY
-  copy_dependencies "$layer_so"
   LAYER_NOTE="$(basename "$layer_so") from $layer_so, gzip -9"
 fi
 
@@ -205,7 +211,10 @@ def origin(rel):
     except OSError:
         return None
 total = sum(files.values())
-manifest = {"source_commit": commit, "build": build, "glibc_needed": glibc, "validation_layer": layer_note,
+manifest = {"source_commit": commit, "build": build, "glibc_needed": glibc,
+            "host_needs": f"x86-64 Linux, glibc >= {glibc}, libgcc_s.so.1, a Vulkan ICD of the GPU driver; "
+                          "the validation layer also needs libstdc++.so.6 with GLIBCXX_3.4.30 (GCC 12)",
+            "validation_layer": layer_note,
             "total_bytes": total, "total_mib": round(total / 2**20, 2), "max_mib": max_mib,
             "groups_mib": {k: round(v / 2**20, 2) for k, v in sorted(groups.items())},
             "files": {}}

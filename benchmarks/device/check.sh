@@ -129,7 +129,10 @@ if [ -n "$glibc_host" ] && [ -n "$glibc_needed" ] &&
 fi
 # The Vulkan loader finds ICD manifests in these folders (or VK_DRIVER_FILES / VK_ICD_FILENAMES).
 ICD_DIRS=(/usr/share/vulkan/icd.d /etc/vulkan/icd.d /usr/local/share/vulkan/icd.d /usr/local/etc/vulkan/icd.d)
-for d in ${XDG_DATA_DIRS//:/ } ${XDG_CONFIG_DIRS//:/ }; do ICD_DIRS+=("$d/vulkan/icd.d"); done
+xdg_data="${XDG_DATA_DIRS:-/usr/local/share:/usr/share}" xdg_config="${XDG_CONFIG_DIRS:-/etc/xdg}"
+for d in ${xdg_data//:/ } ${xdg_config//:/ }; do
+  case " ${ICD_DIRS[*]} " in *" $d/vulkan/icd.d "*) ;; *) ICD_DIRS+=("$d/vulkan/icd.d") ;; esac
+done
 icds=()
 if [ -n "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}" ]; then
   IFS=: read -r -a icds <<< "${VK_DRIVER_FILES:-$VK_ICD_FILENAMES}"

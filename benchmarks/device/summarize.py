@@ -152,7 +152,7 @@ def bench(out):
                          "weights_load_s": j["weights"].get("load_s"),
                          "peak_device_mib": r.get("peak_device_memory_bytes", 0) / 2**20,
                          "dispatches_per_frame": sum(o.get("dispatches_per_frame", 0) for o in ops),
-                         "top_ops": [{"op": o["label"], "share": o["share"], "ms_per_frame": o["ms_per_frame"]}
+                         "top_ops": [{"op": o["op"], "share": o["share"], "ms_per_frame": o["ms_per_frame"]}
                                      for o in ops[:5]],
                          "kernels": j.get("kernels"), "device": j.get("device"), "file": os.path.relpath(path, out)})
     order = {"stream-causal": 0, "stream-window": 1, "batch": 2}

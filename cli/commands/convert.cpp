@@ -26,9 +26,9 @@ int run_convert(int argc, char** argv) {
   p.flag("--random-weights", "write deterministic random weights instead of converting a checkpoint");
   p.option("--output", "FILE.safetensors", "weight file to write", true);
   p.option("--dtype", "f32|f16", "dtype of the stored weights", false, "f32");
-  p.option("--config", "FILE.json | released|tiny|FILE.json",
-           "with --checkpoint: model config to embed instead of the released one; with --random-weights: the "
-           "architecture (released, tiny or a config file)",
+  p.option("--config", "released|tiny|FILE.json",
+           "with --checkpoint: a model config file to embed instead of the released config; with --random-weights: "
+           "the architecture (released, tiny or a config file)",
            false, "released");
   p.option("--seed", "N", "seed for --random-weights", false, std::to_string(weights::RandomWeights::kDefaultSeed));
   p.flag("--force", "replace an existing output file");
@@ -64,7 +64,7 @@ int run_convert(int argc, char** argv) {
   convert::ConvertOptions opt;
   opt.checkpoint = a.get("--checkpoint");
   opt.output = a.get("--output");
-  opt.config_path = a.get("--config");
+  opt.config_path = a.get("--config") == "released" ? "" : a.get("--config");  // "" embeds the released config
   opt.overwrite = a.has("--force");
   opt.dtype = out_dtype;
 
@@ -73,7 +73,7 @@ int run_convert(int argc, char** argv) {
   return 0;
 }
 
-const CommandRegistration kRegistration("convert", "convert the official PyTorch checkpoint to safetensors",
+const CommandRegistration kRegistration("convert", "convert the official PyTorch checkpoint (or write random weights) to safetensors",
                                         run_convert);
 
 }  // namespace

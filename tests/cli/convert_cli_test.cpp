@@ -118,13 +118,15 @@ TEST(ConvertCli, UsageErrors) {
   const std::string dir = temp_dir("cli_convert_usage");
   RunResult r = convert("--output " + dir + "/x.safetensors", dir);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("missing required option --checkpoint"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give exactly one of --checkpoint FILE.pt and --random-weights"), std::string::npos) << r.err;
   r = convert(fixture_args("tiny_bare.pt", dir + "/x.safetensors") + " --dtype bf16", dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--dtype must be f32 or f16, got 'bf16'"), std::string::npos) << r.err;
   r = convert("--help", dir);
   EXPECT_EQ(r.code, 0);
-  EXPECT_NE(r.out.find("usage: longstream convert --checkpoint FILE.pt --output FILE.safetensors"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("usage: longstream convert [--checkpoint FILE.pt] [--random-weights] --output FILE.safetensors"),
+            std::string::npos)
+      << r.out;
 }
 
 }  // namespace

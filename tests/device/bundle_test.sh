@@ -29,13 +29,17 @@ for exe in longstream longstream-bench longstream-op-perf runtime_tests op_tests
   out="$(LD_LIBRARY_PATH="$BUNDLE/lib" ldd "$BUNDLE/$exe")"
   if grep -q "not found" <<< "$out"; then fail "$exe: $(grep 'not found' <<< "$out")"; fi
   if grep -qi opencv <<< "$out"; then fail "$exe links OpenCV"; fi
-  for lib in libvulkan.so.1 libstdc++.so.6; do
-    grep -q "$lib => $BUNDLE/lib/$lib" <<< "$out" || fail "$exe does not take $lib from the bundle: $out"
-  done
+  grep -q "libvulkan.so.1 => $BUNDLE/lib/libvulkan.so.1" <<< "$out" || fail "$exe does not take the loader from the bundle: $out"
+  if grep -q "libstdc++" <<< "$out"; then fail "$exe links libstdc++ dynamically (LONGSTREAM_STATIC_LIBSTDCXX)"; fi
   readelf -d "$BUNDLE/$exe" | grep -q 'R.*PATH.*\[\$ORIGIN/lib\]' || fail "$exe has no \$ORIGIN/lib run path"
 done
-python3 -c 'import json, sys; m = json.load(open(sys.argv[1])); assert m["total_bytes"] > 0 and m["glibc_needed"]' \
-  "$BUNDLE/MANIFEST.json" || fail "MANIFEST.json"
+# Built on Debian 12 (glibc 2.36), the bundle must still start on glibc 2.34 (e.g. Ubuntu 22.04 has 2.35).
+python3 - "$BUNDLE/MANIFEST.json" <<'PY' || fail "MANIFEST.json"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["total_bytes"] > 0, m
+assert tuple(int(x) for x in m["glibc_needed"].split(".")) <= (2, 34), "needs glibc " + m["glibc_needed"]
+PY
 
 echo "== longstream from the bundle"
 export LD_LIBRARY_PATH="$BUNDLE/lib"
@@ -56,7 +60,7 @@ echo "== check.sh --device llvmpipe --quick"
 set +e
 bash "$BUNDLE/check.sh" --bundle "$BUNDLE" --output "$WORK/check" --device llvmpipe --quick --config tiny \
   --sizes 56x70 --frames 4 --budget-scale 4 \
-  --test-filter '*Pointwise*:*LayerNorm*:*Softmax*:GraphTest.*' 2>&1 | tee "$WORK/check.log"
+  --test-filter 'Shapes/ElementwiseTest.*:Shapes/LayerNormTest.*:Shapes/UpsampleTest.*' 2>&1 | tee "$WORK/check.log"
 rc=${PIPESTATUS[0]}
 set -e
 [ -f "$WORK/check/summary.md" ] || fail "no summary.md"

@@ -28,8 +28,11 @@ TEST(WeightsRandomFile, HoldsEveryTensorOfTheGeneratorBitForBit) {
   ASSERT_TRUE(file.metadata().count("config"));
   EXPECT_EQ(ModelConfig::parse(file.metadata().at("config")).to_json(), tiny.to_json());
   EXPECT_EQ(file.metadata().at("random_weights_seed"), "7");
-  const WeightSet set = WeightSet::bind(file);  // strict: every tensor inference reads, right shapes
-  EXPECT_TRUE(set.warning().empty()) << set.warning();
+  // Strict: every tensor inference reads, right shapes; the never-read ones are there as in
+  // the official state dict (and named by the warning), nothing unknown.
+  const WeightSet set = WeightSet::bind(file);
+  EXPECT_NE(set.warning().find("never read by inference"), std::string::npos) << set.warning();
+  EXPECT_EQ(set.warning().find("unknown"), std::string::npos) << set.warning();
   for (const WeightSpec& w : random.manifest()) {  // also the ones inference never reads
     ASSERT_TRUE(file.has(w.name)) << w.name;
     EXPECT_EQ(file.tensor(w.name).dtype, DType::F32) << w.name;
