@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 
 #include "benchmarks/cost_plot.hpp"
 #include "benchmarks/frame_stats.hpp"
@@ -309,7 +310,11 @@ int bench_main(int argc, char** argv) {
       j["csv"] = path;
     }
     out["runs"].push_back(j);
-    if (a.has("--json")) std::ofstream(a.get("--json")) << out.dump(2) << "\n";
+    if (a.has("--json")) {  // whole or not at all, even if the process is stopped while writing
+      const std::string path = a.get("--json"), tmp = path + ".tmp";
+      std::ofstream(tmp) << out.dump(2) << "\n";
+      if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+    }
   }
   if (a.has("--plot")) {
     std::vector<CostCurve> curves;

@@ -617,6 +617,21 @@ def print_run(r):
             print(c["log"])
 
 
+def write_json(args, torch, device, load_s, runs):
+    if not args.json:
+        return
+    with open(args.json + ".tmp", "w") as f:
+        json.dump({"torch": {"version": torch.__version__, "device": str(device),
+                             "device_name": torch.cuda.get_device_name(device) if device.type == "cuda" else "CPU",
+                             "cuda": torch.version.cuda, "threads": torch.get_num_threads()},
+                   "weights": args.weights, "official_load_s": load_s, "frames": args.frames,
+                   "runs": [dict(r, check=None if r["check"] is None else
+                                 {k: r["check"][k] for k in ("official_outputs_finite", "verify_exit_code", "passed",
+                                                              "rows")}) for r in runs]},
+                  f, indent=2)
+    os.replace(args.json + ".tmp", args.json)
+
+
 def main():
     args = parse_args()
     check_official_checkout(args.official)
@@ -731,17 +746,9 @@ def main():
                         torch.cuda.empty_cache()
                     print_run(r)
                     runs.append(r)
+                    write_json(args, torch, device, load_s, runs)  # after every run: an interruption keeps them
 
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"torch": {"version": torch.__version__, "device": str(device),
-                                 "device_name": torch.cuda.get_device_name(device) if device.type == "cuda" else "CPU",
-                                 "cuda": torch.version.cuda, "threads": torch.get_num_threads()},
-                       "weights": args.weights, "official_load_s": load_s, "frames": args.frames,
-                       "runs": [dict(r, check=None if r["check"] is None else
-                                     {k: r["check"][k] for k in ("official_outputs_finite", "verify_exit_code", "passed",
-                                                                  "rows")}) for r in runs]},
-                      f, indent=2)
+    write_json(args, torch, device, load_s, runs)
     if any("error" in r["official"] for r in runs):
         fail("some official runs failed (see above)")
     if failed_checks:

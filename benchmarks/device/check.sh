@@ -31,6 +31,8 @@
 #   --budget-scale F      multiply every time budget by F (slow devices, e.g. lavapipe in CI)
 #   --work DIR            scratch folder for the official side's weight file (default: OUTPUT/work,
 #                         removed at the end)
+#   --cache DIR           pipeline cache ($XDG_CACHE_HOME) to reuse between tries (default: OUTPUT/cache,
+#                         removed at the end)
 set -uo pipefail
 
 usage() {
@@ -40,7 +42,7 @@ usage() {
 
 HERE="$(cd "$(dirname "$0")" && pwd)"
 BUNDLE="" OUTPUT="" QUICK=0 DEVICE="" OFFICIAL="" PYTHON="python3" CONFIG="released" SIZES="" FRAMES=""
-STRIDE=4 REFRESH=3 WINDOW=8 STEPS="" TEST_FILTER="" SCALE=1 WORK=""
+STRIDE=4 REFRESH=3 WINDOW=8 STEPS="" TEST_FILTER="" SCALE=1 WORK="" CACHE=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --bundle) BUNDLE="${2:?}"; shift 2 ;;
@@ -59,6 +61,7 @@ while [ $# -gt 0 ]; do
     --test-filter) TEST_FILTER="${2:?}"; shift 2 ;;
     --budget-scale) SCALE="${2:?}"; shift 2 ;;
     --work) WORK="${2:?}"; shift 2 ;;
+    --cache) CACHE="${2:?}"; shift 2 ;;
     -h|--help) usage ;;
     *) echo "check.sh: unknown option '$1'" >&2; usage ;;
   esac
@@ -70,6 +73,9 @@ BUNDLE="$(cd "$BUNDLE" && pwd)"
 mkdir -p "$OUTPUT" || exit 2
 OUTPUT="$(cd "$OUTPUT" && pwd)"
 [ -n "$WORK" ] || WORK="$OUTPUT/work"
+KEEP_CACHE=1
+[ -n "$CACHE" ] || { CACHE="$OUTPUT/cache"; KEEP_CACHE=0; }
+mkdir -p "$CACHE" && CACHE="$(cd "$CACHE" && pwd)"
 case "$SCALE" in ''|*[!0-9.]*) echo "check.sh: --budget-scale must be a number" >&2; exit 2 ;; esac
 if [ -z "$STEPS" ]; then
   if [ "$QUICK" = 1 ]; then STEPS="devices,tests,verify,bench"; else STEPS="devices,tests,verify,bench,official"; fi
@@ -81,7 +87,7 @@ else
   : "${SIZES:=154x518,392x518}" "${FRAMES:=16}"
 fi
 has_step() { case ",$STEPS," in *",$1,"*) return 0 ;; *) return 1 ;; esac; }
-mkdir -p "$OUTPUT/logs" "$OUTPUT/tmp" "$OUTPUT/cache"
+mkdir -p "$OUTPUT/logs" "$OUTPUT/tmp"
 : > "$OUTPUT/steps.tsv"
 T0=$SECONDS
 
@@ -105,6 +111,9 @@ run_timed() {
   [ "$limit" -ge 1 ] 2>/dev/null || limit=1
   echo "\$ $*" >> "$log"
   timeout --kill-after=5 "$limit" "$@" >> "$log" 2>&1
+  local rc=$?
+  if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then echo "TIMEOUT: stopped by check.sh after ${limit} s" >> "$log"; fi
+  return $rc
 }
 remaining() { local r=$(( $1 - SECONDS )); [ $r -gt 0 ] && echo $r || echo 0; }
 DEVICE_ARGS=()
@@ -185,7 +194,7 @@ if [ -f "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" ]; then
     HOST_NOTES+=("the bundled validation layer does not load here; device tests ran without validation")
   fi
 fi
-export LONGSTREAM_GOLDEN_DIR="$BUNDLE/golden" LONGSTREAM_TEST_TMP="$OUTPUT/tmp" XDG_CACHE_HOME="$OUTPUT/cache"
+export LONGSTREAM_GOLDEN_DIR="$BUNDLE/golden" LONGSTREAM_TEST_TMP="$OUTPUT/tmp" XDG_CACHE_HOME="$CACHE"
 [ -n "$DEVICE" ] && export LONGSTREAM_DEVICE="$DEVICE"
 {
   echo "validation layer: $LAYER_STATUS"
@@ -392,7 +401,8 @@ if has_step op-perf; then
 fi
 
 # --- 6. summary -----------------------------------------------------------------------------
-rm -rf "$OUTPUT/tmp"
+rm -rf "$OUTPUT/tmp" "$OUTPUT/vulkan-layer"
+[ "$KEEP_CACHE" = 1 ] || rm -rf "$CACHE"
 printf '%s\n' "quick=$QUICK" "device=$DEVICE" "config=$CONFIG" "sizes=$SIZES" "frames=$FRAMES" \
   "settings=keyframe_stride $STRIDE, refresh $REFRESH, window $WINDOW" "budget_scale=$SCALE" \
   "validation=$LAYER_STATUS" "official=$OFFICIAL" "wall_s=$(( SECONDS - T0 ))" \

@@ -106,17 +106,18 @@ def tests(out):
 
 def verify(out):
     runs = []
-    for path in sorted(glob.glob(os.path.join(out, "verify", "*.txt"))):
+    for path in sorted(glob.glob(os.path.join(out, "verify", "*.txt")), key=os.path.getmtime):  # in run order
         with open(path, errors="replace") as f:
             text = f.read()
         lines = [x for x in text.splitlines() if x.strip()]
-        verdict = next((x.split()[0] for x in reversed(lines) if re.match(r"^(PASS|FAIL|OUTSIDE)\b", x)), None)
-        worst = 0.0
+        verdict = next((x.split()[0].rstrip(":") for x in reversed(lines)
+                        if re.match(r"^(PASS|FAIL|OUTSIDE|TIMEOUT)\b", x)), None)
+        worst = None
         for x in lines:
             m = re.match(r"^\S+/\S+\s+(\S+)\s+(\S+)\s+(ok|FAIL|above)$", x)
             if m:
                 try:
-                    worst = max(worst, float(m.group(1)))
+                    worst = max(worst or 0.0, float(m.group(1)))
                 except ValueError:
                     pass
         runs.append({"kernels": os.path.basename(path)[:-4], "result": verdict or "ERROR", "max_abs_err": worst,
@@ -231,7 +232,8 @@ def main():
         md.append("| verify (kernels) | result | largest abs error |")
         md.append("|---|---|---|")
         for v in s["verify"]:
-            md.append(f"| {v['kernels']} | {v['result']} | {v['max_abs_err']:.3g} |")
+            err = "–" if v["max_abs_err"] is None else f"{v['max_abs_err']:.3g}"
+            md.append(f"| {v['kernels']} | {v['result']} | {err} |")
     if s["bench"]:
         md.append("")
         md.append("| size | mode | dtype | frames | FPS | FPS 1.. | p50 ms | first frame ms | peak MiB | dispatches | top ops |")
