@@ -76,11 +76,13 @@ if [ -e "$OUTPUT" ] && [ -n "$(ls -A "$OUTPUT" 2>/dev/null)" ]; then
   [ -f "$OUTPUT/MANIFEST.json" ] || die "--output $OUTPUT does not look like a bundle; refusing to delete it"
   rm -rf "$OUTPUT"
 fi
+created=0
+[ -d "$OUTPUT" ] || created=1
 mkdir -p "$OUTPUT"
 OUTPUT="$(cd "$OUTPUT" && pwd)"
-if top="$(git -C "$OUTPUT" rev-parse --show-toplevel 2>/dev/null)"; then
-  git -C "$top" check-ignore -q "$OUTPUT" ||
-    die "--output $OUTPUT is inside the git worktree $top and not ignored by git; use an ignored folder (e.g. out/...)"
+if top="$(git -C "$OUTPUT" rev-parse --show-toplevel 2>/dev/null)" && ! git -C "$top" check-ignore -q "$OUTPUT"; then
+  [ "$created" = 1 ] && rmdir "$OUTPUT"
+  die "--output $OUTPUT is inside the git worktree $top and not ignored by git; use an ignored folder (e.g. out/...)"
 fi
 mkdir -p "$OUTPUT/lib" "$OUTPUT/golden"
 

@@ -189,9 +189,11 @@ if [ -f "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" ]; then
   if LONGSTREAM_VALIDATION=1 run_timed 30 "$OUTPUT/logs/layer_probe.log" "$BUNDLE/longstream" devices "${DEVICE_ARGS[@]}"; then
     VALIDATION=1
     LAYER_STATUS="on (bundled layer)"
-  else
+  elif run_timed 30 "$OUTPUT/logs/layer_probe.log" "$BUNDLE/longstream" devices "${DEVICE_ARGS[@]}"; then
     LAYER_STATUS="unusable here (logs/layer_probe.log): the device tests ran without it"
-    HOST_NOTES+=("the bundled validation layer does not load here; device tests ran without validation")
+    HOST_NOTES+=("the bundled validation layer does not load here (it needs the host's libstdc++ with GLIBCXX_3.4.30); device tests ran without validation")
+  else
+    LAYER_STATUS="not probed: longstream devices fails without it too (logs/layer_probe.log)"
   fi
 fi
 export LONGSTREAM_GOLDEN_DIR="$BUNDLE/golden" LONGSTREAM_TEST_TMP="$OUTPUT/tmp" XDG_CACHE_HOME="$CACHE"

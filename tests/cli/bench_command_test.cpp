@@ -67,6 +67,43 @@ TEST(BenchCommand, BatchModeProfilesAWholeChunk) {
   EXPECT_FALSE(run["ops"].empty());
 }
 
+// Size and mode lists run every combination on the weights loaded once (the device check's
+// bench step), each run with its own size and CSV; --time-limit stops a run after its third
+// frame once the time is spent, and says so.
+TEST(BenchCommand, SizeAndModeListsAndTimeLimit) {
+  const std::string dir = temp_dir("bench_lists");
+  auto r = run_bench("--model " + golden_path("tiny_weights.safetensors") +
+                         " --input-size 28x42,42x28 --frames 6 --mode stream-causal,batch --refresh 3 --keyframe-stride 2"
+                         " --profile-frames 1 --time-limit 0.000001 --quiet --json " + dir + "/bench.json --csv " + dir +
+                         "/bench.csv",
+                     dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("stopped by --time-limit"), std::string::npos) << r.out;
+  auto j = nlohmann::json::parse(read_text(dir + "/bench.json"));
+  ASSERT_EQ(j["runs"].size(), 4u);
+  const std::vector<std::pair<int, std::string>> expected = {
+      {28, "stream-causal"}, {28, "batch"}, {42, "stream-causal"}, {42, "batch"}};
+  for (size_t i = 0; i < 4; ++i) {
+    const auto& run = j["runs"][i];
+    EXPECT_EQ(run["size"]["height"], expected[i].first) << i;
+    EXPECT_EQ(run["mode"], expected[i].second) << i;
+    EXPECT_EQ(run["frames_requested"], 6);
+    EXPECT_EQ(run["csv"], dir + "/bench_" + std::to_string(i) + ".csv");
+    EXPECT_TRUE(std::ifstream(dir + "/bench_" + std::to_string(i) + ".csv").good()) << i;
+  }
+  // Both stop after frame 3 (batch: finish() runs the three frames pushed as a shorter chunk).
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(j["runs"][i]["frames"], 3) << i;
+    EXPECT_TRUE(j["runs"][i]["time_limited"]) << i;
+  }
+  EXPECT_EQ(j["size"]["height"], 28);  // the first run's, as before lists existed
+
+  auto cost = run_bench("--model " + golden_path("tiny_weights.safetensors") + " --mode cost,batch --input-size 28x42", dir);
+  EXPECT_EQ(cost.code, 2) << cost.out << cost.err;
+  auto limit = run_bench("--model " + golden_path("tiny_weights.safetensors") + " --time-limit soon", dir);
+  EXPECT_EQ(limit.code, 2) << limit.out << limit.err;
+}
+
 TEST(BenchCommand, BadOptionsAreUsageErrors) {
   const std::string dir = temp_dir("bench_bad");
   const std::string model = " --model " + golden_path("tiny_weights.safetensors") + " --input-size 28x42";
