@@ -44,7 +44,8 @@ for tool in ldd patchelf strip gzip python3; do
   command -v "$tool" >/dev/null || die "needs '$tool' (Debian: apt-get install patchelf binutils gzip python3)"
 done
 
-cache_value() { sed -n "s/^$1:[A-Z]*=//p" "$BUILD/CMakeCache.txt" | head -n1; }
+# (No "| head" or early-exiting readers under pipefail: the writer's SIGPIPE would fail the pipeline.)
+cache_value() { sed -n "s/^$1:[A-Z]*=//p" "$BUILD/CMakeCache.txt" | sed -n 1p; }
 if [ "$(cache_value LONGSTREAM_WITH_OPENCV)" != "OFF" ]; then
   die "$BUILD is configured with LONGSTREAM_WITH_OPENCV=$(cache_value LONGSTREAM_WITH_OPENCV); the bundle needs an" \
       "OpenCV-free build: cmake -S $SOURCE -B build-bundle -G Ninja -DCMAKE_BUILD_TYPE=Release" \
@@ -117,8 +118,9 @@ copy_dependencies() {  # ELF file: copies its non-base libraries (resolved by ld
 for entry in "${EXECUTABLES[@]}"; do
   name="${entry%%:*}"
   src="$BUILD/${entry#*:}"
-  if ldd "$src" | grep -qi opencv; then die "$src links OpenCV; rebuild it with -DLONGSTREAM_WITH_OPENCV=OFF"; fi
-  if ldd "$src" | grep -q 'libstdc++'; then
+  deps="$(ldd "$src")"
+  if grep -qi opencv <<< "$deps"; then die "$src links OpenCV; rebuild it with -DLONGSTREAM_WITH_OPENCV=OFF"; fi
+  if grep -q 'libstdc++' <<< "$deps"; then
     echo "bundle.sh: warning: $src links libstdc++ dynamically: the bundle then carries the build machine's," \
          "which needs its glibc on the host (-DLONGSTREAM_STATIC_LIBSTDCXX=ON avoids that)" >&2
   fi
@@ -144,7 +146,7 @@ if [ "$LAYER" = 1 ]; then
   case "$layer_so" in
     /*) ;;
     */*) layer_so="$(dirname "$manifest")/$layer_so" ;;
-    *) layer_so="$(ldconfig -p 2>/dev/null | awk -v n="$layer_so" '$1 == n {print $NF; exit}')"
+    *) layer_so="$(ldconfig -p 2>/dev/null | awk -v n="$layer_so" '$1 == n && !found {print $NF; found = 1}' || true)"
        [ -n "$layer_so" ] || layer_so="/usr/lib/x86_64-linux-gnu/libVkLayer_khronos_validation.so" ;;
   esac
   [ -f "$layer_so" ] || die "validation layer library $layer_so not found"
@@ -187,7 +189,7 @@ glibc_needed="$(for f in "${elf_files[@]}"; do objdump -T "$f" 2>/dev/null; done
   sed 's/GLIBC_//' | sort -V | tail -n1)"
 
 commit="$(git -C "$SOURCE" rev-parse --short HEAD 2>/dev/null || echo unknown)"
-dirty="$(git -C "$SOURCE" status --porcelain --untracked-files=no 2>/dev/null | head -c1)"
+dirty="$(git -C "$SOURCE" status --porcelain --untracked-files=no 2>/dev/null || true)"
 python3 - "$OUTPUT" "$MAX_MIB" "$commit${dirty:+ (with uncommitted changes)}" "$glibc_needed" "$LAYER_NOTE" "$BUILD" <<'PY'
 import json, os, subprocess, sys
 out, max_mib, commit, glibc, layer_note, build = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6]

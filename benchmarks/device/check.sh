@@ -29,10 +29,9 @@
 #                         GEMM/conv/attention perf mode, not run by default)
 #   --test-filter PAT     gtest filter for the test suites (default: all tests)
 #   --budget-scale F      multiply every time budget by F (slow devices, e.g. lavapipe in CI)
-#   --work DIR            scratch folder for the official side's weight file (default: OUTPUT/work,
-#                         removed at the end)
-#   --cache DIR           pipeline cache ($XDG_CACHE_HOME) to reuse between tries (default: OUTPUT/cache,
-#                         removed at the end)
+#   --work DIR            scratch folder for the official side's weight file (4.4 GiB; default: a
+#                         temporary folder, removed at the end like everything else that is no result)
+#   --cache DIR           pipeline caches ($XDG_CACHE_HOME) to reuse between tries (default: temporary)
 set -uo pipefail
 
 usage() {
@@ -72,9 +71,13 @@ done
 BUNDLE="$(cd "$BUNDLE" && pwd)"
 mkdir -p "$OUTPUT" || exit 2
 OUTPUT="$(cd "$OUTPUT" && pwd)"
-[ -n "$WORK" ] || WORK="$OUTPUT/work"
-KEEP_CACHE=1
-[ -n "$CACHE" ] || { CACHE="$OUTPUT/cache"; KEEP_CACHE=0; }
+# Scratch (the unpacked layer, test files, weights, caches) lives outside the output folder,
+# which keeps only results, and goes at the end, also when the check is stopped.
+SCRATCH="$(mktemp -d "${TMPDIR:-/tmp}/longstream-check.XXXXXX")" || exit 2
+trap 'rm -rf "$SCRATCH"' EXIT
+trap 'exit 143' TERM INT
+[ -n "$WORK" ] || WORK="$SCRATCH/work"
+[ -n "$CACHE" ] || CACHE="$SCRATCH/cache"
 mkdir -p "$CACHE" && CACHE="$(cd "$CACHE" && pwd)"
 case "$SCALE" in ''|*[!0-9.]*) echo "check.sh: --budget-scale must be a number" >&2; exit 2 ;; esac
 if [ -z "$STEPS" ]; then
@@ -87,7 +90,7 @@ else
   : "${SIZES:=154x518,392x518}" "${FRAMES:=16}"
 fi
 has_step() { case ",$STEPS," in *",$1,"*) return 0 ;; *) return 1 ;; esac; }
-mkdir -p "$OUTPUT/logs" "$OUTPUT/tmp"
+mkdir -p "$OUTPUT/logs" "$SCRATCH/tmp"
 : > "$OUTPUT/steps.tsv"
 T0=$SECONDS
 
@@ -99,6 +102,7 @@ else
   B_HOST=10 B_DEVICES=20 B_TESTS=130 B_VERIFY=75 B_BENCH=130 B_OFFICIAL=100 B_OPPERF=0 B_SUMMARY=15
 fi
 has_step op-perf && B_OPPERF=60
+[ "$B_OFFICIAL" -eq 0 ] && has_step official && B_OFFICIAL=100  # asked for with --quick
 scaled() { awk -v b="$1" -v s="$SCALE" 'BEGIN { printf "%d", b * s + 0.5 }'; }
 
 say() { echo "[check $(( SECONDS - T0 ))s] $*"; }
@@ -131,7 +135,7 @@ HOST_NOTES=()
   fi
 } > "$HOST_LOG" 2>&1
 glibc_host="$(getconf GNU_LIBC_VERSION 2>/dev/null | awk '{print $2}')"
-glibc_needed="$(sed -n 's/.*"glibc_needed": *"\([0-9.]*\)".*/\1/p' "$BUNDLE/MANIFEST.json" 2>/dev/null | head -n1)"
+glibc_needed="$(sed -n 's/.*"glibc_needed": *"\([0-9.]*\)".*/\1/p' "$BUNDLE/MANIFEST.json" 2>/dev/null | sed -n 1p)"
 if [ -n "$glibc_host" ] && [ -n "$glibc_needed" ] &&
    [ "$(printf '%s\n%s\n' "$glibc_needed" "$glibc_host" | sort -V | head -n1)" != "$glibc_needed" ]; then
   HOST_NOTES+=("host glibc $glibc_host is older than the $glibc_needed the bundle needs: the executables will not start")
@@ -177,26 +181,27 @@ fi
 VALIDATION=0
 LAYER_STATUS="not in the bundle"
 if [ -f "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" ]; then
-  mkdir -p "$OUTPUT/vulkan-layer"
-  cp "$BUNDLE/layer/VkLayer_khronos_validation.json" "$OUTPUT/vulkan-layer/"
+  LAYER_DIR="$SCRATCH/vulkan-layer"
+  mkdir -p "$LAYER_DIR"
+  cp "$BUNDLE/layer/VkLayer_khronos_validation.json" "$LAYER_DIR/"
   if command -v gzip >/dev/null; then
-    gzip -dc "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" > "$OUTPUT/vulkan-layer/libVkLayer_khronos_validation.so"
+    gzip -dc "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" > "$LAYER_DIR/libVkLayer_khronos_validation.so"
   else
     "$PYTHON" -c 'import gzip, shutil, sys; shutil.copyfileobj(gzip.open(sys.argv[1]), open(sys.argv[2], "wb"))' \
-      "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" "$OUTPUT/vulkan-layer/libVkLayer_khronos_validation.so"
+      "$BUNDLE/layer/libVkLayer_khronos_validation.so.gz" "$LAYER_DIR/libVkLayer_khronos_validation.so"
   fi
-  export VK_LAYER_PATH="$OUTPUT/vulkan-layer"
-  if LONGSTREAM_VALIDATION=1 run_timed 30 "$OUTPUT/logs/layer_probe.log" "$BUNDLE/longstream" devices "${DEVICE_ARGS[@]}"; then
+  export VK_LAYER_PATH="$LAYER_DIR"
+  if LONGSTREAM_VALIDATION=1 run_timed "$(scaled 5)" "$OUTPUT/logs/layer_probe.log" "$BUNDLE/longstream" devices "${DEVICE_ARGS[@]}"; then
     VALIDATION=1
     LAYER_STATUS="on (bundled layer)"
-  elif run_timed 30 "$OUTPUT/logs/layer_probe.log" "$BUNDLE/longstream" devices "${DEVICE_ARGS[@]}"; then
+  elif run_timed "$(scaled 5)" "$OUTPUT/logs/layer_probe.log" "$BUNDLE/longstream" devices "${DEVICE_ARGS[@]}"; then
     LAYER_STATUS="unusable here (logs/layer_probe.log): the device tests ran without it"
     HOST_NOTES+=("the bundled validation layer does not load here (it needs the host's libstdc++ with GLIBCXX_3.4.30); device tests ran without validation")
   else
     LAYER_STATUS="not probed: longstream devices fails without it too (logs/layer_probe.log)"
   fi
 fi
-export LONGSTREAM_GOLDEN_DIR="$BUNDLE/golden" LONGSTREAM_TEST_TMP="$OUTPUT/tmp" XDG_CACHE_HOME="$CACHE"
+export LONGSTREAM_GOLDEN_DIR="$BUNDLE/golden" LONGSTREAM_TEST_TMP="$SCRATCH/tmp" XDG_CACHE_HOME="$CACHE"
 [ -n "$DEVICE" ] && export LONGSTREAM_DEVICE="$DEVICE"
 {
   echo "validation layer: $LAYER_STATUS"
@@ -387,7 +392,7 @@ if has_step official; then
       elif [ $rc -ne 0 ]; then status=fail; notes="compare_official.py exit $rc"
       fi
     fi
-    rm -rf "$WORK"
+    rm -f "$weights"  # 4.4 GiB for the released size
     record official $status $(( SECONDS - step_start )) "$(scaled $B_OFFICIAL)" logs/official.log "$notes"
   fi
 fi
@@ -403,8 +408,6 @@ if has_step op-perf; then
 fi
 
 # --- 6. summary -----------------------------------------------------------------------------
-rm -rf "$OUTPUT/tmp" "$OUTPUT/vulkan-layer"
-[ "$KEEP_CACHE" = 1 ] || rm -rf "$CACHE"
 printf '%s\n' "quick=$QUICK" "device=$DEVICE" "config=$CONFIG" "sizes=$SIZES" "frames=$FRAMES" \
   "settings=keyframe_stride $STRIDE, refresh $REFRESH, window $WINDOW" "budget_scale=$SCALE" \
   "validation=$LAYER_STATUS" "official=$OFFICIAL" "wall_s=$(( SECONDS - T0 ))" \
@@ -418,4 +421,4 @@ if ! timeout 60 "$PYTHON" "$BUNDLE/summarize.py" "$OUTPUT" > "$OUTPUT/logs/summa
 fi
 cat "$OUTPUT/summary.md" 2>/dev/null | sed -n '1,60p'
 say "done: $OUTPUT/summary.md, $OUTPUT/summary.json"
-! cut -f2 "$OUTPUT/steps.tsv" | grep -qvE '^(pass|skipped)$'
+! cut -f2 "$OUTPUT/steps.tsv" | grep -vE '^(pass|skipped)$' > /dev/null

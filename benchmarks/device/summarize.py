@@ -38,6 +38,11 @@ def fmt(x, digits=2):
     return f"{x:.{digits}f}"
 
 
+def times(x):
+    text = fmt(x)
+    return text if text == "–" else text + "×"
+
+
 def steps(out):
     rows = []
     try:
@@ -258,8 +263,8 @@ def main():
             off = fmt(r["official_fps"], 3) if not r["official_error"] else "failed: " + r["official_error"][:80]
             frames = f"{r['frames']}" + (" (time limit)" if r["time_limited"] else "")
             md.append(f"| {r['size']} | {r['mode']} | {r['precision']} | {frames} | {off} | {fmt(r.get('engine_f32_fps'), 3)} | "
-                      f"{fmt(r.get('ratio_engine_f32'))}× | {fmt(r.get('engine_f16_fps'), 3)} | "
-                      f"{fmt(r.get('ratio_engine_f16'))}× | {r['check'] or '–'} |")
+                      f"{times(r.get('ratio_engine_f32'))} | {fmt(r.get('engine_f16_fps'), 3)} | "
+                      f"{times(r.get('ratio_engine_f16'))} | {r['check'] or '–'} |")
     elif any(x["step"] == "official" for x in s["steps"]):
         note = next(x["note"] for x in s["steps"] if x["step"] == "official")
         md.append("")

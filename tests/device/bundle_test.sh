@@ -31,7 +31,7 @@ for exe in longstream longstream-bench longstream-op-perf runtime_tests op_tests
   if grep -qi opencv <<< "$out"; then fail "$exe links OpenCV"; fi
   grep -q "libvulkan.so.1 => $BUNDLE/lib/libvulkan.so.1" <<< "$out" || fail "$exe does not take the loader from the bundle: $out"
   if grep -q "libstdc++" <<< "$out"; then fail "$exe links libstdc++ dynamically (LONGSTREAM_STATIC_LIBSTDCXX)"; fi
-  readelf -d "$BUNDLE/$exe" | grep -q 'R.*PATH.*\[\$ORIGIN/lib\]' || fail "$exe has no \$ORIGIN/lib run path"
+  grep -q 'R.*PATH.*\[\$ORIGIN/lib\]' <<< "$(readelf -d "$BUNDLE/$exe")" || fail "$exe has no \$ORIGIN/lib run path"
 done
 # Built on Debian 12 (glibc 2.36), the bundle must still start on glibc 2.34 (e.g. Ubuntu 22.04 has 2.35).
 python3 - "$BUNDLE/MANIFEST.json" <<'PY' || fail "MANIFEST.json"
@@ -45,7 +45,7 @@ echo "== longstream from the bundle"
 export LD_LIBRARY_PATH="$BUNDLE/lib"
 "$BUNDLE/longstream" devices --device llvmpipe > "$WORK/devices.txt" || fail "longstream devices"
 grep -q llvmpipe "$WORK/devices.txt" || fail "longstream devices does not list lavapipe"
-"$BUNDLE/longstream" --help | grep -q "run .*not in this build" || fail "--help does not say that run is absent"
+grep -q "run .*not in this build" <<< "$("$BUNDLE/longstream" --help)" || fail "--help does not say that run is absent"
 set +e
 "$BUNDLE/longstream" run --input x --output y 2> "$WORK/run.err"
 rc=$?
