@@ -1,0 +1,46 @@
+// `longstream devices --json`, what the device check reads: the selected device, its
+// capabilities, the policy and, for every kernel override value, whether it can run it.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_runner.hpp"
+#include "tests/support/golden.hpp"
+
+namespace longstream::testing {
+namespace {
+
+TEST(DevicesCommand, JsonListsCapabilitiesPolicyAndKernelChoices) {
+  const std::string dir = temp_dir("devices_json");
+  auto r = run_longstream("devices --json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(j["devices"].empty());
+  const nlohmann::json* selected = nullptr;
+  for (const auto& d : j["devices"])
+    if (d["index"] == j["selected"]) selected = &d;
+  ASSERT_NE(selected, nullptr);
+  const auto& d = *selected;
+  for (const char* key : {"name", "type", "driver_name", "api_version", "subgroup", "shader_float16", "cooperative_matrix"})
+    EXPECT_TRUE(d.contains(key)) << key;
+  EXPECT_TRUE(d["cooperative_matrix"]["shapes"].is_array());
+  EXPECT_GT(int(d["subgroup"]["size"]), 0);
+  // Every key of the kernel policy, its default among the choices the device can run.
+  for (const char* key : {"gemm", "attention", "norm", "subgroups", "f16", "coopmat"}) {
+    ASSERT_TRUE(d["kernels"].contains(key)) << key;
+    const std::string chosen = d["kernels"][key];
+    ASSERT_TRUE(d["kernel_choices"][key].contains(chosen)) << key << "=" << chosen;
+    EXPECT_EQ(d["kernel_choices"][key][chosen], "ok") << key << "=" << chosen;
+  }
+  EXPECT_NE(d["kernel_choices"]["coopmat"]["on"], "ok");  // no such kernels yet
+
+  // Overrides the device cannot run leave no policy, and say why.
+  auto off = run_longstream("devices --json --kernels coopmat=on", dir);
+  ASSERT_EQ(off.code, 0) << off.err;
+  const auto k = nlohmann::json::parse(off.out);
+  EXPECT_TRUE(k["devices"][0]["kernels"].is_null());
+  EXPECT_NE(std::string(k["devices"][0]["kernels_error"]).find("coopmat"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace longstream::testing
