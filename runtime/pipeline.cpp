@@ -94,8 +94,45 @@ void PipelineLibrary::save_cache() {
 const char* shader_name(shaders::ShaderId id) { return blob_of(id).name; }
 uint32_t shader_push_bytes(shaders::ShaderId id) { return blob_of(id).push_bytes; }
 
+std::vector<uint32_t> shader_capabilities(shaders::ShaderId id) {
+  const auto& blob = blob_of(id);
+  std::vector<uint32_t> caps;
+  // After the 5-word header every OpCapability (opcode 17, 2 words) comes first.
+  for (size_t at = 5; at + 1 < blob.word_count && blob.words[at] == ((2u << 16) | 17u); at += 2)
+    caps.push_back(blob.words[at + 1]);
+  return caps;
+}
+
+std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id) {
+  auto need = [&](const char* what) { return std::string(shader_name(id)) + " needs " + what; };
+  for (uint32_t c : shader_capabilities(id)) {
+    switch (c) {
+      case 9: if (!caps.shader_float16) return need("Float16 (shaderFloat16)"); break;
+      case 11: if (!caps.shader_int64) return need("Int64 (shaderInt64)"); break;
+      case 22: return need("Int16 (shaderInt16, never enabled)");
+      case 39: return need("Int8 (shaderInt8, never enabled)");
+      case 4433: if (!caps.storage_buffer_16bit) return need("StorageBuffer16BitAccess (16-bit storage buffers)"); break;
+      case 4448: return need("StorageBuffer8BitAccess (never enabled)");
+      case 61:  // GroupNonUniform
+        if (!caps.subgroup_in_compute || !(caps.subgroup_ops & VK_SUBGROUP_FEATURE_BASIC_BIT))
+          return need("subgroup operations in compute shaders");
+        break;
+      case 63:
+        if (!(caps.subgroup_ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT)) return need("subgroup arithmetic");
+        break;
+      case 65:
+        if (!(caps.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT)) return need("subgroup shuffles");
+        break;
+      default: break;
+    }
+  }
+  return "";
+}
+
 VkShaderModule PipelineLibrary::module(shaders::ShaderId id) {
   if (auto it = modules_.find(id); it != modules_.end()) return it->second;
+  if (std::string why = shader_unsupported(device_.caps(), id); !why.empty())
+    throw DeviceUnsupported(why + ", which " + device_.caps().name + " lacks");
   const auto& blob = blob_of(id);
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   mi.codeSize = blob.word_count * 4;

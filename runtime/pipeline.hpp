@@ -43,6 +43,14 @@ PipelineKey pipeline_key(const typename S::Variant& variant, const typename S::C
 const char* shader_name(shaders::ShaderId id);
 uint32_t shader_push_bytes(shaders::ShaderId id);
 
+struct DeviceCaps;
+// The SPIR-V capabilities the embedded module declares (its OpCapability words).
+std::vector<uint32_t> shader_capabilities(shaders::ShaderId id);
+// Why a device with `caps` (and the features Device enables from them) cannot run the
+// module, e.g. "linear_regblock needs Int64 (shaderInt64)"; "" when it can. The pipeline
+// library refuses such a module with this message instead of handing it to the driver.
+std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id);
+
 class PipelineLibrary {
  public:
   explicit PipelineLibrary(const Device& device);

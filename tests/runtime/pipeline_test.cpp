@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <filesystem>
 
 #include "runtime/pipeline.hpp"
+#include "runtime/device_info.hpp"
 #include "runtime/shader_table.hpp"
+#include "runtime/vk_error.hpp"
 #include "tests/support/device_fixture.hpp"
 
 namespace longstream::vk {
@@ -12,14 +17,47 @@ namespace {
 
 using testing::DeviceTest;
 
+// Every module the device can run builds a pipeline; the others (f16 storage or int64
+// variants on a device without them, e.g. SwiftShader) are refused with the reason
+// before the driver sees them.
 TEST_F(DeviceTest, EveryEmbeddedShaderBuildsAPipeline) {
   ASSERT_GT(shaders::kShaderTableSize, 0u);
   PipelineLibrary library(ctx().device());
+  size_t refused = 0;
   for (size_t i = 0; i < shaders::kShaderTableSize; ++i) {
     const auto& blob = shaders::kShaderTable[i];
     EXPECT_EQ(blob.words[0], 0x07230203u) << blob.name << " is not SPIR-V";
+    if (const std::string why = shader_unsupported(ctx().device().caps(), shaders::ShaderId(i)); !why.empty()) {
+      ++refused;
+      EXPECT_THROW(library.get({shaders::ShaderId(i), {}}), DeviceUnsupported) << why;
+      continue;
+    }
     EXPECT_NE(library.get({shaders::ShaderId(i), {}}), VK_NULL_HANDLE) << blob.name;
   }
+  std::printf("  %zu of %zu modules built, %zu refused (capabilities %s lacks)\n", shaders::kShaderTableSize - refused,
+              size_t(shaders::kShaderTableSize), refused, ctx().device().caps().name.c_str());
+}
+
+// Addresses are uvec2 everywhere: only the int64 variants of the two 64-bit-load kernels
+// declare Int64, so a device without shaderInt64 runs every family.
+TEST(ShaderInterface, OnlyTheInt64VariantsDeclareInt64) {
+  constexpr uint32_t kInt64 = 11;
+  for (size_t i = 0; i < shaders::kShaderTableSize; ++i) {
+    const std::string name = shaders::kShaderTable[i].name;
+    const auto caps = shader_capabilities(shaders::ShaderId(i));
+    const bool int64 = std::find(caps.begin(), caps.end(), kInt64) != caps.end();
+    const bool int64_variant = (name.rfind("linear_regblock", 0) == 0 || name.rfind("attention_lanes", 0) == 0) &&
+                               name.find("noint64") == std::string::npos;
+    EXPECT_EQ(int64, int64_variant) << name;
+  }
+  DeviceCaps no_int64;
+  no_int64.name = "no-int64";
+  no_int64.subgroup_in_compute = true;
+  no_int64.subgroup_ops = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT;
+  EXPECT_EQ(shader_unsupported(no_int64, shaders::linear_regblock::id()), "linear_regblock needs Int64 (shaderInt64)");
+  EXPECT_EQ(shader_unsupported(no_int64, shaders::linear_regblock::id({.noint64 = true})), "");
+  EXPECT_NE(shader_unsupported(no_int64, shaders::ring_write::id({.f16 = true})).find("StorageBuffer16BitAccess"),
+            std::string::npos);
 }
 
 // The generated table follows the ShaderId enumeration, variants included.
