@@ -17,8 +17,9 @@
 # addresses as shaders::Address slots, which must come first), both checked at compile
 # time against the 128-byte push-constant limit. A device address is a uvec2 member
 # (GL_EXT_buffer_reference_uvec2); a uint64_t member is refused, since it would give
-# every variant the Int64 capability, which devices without shaderInt64 lack. Everything is read at configure time:
-# editing a shader or an include re-runs the configure step.
+# every variant the Int64 capability, which devices without shaderInt64 lack.
+# Everything is read at configure time: editing a shader or an include re-runs the
+# configure step.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 # The lines of a file as a CMake list, with ';', '[' and ']' (which CMake lists treat
