@@ -56,10 +56,12 @@ grep -q "no image support" "$WORK/plot.err" || fail "--plot error: $(cat "$WORK/
 
 echo "== check.sh --device llvmpipe --quick"
 # Small settings for lavapipe on a shared CI machine: the tiny architecture, a subset of the
-# op tests (the check's machinery is under test here; ctest runs every op test), budgets x4.
+# op tests (the check's machinery is under test here; ctest runs every op test), budgets x6
+# (a loaded machine made verify ~8x slower than idle; x6 keeps the whole check under the
+# ctest timeout of 1200 s).
 set +e
 bash "$BUNDLE/check.sh" --bundle "$BUNDLE" --output "$WORK/check" --device llvmpipe --quick --config tiny \
-  --sizes 56x70 --frames 4 --budget-scale 4 \
+  --sizes 56x70 --frames 4 --budget-scale 6 \
   --test-filter 'Shapes/ElementwiseTest.*:Shapes/LayerNormTest.*:Shapes/UpsampleTest.*' 2>&1 | tee "$WORK/check.log"
 rc=${PIPESTATUS[0]}
 set -e
