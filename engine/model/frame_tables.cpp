@@ -12,8 +12,8 @@ FrameGeometry FrameGeometry::of(const weights::ModelConfig& cfg, int64_t height,
   FrameGeometry g;
   const int64_t ps = cfg.patch_size;
   if (height <= 0 || width <= 0 || height % ps || width % ps)
-    throw std::invalid_argument("input size " + std::to_string(width) + "x" + std::to_string(height) +
-                                " is not a positive multiple of the patch size " + std::to_string(ps));
+    throw std::invalid_argument("input size " + std::to_string(height) + "x" + std::to_string(width) +
+                                " (HxW) is not a positive multiple of the patch size " + std::to_string(ps));
   g.height = height;
   g.width = width;
   g.patch_h = height / ps;
