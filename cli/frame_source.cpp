@@ -121,17 +121,6 @@ class SizeGuard {
   int width_ = 0, height_ = 0;
 };
 
-void fill_preprocessed(Frame& f, const preprocess::RgbImage& decoded, int size) {
-  f.source_width = decoded.width;
-  f.source_height = decoded.height;
-  try {
-    f.rgb = preprocess::official_resize(decoded, size);
-  } catch (const preprocess::PreprocessError& e) {
-    throw FrameSourceError(f.source + ": " + e.what());
-  }
-  f.chw = preprocess::to_model_input_chw(f.rgb);
-}
-
 class ImageFileSource final : public FrameSource {
  public:
   struct Entry {
@@ -149,6 +138,7 @@ class ImageFileSource final : public FrameSource {
     f.source_index = files_[pos_].source_index;
     f.timestamp = static_cast<double>(f.source_index);
     guard_.check(f);
+    stamp_capture_time(f);
     ++pos_;
     return f;
   }
@@ -211,6 +201,7 @@ class VideoSource final : public FrameSource {
       throw FrameSourceError(e.what());
     }
     guard_.check(f);
+    stamp_capture_time(f);
     ++frame_number_;
     ++produced_;
     return f;
@@ -335,6 +326,23 @@ class PrefetchingSource final : public FrameSource {
 };
 
 }  // namespace
+
+void stamp_capture_time(Frame& f) {
+  f.captured_at = std::chrono::steady_clock::now();
+  f.capture_unix_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+void fill_preprocessed(Frame& f, const preprocess::RgbImage& decoded, int size) {
+  f.source_width = decoded.width;
+  f.source_height = decoded.height;
+  try {
+    f.rgb = preprocess::official_resize(decoded, size);
+  } catch (const preprocess::PreprocessError& e) {
+    throw FrameSourceError(f.source + ": " + e.what());
+  }
+  f.chw = preprocess::to_model_input_chw(f.rgb);
+}
 
 std::string resolve_image_dir(const std::string& input, const std::string& camera) {
   const fs::path root(input);

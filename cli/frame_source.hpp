@@ -11,6 +11,7 @@
 // DIR/images/<camera>/ (first camera in sorted order unless one is named). Then every
 // `stride`-th frame, at most `max_frames` of them. Errors (FrameSourceError) are one line
 // naming the file; a corrupt frame stops the sequence (docs/preprocessing.md).
+#include <chrono>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -33,6 +34,10 @@ struct Frame {
   std::string name;         // file stem, or "frame_NNNNNN" (video frame number)
   std::string source;       // image path, or the video path
   double timestamp = 0;     // seconds: the video frame's PTS; for images, source_index
+                            // (live sources: the stream's PTS, else seconds since the first capture)
+  // When the frame was captured (live sources) or read (files): the start of its latency.
+  std::chrono::steady_clock::time_point captured_at{};
+  double capture_unix_s = 0;  // the same moment as seconds since 1970 (for result lines)
   int source_width = 0;     // decoded (EXIF-oriented) size
   int source_height = 0;
   preprocess::RgbImage rgb;  // the final model input, 8-bit RGB (what --save-inputs writes)
@@ -46,6 +51,12 @@ struct FrameSourceOptions {
   std::string camera;                       // generalizable layout only: images/<camera>/
 };
 
+// What a live source's capture thread saw (files: nullopt).
+struct CaptureStats {
+  size_t captured = 0;  // frames read from the source (before --stride)
+  size_t dropped = 0;   // frames replaced by a newer one before the engine took them
+};
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
@@ -56,7 +67,18 @@ class FrameSource {
   virtual std::optional<size_t> frame_count() const = 0;
   // One line for logs and summary.json, e.g. "image folder scene/images/00 (120 frames)".
   virtual std::string description() const = 0;
+  // A camera or network stream (cli/live_source.hpp) rather than files.
+  virtual bool is_live() const { return false; }
+  virtual std::optional<CaptureStats> capture_stats() const { return std::nullopt; }
 };
+
+// Stamps `f` with the current time as its capture time.
+void stamp_capture_time(Frame& f);
+
+// The preprocessing of every source: records the decoded size, applies the official
+// resizes into f.rgb and the float conversion into f.chw. Throws FrameSourceError naming
+// f.source.
+void fill_preprocessed(Frame& f, const preprocess::RgbImage& decoded, int size);
 
 // The folder whose images form the sequence: `input` itself, or the camera folder of
 // the generalizable layout (input/images/<camera>/). Throws FrameSourceError.

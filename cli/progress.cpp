@@ -34,6 +34,7 @@ void Progress::print(size_t done, bool final) {
   int n = std::snprintf(line, sizeof line, "%s: %zu", label_.c_str(), done);
   if (total_) n += std::snprintf(line + n, sizeof line - size_t(n), "/%zu frames", *total_);
   else n += std::snprintf(line + n, sizeof line - size_t(n), " frames");
+  if (dropped_) n += std::snprintf(line + n, sizeof line - size_t(n), " (%zu dropped)", *dropped_);
   n += std::snprintf(line + n, sizeof line - size_t(n), ", %.2f FPS, %.1f s", fps, t);
   if (total_ && !final && fps > 0 && *total_ > done)
     std::snprintf(line + n, sizeof line - size_t(n), ", ETA %.0f s", double(*total_ - done) / fps);

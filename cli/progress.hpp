@@ -14,6 +14,8 @@ class Progress {
   void update(size_t done);
   void finish(size_t done);
   double elapsed_s() const;
+  // Live sources: frames dropped so far, shown on the line.
+  void set_dropped(size_t dropped) { dropped_ = dropped; }
 
  private:
   void print(size_t done, bool final);
@@ -21,6 +23,7 @@ class Progress {
   std::optional<size_t> total_;
   bool quiet_, tty_;
   size_t last_done_ = 0;
+  std::optional<size_t> dropped_;
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 

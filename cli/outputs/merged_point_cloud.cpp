@@ -16,8 +16,25 @@ namespace {
 constexpr size_t kRecord = 15;  // 3 x f32 + 3 x u8, as a PLY vertex
 }
 
-MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path)
-    : budget_(budget), min_conf_(min_confidence), seed_(seed), spill_path_(std::move(spill_path)) {}
+MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path,
+                                   MergedSelection selection)
+    : budget_(budget), min_conf_(min_confidence), seed_(seed), spill_path_(std::move(spill_path)),
+      selection_(selection), reservoir_rng_(seed) {}
+
+void MergedPointCloud::sample(const float* p, const uint8_t* c) {
+  if (offered_ < budget_) {
+    xyz_.insert(xyz_.end(), p, p + 3);
+    rgb_.insert(rgb_.end(), c, c + 3);
+    arrival_.push_back(offered_);
+    return;
+  }
+  // Algorithm R: the k-th point (0-based) replaces a kept one with probability budget / (k + 1).
+  const uint64_t j = std::uniform_int_distribution<uint64_t>(0, offered_)(reservoir_rng_);
+  if (j >= budget_) return;
+  std::memcpy(&xyz_[3 * j], p, 12);
+  std::memcpy(&rgb_[3 * j], c, 3);
+  arrival_[j] = offered_;
+}
 
 MergedPointCloud::~MergedPointCloud() {
   close_spill();
@@ -65,13 +82,31 @@ void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> 
     if (!conf.empty() && !(conf[i] >= min_conf_)) continue;
     const float* p = &xyz[3 * i];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
-    if (offered_ == budget_ && !spill_) spill_memory();
-    append(p, rgb.empty() ? black : &rgb[3 * i]);
+    if (selection_ == MergedSelection::Reservoir) {
+      sample(p, rgb.empty() ? black : &rgb[3 * i]);
+    } else {
+      if (offered_ == budget_ && !spill_) spill_memory();
+      append(p, rgb.empty() ? black : &rgb[3 * i]);
+    }
     ++offered_;
   }
 }
 
 void MergedPointCloud::write(const std::string& stem) {
+  if (selection_ == MergedSelection::Reservoir && offered_ > budget_) {
+    // Back into the order the points came.
+    std::vector<size_t> order(arrival_.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return arrival_[a] < arrival_[b]; });
+    std::vector<float> xyz(xyz_.size());
+    std::vector<uint8_t> rgb(rgb_.size());
+    for (size_t i = 0; i < order.size(); ++i) {
+      std::memcpy(&xyz[3 * i], &xyz_[3 * order[i]], 12);
+      std::memcpy(&rgb[3 * i], &rgb_[3 * order[i]], 3);
+    }
+    xyz_.swap(xyz);
+    rgb_.swap(rgb);
+  }
   if (spill_) {
     // The official selection, read from the spill file in one sequential pass.
     const auto choice = random::NumpyGenerator(seed_).choice_without_replacement(int64_t(offered_), int64_t(budget_));

@@ -6,18 +6,27 @@
 // default_rng(seed).choice(n, budget, replace=False) of the concatenation, in that order.
 // Once more than `budget` points were offered they go to a spill file (15 bytes a
 // point) instead of memory; write() picks the chosen ones from it and removes it.
+//
+// Live streams have no end to wait for and must not fill the disk: with
+// MergedSelection::Reservoir the cloud keeps a uniform random sample of `budget` points
+// of everything offered (reservoir sampling, seeded), in memory only, written in the
+// order the points came. Up to `budget` points both selections keep all of them.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <random>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace longstream::cli {
 
+enum class MergedSelection { Official, Reservoir };
+
 class MergedPointCloud {
  public:
-  MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path);
+  MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path,
+                   MergedSelection selection = MergedSelection::Official);
   ~MergedPointCloud();
   MergedPointCloud(const MergedPointCloud&) = delete;
   MergedPointCloud& operator=(const MergedPointCloud&) = delete;
@@ -35,6 +44,7 @@ class MergedPointCloud {
 
  private:
   void append(const float* p, const uint8_t* c);
+  void sample(const float* p, const uint8_t* c);  // reservoir step for the offered_-th point
   void spill_memory();
   void close_spill();
 
@@ -47,6 +57,9 @@ class MergedPointCloud {
   bool has_colour_ = true;
   std::vector<float> xyz_;     // in memory while offered <= budget
   std::vector<uint8_t> rgb_;
+  MergedSelection selection_;
+  std::mt19937_64 reservoir_rng_;
+  std::vector<uint64_t> arrival_;  // reservoir: each kept point's position among those offered
 };
 
 }  // namespace longstream::cli

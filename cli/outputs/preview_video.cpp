@@ -1,5 +1,6 @@
 #include "cli/outputs/preview_video.hpp"
 
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
@@ -13,6 +14,10 @@ PreviewVideo::~PreviewVideo() = default;
 void PreviewVideo::add(std::span<const uint8_t> rgb, int height, int width) {
   if (rgb.size() != size_t(height) * size_t(width) * 3) throw std::invalid_argument(path_ + ": frame has the wrong size");
   if (!writer_) {
+    std::error_code ec;
+    const auto folder = std::filesystem::path(path_).parent_path();
+    if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+    if (ec) throw std::runtime_error("cannot create the folder of " + path_ + ": " + ec.message());
     writer_ = std::make_unique<cv::VideoWriter>(path_, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps_,
                                                 cv::Size(width, height));
     if (!writer_->isOpened())

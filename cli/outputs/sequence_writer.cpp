@@ -68,17 +68,21 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
     make_dirs(root / "points" / "point_head");
     make_dirs(root / "points" / "dpt_unproj");
   }
-  if (options.save_videos && options.save_images)
+  // The previews do not need the PNG series (live runs write the videos only); each is
+  // created, with its folder, on its first frame.
+  if (options.save_videos) {
     rgb_video_ = std::make_unique<PreviewVideo>((root / "images" / "rgb.mp4").string());
-  if (options.save_videos && options.save_depth_previews)
     depth_video_ = std::make_unique<PreviewVideo>((root / "depth" / "dpt_plasma.mp4").string());
+  }
   if (options.save_merged_points) {
     make_dirs(root / "points");
     // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
     point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 0,
-                                                     (root / "points" / "point_head_full.spill").string());
+                                                     (root / "points" / "point_head_full.spill").string(),
+                                                     options.merged_selection);
     dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 1,
-                                                     (root / "points" / "dpt_unproj_full.spill").string());
+                                                     (root / "points" / "dpt_unproj_full.spill").string(),
+                                                     options.merged_selection);
   }
   open_ = true;
 }
@@ -138,20 +142,21 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
   }
 
   std::vector<float> depth_out;
-  if (!f.depth.empty() && (options_.save_depth || options_.save_depth_previews)) {
+  if (!f.depth.empty() && (options_.save_depth || options_.save_depth_previews || depth_video_)) {
     depth_out = f.depth;
     if (!f.sky_mask.empty())
       for (size_t p = 0; p < n; ++p)
         if (f.sky_mask[p] == 0) depth_out[p] = 0;
     if (options_.save_depth) write_npy_f32(frame_path("depth/dpt", f.index, "npy"), {f.height, f.width}, depth_out);
-    if (options_.save_depth_previews) {
+    if (options_.save_depth_previews || depth_video_) {
       const auto preview = plasma_depth_preview(depth_out, f.height, f.width);
-      write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"), preview, f.height, f.width);
+      if (options_.save_depth_previews)
+        write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"), preview, f.height, f.width);
       if (depth_video_) depth_video_->add(preview, f.height, f.width);
     }
   }
-  if (options_.save_images && !f.rgb.empty()) {
-    write_rgb_png(frame_path("images/rgb", f.index, "png"), f.rgb, f.height, f.width);
+  if (!f.rgb.empty()) {
+    if (options_.save_images) write_rgb_png(frame_path("images/rgb", f.index, "png"), f.rgb, f.height, f.width);
     if (rgb_video_) rgb_video_->add(f.rgb, f.height, f.width);
   }
 

@@ -39,12 +39,16 @@ struct OutputOptions {
   bool save_depth = true;           // depth/dpt/*.npy
   bool save_depth_previews = true;  // depth/dpt_plasma/*.png
   bool save_images = true;          // images/rgb/*.png
-  bool save_videos = true;          // images/rgb.mp4, depth/dpt_plasma.mp4 (official default)
+  bool save_videos = true;          // images/rgb.mp4, depth/dpt_plasma.mp4 (official default),
+                                    // whether or not the PNG series are written
   bool save_frame_points = true;    // per-frame PLY files (official default)
   bool save_merged_points = true;   // *_full.{ply,npy}
   size_t max_frame_points = 200000;   // per-frame PLY budget (official)
   size_t max_merged_points = 2000000; // merged cloud budget (official)
   float min_confidence = 0;         // merged clouds: drop points with confidence below
+  // Official: the official subset (a spill file on disk past the budget); Reservoir: a
+  // uniform sample in memory, no spill file (live streams, which may run for hours).
+  MergedSelection merged_selection = MergedSelection::Official;
 };
 
 class SequenceWriter {

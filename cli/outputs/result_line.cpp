@@ -1,0 +1,29 @@
+#include "cli/outputs/result_line.hpp"
+
+namespace longstream::cli {
+
+nlohmann::json result_line(const ResultLineFields& f) {
+  const pose::RigidC2W c2w = pose::camera_to_world(f.w2c);
+  nlohmann::json m = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r)
+    m.push_back({c2w.R[3 * r], c2w.R[3 * r + 1], c2w.R[3 * r + 2], c2w.position[r]});
+  m.push_back({0.0, 0.0, 0.0, 1.0});
+  return {{"frame", f.frame},
+          {"source_frame", f.source_frame},
+          {"name", f.name},
+          {"timestamp", f.timestamp},
+          {"capture_time", f.capture_time},
+          {"latency_ms", f.latency_ms},
+          {"keyframe", f.keyframe},
+          {"c2w", m},
+          {"intrinsics",
+           {{"fx", f.intrinsics.fx},
+            {"fy", f.intrinsics.fy},
+            {"cx", f.intrinsics.cx},
+            {"cy", f.intrinsics.cy},
+            {"width", f.width},
+            {"height", f.height}}},
+          {"scale", f.scale}};
+}
+
+}  // namespace longstream::cli
