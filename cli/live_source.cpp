@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -107,7 +108,6 @@ class LiveSource final : public FrameSource {
  public:
   LiveSource(std::string input, std::string kind, std::shared_ptr<Shared> shared, const LiveSourceOptions& o)
       : input_(std::move(input)), kind_(std::move(kind)), options_(o), shared_(std::move(shared)) {
-    fps_ = shared_->cap.get(cv::CAP_PROP_FPS);
     thread_ = std::thread(capture_loop, shared_, options_);
   }
 
@@ -177,11 +177,8 @@ class LiveSource final : public FrameSource {
   }
 
   std::optional<size_t> frame_count() const override { return std::nullopt; }
-  std::string description() const override {
-    std::string d = kind_ + " " + input_;
-    if (fps_ > 0 && std::isfinite(fps_)) d += " (" + std::to_string(fps_) + " fps reported)";
-    return d;
-  }
+  // (No frame rate: what network back ends report is often a guess.)
+  std::string description() const override { return kind_ + " " + input_; }
   bool is_live() const override { return true; }
   std::optional<CaptureStats> capture_stats() const override {
     std::lock_guard<std::mutex> lock(shared_->mutex);
@@ -208,7 +205,6 @@ class LiveSource final : public FrameSource {
   std::string input_, kind_;
   LiveSourceOptions options_;
   std::shared_ptr<Shared> shared_;
-  double fps_ = 0;
   size_t produced_ = 0;
   int width_ = 0, height_ = 0;
   bool use_pts_ = true;
@@ -234,6 +230,9 @@ std::unique_ptr<FrameSource> open_live_source(const std::string& input, const Li
   if (o.size < preprocess::kPatchSize)
     throw FrameSourceError("--size must be at least " + std::to_string(preprocess::kPatchSize));
   if (!(o.stall_timeout_s >= 0)) throw FrameSourceError("--stall-timeout must be >= 0");
+  // FFmpeg's own log lines (connection refused, overreads of a cut frame) would come on
+  // top of our one line; OPENCV_FFMPEG_LOGLEVEL set by the user wins.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
   auto shared = std::make_shared<Shared>();
   // The back ends' own open/read timeouts follow --stall-timeout (their defaults are 30 s).
   const int timeout_ms = o.stall_timeout_s > 0 ? int(std::min(o.stall_timeout_s, 3600.0) * 1000) : 0;

@@ -2,9 +2,9 @@
 
 namespace longstream::cli {
 
-nlohmann::json result_line(const ResultLineFields& f) {
+nlohmann::ordered_json result_line(const ResultLineFields& f) {
   const pose::RigidC2W c2w = pose::camera_to_world(f.w2c);
-  nlohmann::json m = nlohmann::json::array();
+  nlohmann::ordered_json m = nlohmann::ordered_json::array();
   for (int r = 0; r < 3; ++r)
     m.push_back({c2w.R[3 * r], c2w.R[3 * r + 1], c2w.R[3 * r + 2], c2w.position[r]});
   m.push_back({0.0, 0.0, 0.0, 1.0});

@@ -31,6 +31,7 @@ struct ResultLineFields {
   float scale = 0;
 };
 
-nlohmann::json result_line(const ResultLineFields& fields);
+// Keys in the order above.
+nlohmann::ordered_json result_line(const ResultLineFields& fields);
 
 }  // namespace longstream::cli

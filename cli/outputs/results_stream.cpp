@@ -41,7 +41,7 @@ void ResultsStream::open(const std::string& path, bool overwrite) {
   owns_fd_ = true;
 }
 
-void ResultsStream::write(const nlohmann::json& line) {
+void ResultsStream::write(const nlohmann::ordered_json& line) {
   if (fd_ < 0 || !error_.empty()) return;
   const std::string text = line.dump() + "\n";
   size_t done = 0;

@@ -27,7 +27,7 @@ class ResultsStream {
   static void check_target(const std::string& path, bool overwrite);
   void open(const std::string& path, bool overwrite);
   bool is_open() const { return fd_ >= 0; }
-  void write(const nlohmann::json& line);
+  void write(const nlohmann::ordered_json& line);
   void close();
   bool ok() const { return error_.empty(); }
   const std::string& error() const { return error_; }
