@@ -1,0 +1,229 @@
+// `longstream run` on a live network source without hardware: a local MJPEG-over-HTTP
+// server (127.0.0.1, ephemeral port) streams faster than the tiny golden model runs on
+// lavapipe. Checked: dropped frames are counted, one JSON line per processed frame, the
+// latencies; --no-drop drops nothing; SIGINT mid-run leaves playable MP4s, summary.json and
+// merged PLYs whose header matches their data; a source that dies or stalls still ends
+// with the outputs written.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "cli/outputs/ply_file.hpp"
+#include "tests/support/cli_process.hpp"
+#include "tests/support/device_fixture.hpp"
+#include "tests/support/golden.hpp"
+#include "tests/support/mjpeg_server.hpp"
+
+namespace longstream::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+std::vector<std::string> run_args(const std::string& url, const std::string& out, std::vector<std::string> extra) {
+  std::vector<std::string> a{"run",  "--model", golden_path("tiny_weights.safetensors"), "--input", url, "--output",
+                             out,    "--size",  "70", "--mode", "streaming", "--keyframe-stride", "4", "--refresh", "3",
+                             "--quiet"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+std::vector<nlohmann::json> read_lines(const std::string& path) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(read_text(path));
+  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
+  return lines;
+}
+
+size_t count_lines(const std::string& path) {
+  const std::string t = read_text(path);
+  return size_t(std::count(t.begin(), t.end(), '\n'));
+}
+
+// The number of frames OpenCV decodes from an MP4 (0 when it cannot open it).
+int video_frames(const std::string& path) {
+  cv::VideoCapture cap(path);
+  if (!cap.isOpened()) return 0;
+  int n = 0;
+  for (cv::Mat m; cap.read(m);) ++n;
+  return n;
+}
+
+// A merged PLY's "element vertex N" and its data: N records of 15 bytes after the header.
+void expect_ply_consistent(const std::string& path) {
+  const std::string t = read_text(path);
+  const size_t e = t.find("element vertex "), h = t.find("end_header\n");
+  ASSERT_NE(e, std::string::npos) << path;
+  ASSERT_NE(h, std::string::npos) << path;
+  const size_t n = std::stoul(t.substr(e + 15));
+  EXPECT_GT(n, 0u) << path;
+  EXPECT_EQ(t.size() - (h + 11), n * 15) << path;
+  EXPECT_EQ(cli::read_ply(path).size(), n) << path;
+}
+
+void expect_no_validation_messages(const std::string& err) {
+  EXPECT_EQ(err.find("[vulkan validation]"), std::string::npos) << err;
+}
+
+// Each result line: the documented fields, c2w matching poses/trajectory_kitti.txt, and a
+// latency that is also in the summary's statistics.
+void expect_lines_match_outputs(const std::vector<nlohmann::json>& lines, const std::string& out) {
+  std::istringstream kitti(read_text(out + "/poses/trajectory_kitti.txt"));
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const auto& j = lines[i];
+    EXPECT_EQ(j["frame"], i);
+    for (const char* key : {"source_frame", "name", "timestamp", "capture_time", "latency_ms", "keyframe", "c2w",
+                            "intrinsics", "scale"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_GT(j["latency_ms"].get<double>(), 0);
+    EXPECT_EQ(j["intrinsics"]["width"], 70);
+    EXPECT_EQ(j["c2w"][3], nlohmann::json::parse("[0.0, 0.0, 0.0, 1.0]"));
+    std::string row;
+    ASSERT_TRUE(std::getline(kitti, row));
+    std::istringstream vals(row);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        double v = 0;
+        vals >> v;
+        EXPECT_NEAR(j["c2w"][r][c].get<double>(), v, 1e-9 * (1 + std::abs(v))) << "frame " << i;
+      }
+    if (i) {
+      EXPECT_GT(j["source_frame"].get<size_t>(), lines[i - 1]["source_frame"].get<size_t>());
+    }
+  }
+}
+
+TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
+  const std::string dir = temp_dir("run_live_drop");
+  MjpegServer server({.fps = 60, .frames = 0});
+  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--max-frames", "6", "--results", dir + "/r.jsonl"}),
+               dir);
+  ASSERT_EQ(p.wait(), 0) << p.err();
+  expect_no_validation_messages(p.err());
+  const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
+  const auto lines = read_lines(dir + "/r.jsonl");
+  EXPECT_EQ(summary["frames"], 6);
+  ASSERT_EQ(lines.size(), 6u);
+  expect_lines_match_outputs(lines, dir + "/out");
+  EXPECT_EQ(summary["live"], true);
+  EXPECT_EQ(summary["interrupted"], false);
+  EXPECT_EQ(summary["stop_reason"], "max frames");
+  EXPECT_GT(summary["frames_dropped"].get<int>(), 0) << summary.dump();
+  EXPECT_GE(summary["frames_captured"].get<int>(), summary["frames_dropped"].get<int>() + 6);
+  // The statistics are those of the lines.
+  const auto& lat = summary["latency_ms"];
+  EXPECT_EQ(lat["frames"], 6);
+  double max_ms = 0;
+  for (const auto& l : lines) max_ms = std::max(max_ms, l["latency_ms"].get<double>());
+  EXPECT_DOUBLE_EQ(lat["max_ms"].get<double>(), max_ms);
+  EXPECT_LE(lat["p50_ms"].get<double>(), lat["p95_ms"].get<double>());
+  EXPECT_GT(summary["timings"]["fps"].get<double>(), 0);
+  // Live: no per-frame dense files, but the previews and merged clouds.
+  EXPECT_FALSE(fs::exists(dir + "/out/depth/dpt"));
+  EXPECT_FALSE(fs::exists(dir + "/out/images/rgb"));
+  EXPECT_FALSE(fs::exists(dir + "/out/points/point_head"));
+  EXPECT_EQ(video_frames(dir + "/out/images/rgb.mp4"), 6);
+  expect_ply_consistent(dir + "/out/points/point_head_full.ply");
+}
+
+TEST_F(DeviceTest, RunLiveNoDropProcessesEveryFrameUntilTheStreamEnds) {
+  const std::string dir = temp_dir("run_live_nodrop");
+  MjpegServer server({.fps = 60, .frames = 8});
+  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--no-drop", "--results", dir + "/r.jsonl"}), dir);
+  ASSERT_EQ(p.wait(), 0) << p.err();
+  expect_no_validation_messages(p.err());
+  EXPECT_NE(p.err().find("the stream ended after 8 frames"), std::string::npos) << p.err();
+  const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
+  EXPECT_EQ(summary["frames"], 8);
+  EXPECT_EQ(summary["frames_dropped"], 0);
+  EXPECT_EQ(summary["frames_captured"], 8);
+  EXPECT_EQ(summary["stop_reason"], "source ended: the stream ended");
+  const auto lines = read_lines(dir + "/r.jsonl");
+  ASSERT_EQ(lines.size(), 8u);
+  for (size_t i = 0; i < 8; ++i) EXPECT_EQ(lines[i]["source_frame"], i);
+  expect_lines_match_outputs(lines, dir + "/out");
+}
+
+// SIGINT while frames are being processed: the frame in flight finishes and every output
+// a finished run writes is there and readable.
+TEST_F(DeviceTest, RunLiveStopsCleanlyOnSigint) {
+  const std::string dir = temp_dir("run_live_sigint");
+  MjpegServer server({.fps = 30, .frames = 0});
+  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--results", dir + "/r.jsonl"}), dir);
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  while (count_lines(dir + "/r.jsonl") < 3 && p.running() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(p.running()) << p.err();
+  p.signal(SIGINT);
+  ASSERT_EQ(p.wait(), 130) << p.err();
+  expect_no_validation_messages(p.err());
+  EXPECT_NE(p.err().find("stopping after the frame in flight"), std::string::npos) << p.err();
+  const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
+  EXPECT_EQ(summary["interrupted"], true);
+  EXPECT_EQ(summary["stop_reason"], "interrupted by SIGINT");
+  const int frames = summary["frames"];
+  EXPECT_GE(frames, 3);
+  const auto lines = read_lines(dir + "/r.jsonl");
+  EXPECT_EQ(int(lines.size()), frames);
+  expect_lines_match_outputs(lines, dir + "/out");
+  EXPECT_EQ(int(count_lines(dir + "/out/poses/abs_pose.txt")), frames + 1);  // + header
+  EXPECT_EQ(video_frames(dir + "/out/images/rgb.mp4"), frames);
+  EXPECT_EQ(video_frames(dir + "/out/depth/dpt_plasma.mp4"), frames);
+  expect_ply_consistent(dir + "/out/points/point_head_full.ply");
+  expect_ply_consistent(dir + "/out/points/dpt_unproj_full.ply");
+  EXPECT_TRUE(fs::exists(dir + "/out/poses/trajectory.png"));
+  EXPECT_EQ(summary["outputs"]["point_head_full_points"], frames * 70 * 56);
+}
+
+// A second signal does not wait for anything.
+TEST_F(DeviceTest, RunLiveSecondSignalAbortsAtOnce) {
+  const std::string dir = temp_dir("run_live_abort");
+  MjpegServer server({.fps = 30, .frames = 0});
+  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--results", dir + "/r.jsonl"}), dir);
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  while (count_lines(dir + "/r.jsonl") < 1 && p.running() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(p.running()) << p.err();
+  p.signal(SIGTERM);
+  // The second once the first was taken (two pending signals would merge into one); the
+  // clean stop still has the frame in flight and every output ahead of it.
+  while (p.err().find("stopping after the frame in flight") == std::string::npos && p.running())
+    std::this_thread::sleep_for(1ms);
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(10s), 143) << p.err();
+  EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));
+  EXPECT_NE(p.err().find("aborted by a second signal"), std::string::npos) << p.err();
+}
+
+// The source dies mid-stream (connection cut in the middle of a frame) or stalls: the run
+// ends with its outputs and says why.
+TEST_F(DeviceTest, RunLiveSourceThatDiesOrStallsStillWritesTheOutputs) {
+  const std::string dir = temp_dir("run_live_dies");
+  {
+    MjpegServer server({.fps = 60, .frames = 5, .cut_mid_frame = true});
+    CliProcess p("cli/longstream", run_args(server.url(), dir + "/cut", {"--no-drop"}), dir);
+    ASSERT_EQ(p.wait(), 0) << p.err();
+    EXPECT_NE(p.err().find(server.url() + ": the stream ended after"), std::string::npos) << p.err();
+    const auto summary = nlohmann::json::parse(read_text(dir + "/cut/summary.json"));
+    EXPECT_GE(summary["frames"].get<int>(), 5);
+    EXPECT_EQ(video_frames(dir + "/cut/images/rgb.mp4"), summary["frames"].get<int>());
+    expect_ply_consistent(dir + "/cut/points/point_head_full.ply");
+  }
+  {
+    MjpegServer server({.fps = 60, .frames = 4, .stall_at_end = true});
+    CliProcess p("cli/longstream", run_args(server.url(), dir + "/stall", {"--no-drop", "--stall-timeout", "1"}), dir);
+    ASSERT_EQ(p.wait(), 3) << p.err();
+    EXPECT_NE(p.err().find("no frame for 1 s, stopping (--stall-timeout)"), std::string::npos) << p.err();
+    const auto summary = nlohmann::json::parse(read_text(dir + "/stall/summary.json"));
+    EXPECT_EQ(summary["stop_reason"], "stalled");
+    EXPECT_EQ(summary["frames"], 4);
+    EXPECT_EQ(video_frames(dir + "/stall/images/rgb.mp4"), 4);
+  }
+}
+
+}  // namespace
+}  // namespace longstream::testing
