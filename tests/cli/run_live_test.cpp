@@ -109,6 +109,8 @@ TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
   EXPECT_EQ(summary["frames"], 6);
   ASSERT_EQ(lines.size(), 6u);
   expect_lines_match_outputs(lines, dir + "/out");
+  // The keyframe schedule counts processed frames (--keyframe-stride 4), not captured ones.
+  for (size_t i = 0; i < lines.size(); ++i) EXPECT_EQ(lines[i]["keyframe"], i % 4 == 0) << i;
   EXPECT_EQ(summary["live"], true);
   EXPECT_EQ(summary["interrupted"], false);
   EXPECT_EQ(summary["stop_reason"], "max frames");
