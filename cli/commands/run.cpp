@@ -17,6 +17,7 @@
 #include "cli/latency_stats.hpp"
 #include "cli/live_source.hpp"
 #include "cli/model_loading.hpp"
+#include "cli/outputs/frame_times_file.hpp"
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/result_line.hpp"
 #include "cli/outputs/results_stream.hpp"
@@ -175,6 +176,8 @@ int run_run(int argc, char** argv) {
   SequenceWriter writer;
   writer.open(out_dir, oo);
   if (args.has("--save-inputs")) fs::create_directories(fs::path(out_dir) / "inputs");
+  FrameTimesFile frame_times;
+  frame_times.open((fs::path(out_dir) / "poses" / "frame_times.txt").string());
   ResultsStream results;
   if (args.has("--results")) results.open(args.get("--results"), args.has("--overwrite"));
 
@@ -190,6 +193,7 @@ int run_run(int argc, char** argv) {
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - meta.captured_at).count();
       latency.add(ms);
+      frame_times.add(f.index, meta.source_index, meta.timestamp, meta.capture_unix_s, ms);
       if (results.is_open()) {
         ResultLineFields line;
         line.frame = f.index;
@@ -262,6 +266,7 @@ int run_run(int argc, char** argv) {
   emit(session->finish());
   progress.finish(done);
   results.close();
+  frame_times.close();
 
   nlohmann::json summary;
   summary["device"] = ctx.device().caps().name;

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
@@ -178,7 +179,48 @@ TEST_F(DeviceTest, RunLiveStopsCleanlyOnSigint) {
   expect_ply_consistent(dir + "/out/points/point_head_full.ply");
   expect_ply_consistent(dir + "/out/points/dpt_unproj_full.ply");
   EXPECT_TRUE(fs::exists(dir + "/out/poses/trajectory.png"));
+  EXPECT_EQ(int(count_lines(dir + "/out/poses/frame_times.txt")), frames + 1);
   EXPECT_EQ(summary["outputs"]["point_head_full_points"], frames * 70 * 56);
+}
+
+// The same clean stop for a file input (the README example's Ctrl-C used to leave MP4s
+// without their index and no summary): per-frame files, videos and clouds all agree.
+TEST_F(DeviceTest, RunOnFilesStopsCleanlyOnSigint) {
+  const std::string dir = temp_dir("run_files_sigint");
+  fs::create_directories(dir + "/frames");
+  for (size_t n = 0; n < 200; ++n) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frames/img_%03zu.png", n);
+    cv::imwrite(dir + name, MjpegServer::pattern(n, 70, 56));
+  }
+  CliProcess p("cli/longstream", run_args(dir + "/frames", dir + "/out", {"--results", dir + "/r.jsonl"}), dir);
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  while (count_lines(dir + "/r.jsonl") < 3 && p.running() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(5ms);
+  ASSERT_TRUE(p.running()) << p.err();
+  p.signal(SIGINT);
+  ASSERT_EQ(p.wait(), 130) << p.err();
+  expect_no_validation_messages(p.err());
+  const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
+  EXPECT_EQ(summary["interrupted"], true);
+  EXPECT_EQ(summary["live"], false);
+  EXPECT_EQ(summary["frames_dropped"], 0);
+  const int frames = summary["frames"];
+  EXPECT_GE(frames, 3);
+  EXPECT_LT(frames, 200);
+  const auto lines = read_lines(dir + "/r.jsonl");
+  ASSERT_EQ(int(lines.size()), frames);
+  expect_lines_match_outputs(lines, dir + "/out");
+  for (int i = 0; i < frames; ++i) EXPECT_EQ(lines[size_t(i)]["source_frame"], i);
+  char last[64];
+  std::snprintf(last, sizeof last, "/out/depth/dpt/frame_%06d.npy", frames - 1);
+  EXPECT_TRUE(fs::exists(dir + last)) << "files: per-frame outputs on by default";
+  std::snprintf(last, sizeof last, "/out/depth/dpt/frame_%06d.npy", frames);
+  EXPECT_FALSE(fs::exists(dir + last));
+  EXPECT_EQ(video_frames(dir + "/out/images/rgb.mp4"), frames);
+  EXPECT_EQ(video_frames(dir + "/out/depth/dpt_plasma.mp4"), frames);
+  expect_ply_consistent(dir + "/out/points/point_head_full.ply");
+  expect_ply_consistent(dir + "/out/points/dpt_unproj_full.ply");
 }
 
 // A second signal does not wait for anything.
