@@ -35,7 +35,8 @@ struct Frame {
   std::string source;       // image path, or the video path
   double timestamp = 0;     // seconds: the video frame's PTS; for images, source_index
                             // (live sources: the stream's PTS, else seconds since the first capture)
-  // When the frame was captured (live sources) or read (files): the start of its latency.
+  // When the frame was captured (live sources) or read (files; `run` restamps it when it
+  // takes the frame, since files are decoded ahead): the start of its latency.
   std::chrono::steady_clock::time_point captured_at{};
   double capture_unix_s = 0;  // the same moment as seconds since 1970 (for result lines)
   int source_width = 0;     // decoded (EXIF-oriented) size

@@ -222,6 +222,9 @@ int run_run(int argc, char** argv) {
   int exit_code = 0;
   std::optional<Frame> frame = std::move(first);
   while (frame) {
+    // A file's frame was decoded ahead (prefetching, during the model load for the first
+    // ones): its latency starts when the loop takes it. A live frame's starts at capture.
+    if (!live) stamp_capture_time(*frame);
     if (args.has("--save-inputs")) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06zu.png", frame->index);
