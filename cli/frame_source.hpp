@@ -71,6 +71,10 @@ class FrameSource {
   // A camera or network stream (cli/live_source.hpp) rather than files.
   virtual bool is_live() const { return false; }
   virtual std::optional<CaptureStats> capture_stats() const { return std::nullopt; }
+  // Live sources that drop frames: when a newer frame than `frame` (the last one next()
+  // gave) has arrived meanwhile, it replaces `frame` (same index; the old one counts as
+  // dropped). `run` calls it after the session's start, which the first frame waited for.
+  virtual void take_newer(Frame& frame) { (void)frame; }
 };
 
 // Stamps `f` with the current time as its capture time.

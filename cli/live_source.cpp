@@ -149,31 +149,26 @@ class LiveSource final : public FrameSource {
         shared_->cv.wait_for(lock, std::chrono::milliseconds(50));
       }
     }
-    Frame f;
-    f.index = produced_;
-    f.source_index = raw.number;
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%06zu", raw.number);
-    f.name = name;
-    f.source = input_;
-    f.captured_at = raw.captured_at;
-    f.capture_unix_s = raw.capture_unix_s;
-    if (produced_ == 0) first_capture_ = raw.captured_at;
-    f.timestamp = timestamp_seconds(raw);
-    try {
-      fill_preprocessed(f, rgb_from_mat(raw.bgr, input_ + " frame " + std::to_string(raw.number)), options_.size);
-    } catch (const ImageDecodeError& e) {
-      throw FrameSourceError(e.what());
-    }
-    if (produced_ == 0) {
-      width_ = f.rgb.width;
-      height_ = f.rgb.height;
-    } else if (f.rgb.width != width_ || f.rgb.height != height_) {
-      throw FrameSourceError(input_ + ": the stream changed its frame size to " + std::to_string(f.source_width) +
-                             "x" + std::to_string(f.source_height) + " at frame " + std::to_string(raw.number));
-    }
+    Frame f = make_frame(std::move(raw), produced_);
     ++produced_;
     return f;
+  }
+
+  void take_newer(Frame& frame) override {
+    if (!options_.drop) return;
+    RawFrame raw;
+    {
+      std::lock_guard<std::mutex> lock(shared_->mutex);
+      if (shared_->frames.empty()) return;
+      raw = std::move(shared_->frames.front());
+      shared_->frames.pop_front();
+      ++shared_->stats.dropped;  // `frame`, never processed
+    }
+    if (frame.index == 0) {  // the timestamps restart from the new first frame
+      use_pts_ = true;
+      last_pts_s_ = -1;
+    }
+    frame = make_frame(std::move(raw), frame.index);
   }
 
   std::optional<size_t> frame_count() const override { return std::nullopt; }
@@ -190,10 +185,37 @@ class LiveSource final : public FrameSource {
   }
 
  private:
+  Frame make_frame(RawFrame&& raw, size_t index) {
+    Frame f;
+    f.index = index;
+    f.source_index = raw.number;
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06zu", raw.number);
+    f.name = name;
+    f.source = input_;
+    f.captured_at = raw.captured_at;
+    f.capture_unix_s = raw.capture_unix_s;
+    if (index == 0) first_capture_ = raw.captured_at;
+    f.timestamp = timestamp_seconds(raw, index);
+    try {
+      fill_preprocessed(f, rgb_from_mat(raw.bgr, input_ + " frame " + std::to_string(raw.number)), options_.size);
+    } catch (const ImageDecodeError& e) {
+      throw FrameSourceError(e.what());
+    }
+    if (width_ == 0) {
+      width_ = f.rgb.width;
+      height_ = f.rgb.height;
+    } else if (f.rgb.width != width_ || f.rgb.height != height_) {
+      throw FrameSourceError(input_ + ": the stream changed its frame size to " + std::to_string(f.source_width) +
+                             "x" + std::to_string(f.source_height) + " at frame " + std::to_string(raw.number));
+    }
+    return f;
+  }
+
   // The stream's PTS where its back end reports increasing ones, else the capture clock.
-  double timestamp_seconds(const RawFrame& raw) {
+  double timestamp_seconds(const RawFrame& raw, size_t index) {
     double t = raw.pts_ms / 1000.0;
-    const bool usable = use_pts_ && std::isfinite(raw.pts_ms) && raw.pts_ms >= 0 && (produced_ == 0 || t > last_pts_s_);
+    const bool usable = use_pts_ && std::isfinite(raw.pts_ms) && raw.pts_ms >= 0 && (index == 0 || t > last_pts_s_);
     if (!usable) {
       use_pts_ = false;  // once unreliable, one clock for the whole run
       t = std::chrono::duration<double>(raw.captured_at - first_capture_).count();

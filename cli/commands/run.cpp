@@ -161,6 +161,7 @@ int run_run(int argc, char** argv) {
   const int64_t H = first->rgb.height, W = first->rgb.width;
   auto session = stream::make_session(ctx, *model.weights, H, W, o);
   const model::FrameGeometry& geo = session->geometry();
+  source->take_newer(*first);  // live: the session's start took a while
 
   OutputOptions oo;
   oo.overwrite = args.has("--overwrite");

@@ -67,6 +67,34 @@ TEST(LiveSource, KeepsOnlyTheNewestFrameAndCountsTheDrops) {
   EXPECT_TRUE(source->is_live());
 }
 
+// The frame that sized the session is replaced by a newer one after the session's start.
+TEST(LiveSource, TakeNewerReplacesAStaleFrame) {
+  MjpegServer server({.fps = 200, .frames = 0});
+  auto source = cli::open_live_source(server.url(), options(true));
+  auto f = source->next();
+  ASSERT_TRUE(f);
+  const size_t first = f->source_index;
+  const size_t dropped = source->capture_stats()->dropped;
+  std::this_thread::sleep_for(100ms);  // "session start"
+  source->take_newer(*f);
+  EXPECT_EQ(f->index, 0u);
+  EXPECT_GT(f->source_index, first);
+  EXPECT_DOUBLE_EQ(f->timestamp, 0.0);
+  EXPECT_GE(source->capture_stats()->dropped, dropped + 1);
+  auto g = source->next();
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->index, 1u);
+  EXPECT_GT(g->source_index, f->source_index);
+  // Without dropping nothing is replaced.
+  MjpegServer server2({.fps = 200, .frames = 5});
+  auto queued = cli::open_live_source(server2.url(), options(false));
+  auto h = queued->next();
+  ASSERT_TRUE(h);
+  std::this_thread::sleep_for(100ms);
+  queued->take_newer(*h);
+  EXPECT_EQ(h->source_index, 0u);
+}
+
 // --no-drop: every frame, in order, then the end of the stream (not an error).
 TEST(LiveSource, NoDropHandsOutEveryFrameThenEnds) {
   MjpegServer server({.fps = 200, .frames = 12});
