@@ -8,6 +8,7 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
 #include <opencv2/videoio/registry.hpp>
 #include <thread>
@@ -36,6 +37,19 @@ bool is_camera_index(const std::string& s) {
 }
 
 bool is_camera_device(const std::string& s) { return s.rfind("/dev/video", 0) == 0; }
+
+// OpenCV's own warnings while a source opens ("can't open camera by index") would come on
+// top of our one error line.
+class QuietOpenCvLog {
+ public:
+  QuietOpenCvLog() : old_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR)) {}
+  ~QuietOpenCvLog() { cv::utils::logging::setLogLevel(old_); }
+  QuietOpenCvLog(const QuietOpenCvLog&) = delete;
+  QuietOpenCvLog& operator=(const QuietOpenCvLog&) = delete;
+
+ private:
+  cv::utils::logging::LogLevel old_;
+};
 
 struct RawFrame {
   cv::Mat bgr;
@@ -261,6 +275,7 @@ std::unique_ptr<FrameSource> open_live_source(const std::string& input, const Li
   std::vector<int> params;
   if (timeout_ms > 0) params = {cv::CAP_PROP_OPEN_TIMEOUT_MSEC, timeout_ms, cv::CAP_PROP_READ_TIMEOUT_MSEC, timeout_ms};
   std::string kind;
+  QuietOpenCvLog quiet;
   if (is_camera_index(input) || is_camera_device(input)) {
     kind = "camera";
     std::error_code ec;

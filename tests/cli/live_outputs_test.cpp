@@ -216,7 +216,7 @@ TEST(TrajectoryPlot, TheStartMarkerIsVisibleInThePng) {
 TEST(RunLiveErrors, AnUnopenableSourceIsOneLineNamingIt) {
   const std::string dir = temp_dir("run_live_errors");
   const std::string weights = golden_path("tiny_weights.safetensors");
-  for (const std::string input : {"/dev/video99", "http://127.0.0.1:1/none.mjpg"}) {
+  for (const std::string input : {"/dev/video99", "97", "http://127.0.0.1:1/none.mjpg"}) {
     auto r = run_longstream("run --model " + weights + " --input " + input + " --output " + dir + "/out", dir);
     EXPECT_EQ(r.code, 1) << input;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
