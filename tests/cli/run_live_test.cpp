@@ -136,7 +136,8 @@ TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
 TEST_F(DeviceTest, RunLiveNoDropProcessesEveryFrameUntilTheStreamEnds) {
   const std::string dir = temp_dir("run_live_nodrop");
   MjpegServer server({.fps = 60, .frames = 8});
-  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--no-drop", "--results", dir + "/r.jsonl"}), dir);
+  // Result lines on standard output: nothing else goes there.
+  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--no-drop", "--results", "-"}), dir);
   ASSERT_EQ(p.wait(), 0) << p.err();
   expect_no_validation_messages(p.err());
   EXPECT_NE(p.err().find("the stream ended after 8 frames"), std::string::npos) << p.err();
@@ -145,7 +146,7 @@ TEST_F(DeviceTest, RunLiveNoDropProcessesEveryFrameUntilTheStreamEnds) {
   EXPECT_EQ(summary["frames_dropped"], 0);
   EXPECT_EQ(summary["frames_captured"], 8);
   EXPECT_EQ(summary["stop_reason"], "source ended: the stream ended");
-  const auto lines = read_lines(dir + "/r.jsonl");
+  const auto lines = read_lines(dir + "/stdout.txt");
   ASSERT_EQ(lines.size(), 8u);
   for (size_t i = 0; i < 8; ++i) EXPECT_EQ(lines[i]["source_frame"], i);
   expect_lines_match_outputs(lines, dir + "/out");
