@@ -21,6 +21,7 @@
 
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
+#include "cli/dataset/eval_dataset_command.hpp"
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
 #include "cli/outputs/trajectory_plot.hpp"
@@ -87,9 +88,14 @@ json similarity_json(const eval::AteResult& ate) {
 }
 
 int run_eval(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i)
+    if (std::string(argv[i]) == "--dataset" || std::string(argv[i]).rfind("--dataset=", 0) == 0)
+      return run_eval_dataset(argc, argv);
   ArgParser p("longstream eval", "Evaluate a `longstream run` output folder against ground truth: ATE "
                                  "(Umeyama Sim(3), or SE(3) with --no-scale), RPE (delta 1 frame), and "
-                                 "Chamfer distance / F1 of the merged point clouds.");
+                                 "Chamfer distance / F1 of the merged point clouds. With --dataset META_ROOT --pred OUTPUT_ROOT: "
+                                 "every sequence of a dataset, every official metric (see "
+                                 "`longstream eval --dataset X --help`).");
   p.option("--pred", "OUT_DIR", "output folder of `longstream run` (reads poses/abs_pose.txt)", true);
   p.option("--gt", "FILE", "ground-truth trajectory", true);
   p.option("--gt-format", "kitti|tum|w2c",

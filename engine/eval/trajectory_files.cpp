@@ -72,10 +72,14 @@ std::vector<TrajectoryEntry> read_trajectory(const std::string& path, Trajectory
           e.index = int64_t(v[0]);
           e.timestamp = v[0];
           e.c2w = from_w2c(&v[1], &v[10]);
+          for (int k = 0; k < 9; ++k) e.w2c_R[size_t(k)] = v[size_t(1 + k)];
+          e.w2c_t = {v[10], v[11], v[12]};
         } else if (v.size() == 12) {
           const double r[9] = {v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]};
           const double t[3] = {v[3], v[7], v[11]};
           e.c2w = from_w2c(r, t);
+          for (int k = 0; k < 9; ++k) e.w2c_R[size_t(k)] = r[k];
+          e.w2c_t = {t[0], t[1], t[2]};
         } else {
           throw std::runtime_error(where + ": expected 13 values (i, R row-major, t), got " +
                                    std::to_string(v.size()));

@@ -23,6 +23,9 @@ struct TrajectoryEntry {
   int64_t index = 0;     // frame index used for matching
   double timestamp = 0;  // TUM timestamp, else the index
   PoseC2W c2w;           // float64; for w2c input: R^T and -R^T t
+  // w2c input only: the file's world->camera [R | t] as written (R row-major).
+  Mat3d w2c_R{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  Vec3d w2c_t{0, 0, 0};
 };
 
 std::vector<TrajectoryEntry> read_trajectory(const std::string& path, TrajectoryFormat format);

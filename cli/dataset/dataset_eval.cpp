@@ -1,0 +1,251 @@
+#include "cli/dataset/dataset_eval.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/dataset/camera_yaml.hpp"
+#include "cli/dataset/gt_maps.hpp"
+#include "cli/outputs/npy_file.hpp"
+#include "cli/outputs/ply_file.hpp"
+#include "cli/outputs/trajectory_plot.hpp"
+#include "engine/eval/camera_centre.hpp"
+#include "engine/eval/depth_metrics.hpp"
+#include "engine/eval/gt_point_cloud.hpp"
+#include "engine/eval/point_cloud_metrics.hpp"
+#include "engine/eval/trajectory_files.hpp"
+#include "engine/eval/trajectory_metrics.hpp"
+
+namespace longstream::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+namespace {
+
+bool is_file(const std::string& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+std::string pred_depth_file(const std::string& pred_seq_dir, size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06zu.npy", i);
+  return (fs::path(pred_seq_dir) / "depth" / "dpt" / name).string();
+}
+
+// The official order of candidates: .npy, then .ply (.npz is not read here).
+std::optional<std::string> pred_cloud_file(const std::string& pred_seq_dir, const std::string& branch) {
+  for (const char* ext : {".npy", ".ply"}) {
+    const std::string p = (fs::path(pred_seq_dir) / "points" / (branch + "_full" + ext)).string();
+    if (is_file(p)) return p;
+  }
+  return std::nullopt;
+}
+
+// Read as float32 (as official), then float64.
+std::vector<eval::Point3d> read_pred_cloud(const std::string& path) {
+  std::vector<float> xyz;
+  try {
+    if (fs::path(path).extension() == ".npy") {
+      const NpyArray a = read_npy(path);
+      if (a.shape.size() != 2 || a.shape[1] != 3) throw DatasetError(path + ": expected an N x 3 array");
+      xyz.assign(a.values.begin(), a.values.end());
+    } else {
+      xyz = read_ply(path).xyz;
+    }
+  } catch (const DatasetError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw DatasetError(e.what());
+  }
+  return eval::to_points3d(xyz);
+}
+
+// The sky mask of one image when its file exists, at `grid` (nearest resize if needed).
+std::optional<eval::Map2D<uint8_t>> sky_mask(const std::string& pred_seq_dir, const SequenceFrames& f, size_t i) {
+  const std::string path = sky_mask_file(pred_seq_dir, f.image_dir, f.images[i]);
+  if (!is_file(path)) return std::nullopt;
+  return read_grey_mask(path);
+}
+
+ordered_json matrix_json(const eval::Mat3d& R) {
+  return ordered_json::array({ordered_json::array({R[0], R[1], R[2]}), ordered_json::array({R[3], R[4], R[5]}),
+                              ordered_json::array({R[6], R[7], R[8]})});
+}
+
+}  // namespace
+
+ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::string& pred_seq_dir,
+                                       const std::string& plot_path, const DatasetEvalSettings& s) {
+  if (!fs::is_directory(pred_seq_dir)) throw DatasetError("no predictions: " + pred_seq_dir + " is not a folder");
+  const SequenceFrames frames = sequence_frames(seq, s.camera, s.stride, s.max_frames);
+  const size_t n = frames.images.size();
+
+  std::map<std::string, GtCamera> cameras;
+  const auto camera_files = gt_camera_files(seq, frames.camera);
+  if (camera_files) cameras = read_gt_cameras(camera_files->extri, camera_files->intri);
+  const bool has_gt_pose = !cameras.empty();
+
+  // Poses: predicted frame i <-> image i <-> its GT key.
+  std::optional<eval::AteResult> ate;
+  std::vector<eval::Vec3d> pred_centres, gt_centres;
+  const std::string pose_file = (fs::path(pred_seq_dir) / "poses" / "abs_pose.txt").string();
+  if (has_gt_pose && is_file(pose_file)) {
+    for (const auto& e : eval::read_trajectory(pose_file, eval::TrajectoryFormat::W2C)) {
+      if (e.index < 0 || size_t(e.index) >= n) continue;
+      const auto it = cameras.find(frames.keys[size_t(e.index)]);
+      if (it == cameras.end()) continue;
+      const auto p = eval::camera_centre_true_inverse(e.w2c_R, e.w2c_t);
+      const auto g = eval::camera_centre_true_inverse(it->second.R, it->second.t);
+      if (!p) throw DatasetError(pose_file + ": frame " + std::to_string(e.index) + " has a singular rotation");
+      if (!g) throw DatasetError(camera_files->extri + ": Rot_" + it->first + " is singular");
+      pred_centres.push_back(*p);
+      gt_centres.push_back(*g);
+    }
+    if (pred_centres.size() >= 3) ate = eval::absolute_trajectory_error(pred_centres, gt_centres, s.align_scale);
+  }
+
+  // Video depth: GT and mask onto the prediction's grid, pooled over frames.
+  const auto depth_root = gt_depth_root(seq, frames.camera);
+  std::vector<std::optional<std::string>> depth_files(n);
+  if (depth_root)
+    for (size_t i = 0; i < n; ++i) depth_files[i] = gt_depth_file(*depth_root, frames.image_dir, frames.images[i]);
+  eval::DepthMetricsAccumulator depth(s.depth_rel_delta_threshold);
+  for (size_t i = 0; i < n; ++i) {
+    const std::string pred_path = pred_depth_file(pred_seq_dir, i);
+    if (!depth_files[i] || !is_file(pred_path)) continue;
+    const auto pred = read_depth_npy(pred_path);
+    const eval::GridSize grid{pred.height, pred.width};
+    const auto gt = eval::prepare_map_for_eval(read_depth_exr(*depth_files[i]), s.size, grid, s.patch_size);
+    const auto mask = sky_mask(pred_seq_dir, frames, i);
+    std::optional<eval::Map2D<uint8_t>> mask_on_grid;
+    if (mask) mask_on_grid = eval::prepare_map_for_eval(*mask, s.size, grid, s.patch_size);
+    depth.add_frame(pred, gt, mask_on_grid ? &*mask_on_grid : nullptr);
+  }
+  const auto video_dpt = depth.result();
+
+  // Point clouds: GT from GT depth at its own resolution; predictions aligned with the
+  // trajectory's similarity. Needs the pose alignment.
+  ordered_json clouds = ordered_json::object();
+  if (ate) {
+    eval::GtCloudBuilder gt_cloud((s.point_eval_max_points * s.point_eval_oversample_factor) / n);
+    for (size_t i = 0; i < n; ++i) {
+      const auto it = cameras.find(frames.keys[i]);
+      if (!depth_files[i] || it == cameras.end() || !it->second.K) continue;
+      const auto gt = read_depth_exr(*depth_files[i]);
+      auto mask = sky_mask(pred_seq_dir, frames, i);
+      if (mask && (mask->height != gt.height || mask->width != gt.width))
+        mask = eval::resize_nearest(*mask, {gt.height, gt.width});
+      const eval::Mat3d& K = *it->second.K;
+      const eval::PinholeW2C cam{K[0], K[4], K[2], K[5], it->second.R, it->second.t};
+      gt_cloud.add_frame(eval::depth_to_world_points(gt, mask ? &*mask : nullptr, cam));
+    }
+    const auto gt_points = eval::to_points3d(gt_cloud.points());
+    for (const auto& [branch, seed] : {std::pair<std::string, uint64_t>{"point_head", 0}, {"dpt_unproj", 1}}) {
+      const auto file = pred_cloud_file(pred_seq_dir, branch);
+      if (!file || gt_points.empty()) continue;
+      auto pred = read_pred_cloud(*file);
+      for (auto& p : pred) p = ate->alignment.apply(p);
+      eval::PointCloudOptions o;
+      o.threshold = s.point_f1_threshold;
+      o.max_points = s.point_eval_max_points;
+      o.voxel_size = s.point_eval_voxel_size;
+      o.seed = seed;  // its ground truth: seed + 1, as official
+      const auto m = eval::chamfer_and_f1(pred, gt_points, o);
+      if (!m) continue;
+      clouds[branch] = {{"cd", m->cd},
+                        {"acc", m->acc},
+                        {"comp", m->comp},
+                        {"f1", m->f1},
+                        {"f1_threshold", m->threshold},
+                        {"num_pred_points", m->num_pred},
+                        {"num_gt_points", m->num_gt}};
+    }
+  }
+
+  const bool has_gt_depth = video_dpt.has_value() || !clouds.empty();
+  ordered_json out;
+  out["sequence"] = seq.name;
+  out["output_dir"] = pred_seq_dir;
+  out["has_gt"] = has_gt_pose || has_gt_depth;
+  out["has_gt_pose"] = has_gt_pose;
+  out["has_gt_depth"] = has_gt_depth;
+  if (!has_gt_pose && !has_gt_depth) {
+    out["skipped"] = "missing_gt";
+    return out;
+  }
+  if (ate) {
+    const auto& a = ate->alignment;
+    out["pose"] = {{"ate_rmse", ate->error.rmse},
+                   {"ate_mean", ate->error.mean},
+                   {"ate_median", ate->error.median},
+                   {"num_pose_pairs", ate->error.count},
+                   {"align_scale", ate->align_scale},
+                   {"sim3_rotation", matrix_json(a.R)},
+                   {"sim3_translation", ordered_json::array({a.t[0], a.t[1], a.t[2]})},
+                   {"traj_3d_plot", plot_path}};
+    if (!plot_path.empty()) {
+      TrajectoryPlot plot;
+      plot.ground_truth = gt_centres;
+      for (const auto& c : pred_centres) plot.prediction.push_back(a.apply(c));
+      char title[128];
+      std::snprintf(title, sizeof title, "%s: ATE RMSE %.4g (%s-aligned)", seq.name.c_str(), ate->error.rmse,
+                    s.align_scale ? "Sim3" : "SE3");
+      plot.title = title;
+      fs::create_directories(fs::path(plot_path).parent_path());
+      write_trajectory_plot(plot_path, plot);
+    }
+  }
+  if (video_dpt)
+    out["video_dpt"] = {{"abs_rel", video_dpt->abs_rel},
+                        {"rel_delta", video_dpt->rel_delta},
+                        {"rel_delta_threshold", video_dpt->threshold},
+                        {"num_valid_pixels", video_dpt->num_valid_pixels},
+                        {"num_frames", video_dpt->num_frames}};
+  if (!clouds.empty()) out["pointcloud"] = clouds;
+  return out;
+}
+
+ordered_json summarize_dataset_eval(const std::vector<ordered_json>& sequences) {
+  auto count = [&](const char* key) {
+    size_t c = 0;
+    for (const auto& q : sequences) c += q.value(key, false) ? 1 : 0;
+    return c;
+  };
+  // Unweighted mean over the sequences that have the value (null when none).
+  auto mean = [&](const std::vector<std::string>& path) -> ordered_json {
+    double sum = 0;
+    size_t c = 0;
+    for (const auto& q : sequences) {
+      const ordered_json* v = &q;
+      for (const auto& k : path) {
+        if (!v->is_object() || !v->contains(k)) {
+          v = nullptr;
+          break;
+        }
+        v = &(*v)[k];
+      }
+      if (!v || !v->is_number()) continue;
+      sum += v->get<double>();
+      ++c;
+    }
+    return c ? ordered_json(sum / double(c)) : ordered_json(nullptr);
+  };
+  ordered_json s;
+  s["num_sequences"] = sequences.size();
+  s["num_sequences_with_gt"] = count("has_gt");
+  s["num_sequences_with_pose_gt"] = count("has_gt_pose");
+  s["num_sequences_with_depth_gt"] = count("has_gt_depth");
+  s["ate_mean"] = mean({"pose", "ate_mean"});
+  s["ate_rmse_mean"] = mean({"pose", "ate_rmse"});
+  s["video_dpt_abs_rel_mean"] = mean({"video_dpt", "abs_rel"});
+  s["video_dpt_rel_delta_mean"] = mean({"video_dpt", "rel_delta"});
+  s["point_head_cd_mean"] = mean({"pointcloud", "point_head", "cd"});
+  s["point_head_f1_mean"] = mean({"pointcloud", "point_head", "f1"});
+  s["dpt_unproj_cd_mean"] = mean({"pointcloud", "dpt_unproj", "cd"});
+  s["dpt_unproj_f1_mean"] = mean({"pointcloud", "dpt_unproj", "f1"});
+  s["sequences"] = sequences;
+  return s;
+}
+
+}  // namespace longstream::cli
