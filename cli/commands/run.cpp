@@ -9,6 +9,7 @@
 
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
+#include "cli/dataset/run_dataset_command.hpp"
 #include "cli/device_options.hpp"
 #include "cli/frame_source.hpp"
 #include "cli/model_loading.hpp"
@@ -50,9 +51,13 @@ pose::FrameResult to_result(const stream::StreamFrame& f, PendingFrame&& meta, c
 }
 
 int run_run(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i)  // a whole dataset: cli/dataset/run_dataset_command.cpp
+    if (std::string(argv[i]) == "--dataset" || std::string(argv[i]).rfind("--dataset=", 0) == 0)
+      return run_dataset(argc, argv);
   ArgParser parser("longstream run",
                    "Reconstruct camera poses, depth and points from an image folder or a video, streaming\n"
-                   "frame by frame. Defaults are the official release's (batch_refresh, causal, stride 8, refresh 4).");
+                   "frame by frame. Defaults are the official release's (batch_refresh, causal, stride 8, refresh 4).\n"
+                   "A whole dataset: --dataset META_ROOT --output OUT_ROOT (`longstream run --dataset X --help`).");
   parser.option("--input", "DIR|VIDEO", "image folder (png, else jpg, else jpeg; or scene/images/<camera>/) or video", true)
       .option("--output", "OUT_DIR", "output folder (refused if not empty, unless --overwrite)", true);
   add_model_options(parser);

@@ -1,0 +1,239 @@
+#include "cli/dataset/run_dataset_command.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/args.hpp"
+#include "cli/dataset/child_process.hpp"
+#include "cli/dataset/dataset_layout.hpp"
+#include "cli/dataset/dataset_split.hpp"
+#include "runtime/device_info.hpp"
+#include "runtime/instance.hpp"
+
+namespace longstream::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: longstream run --dataset META_ROOT --output OUT_ROOT [--shard i/n] [--devices all|I,J,...] "
+    "[--data-roots-file NAME] [--quiet] [run options]";
+
+constexpr const char* kHelp =
+    "\n\nReconstruct every sequence of a dataset: the official layout (META_ROOT/data_roots.txt listing\n"
+    "sequences, each with images/<camera>/), or a folder of sequence folders. Each sequence is one\n"
+    "`longstream run --input <seq> --output OUT_ROOT/<seq>` child process (its log in\n"
+    "OUT_ROOT/logs/<seq>.log), with every other option passed on unchanged (--model, --size, ...).\n"
+    "A sequence whose OUT_ROOT/<seq>/summary.json exists (written last) is complete and skipped;\n"
+    "a half-written one is redone. A failing sequence is reported and the others go on; the exit\n"
+    "status is 0 only when every sequence of the shard is complete.\n\n"
+    "options:\n"
+    "  --dataset META_ROOT\n      the dataset (required)\n"
+    "  --output OUT_ROOT\n      one output folder per sequence below it (required)\n"
+    "  --shard i/n\n      only the sequences at positions k with k % n == i of the list, 0 <= i < n\n"
+    "      (one machine of n: a Slurm array task, a GNU parallel job; docs/datasets.md)\n"
+    "  --devices all|I,J,...\n      one worker per listed Vulkan device (`longstream devices`), sequences handed\n"
+    "      out as workers free up; an index may repeat (two workers on one device) (default: one worker)\n"
+    "  --data-roots-file NAME\n      sequence list in META_ROOT (default: data_roots.txt)\n"
+    "  --quiet\n      only failures and the final line\n"
+    "  --help\n      show this help\n";
+
+struct Options {
+  std::string dataset, output, data_roots_file;
+  std::optional<Shard> shard;
+  std::optional<std::string> devices;
+  bool quiet = false;
+  std::vector<std::string> passthrough;  // for every child `run`
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  auto value = [&](int& i, const std::string& name) -> std::string {
+    if (i + 1 >= argc) throw UsageError(name + " needs a value", kUsage);
+    return argv[++i];
+  };
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    std::string inline_value;
+    bool has_inline = false;
+    if (a.rfind("--", 0) == 0 && a.find('=') != std::string::npos) {
+      inline_value = a.substr(a.find('=') + 1);
+      a = a.substr(0, a.find('='));
+      has_inline = true;
+    }
+    auto take = [&](const std::string& name) { return has_inline ? inline_value : value(i, name); };
+    if (a == "--help" || a == "-h") throw HelpRequested(std::string(kUsage) + kHelp);
+    if (a == "--dataset") {
+      o.dataset = take(a);
+    } else if (a == "--output") {
+      o.output = take(a);
+    } else if (a == "--data-roots-file") {
+      o.data_roots_file = take(a);
+    } else if (a == "--shard") {
+      try {
+        o.shard = parse_shard(take(a));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what(), kUsage);
+      }
+    } else if (a == "--devices") {
+      o.devices = take(a);
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else if (a == "--input") {
+      throw UsageError("--input and --dataset exclude each other (the dataset names the inputs)", kUsage);
+    } else if (a == "--overwrite") {
+      throw UsageError("--dataset resumes: complete sequences are kept, half-written ones redone; to redo one, "
+                       "delete OUT_ROOT/<seq>/summary.json", kUsage);
+    } else {
+      o.passthrough.push_back(argv[i]);
+    }
+  }
+  if (o.dataset.empty()) throw UsageError("missing required option --dataset", kUsage);
+  if (o.output.empty()) throw UsageError("missing required option --output", kUsage);
+  if (o.devices)
+    for (const auto& p : o.passthrough)
+      if (p == "--device" || p.rfind("--device=", 0) == 0)
+        throw UsageError("give --devices (one worker per device) or --device, not both", kUsage);
+  return o;
+}
+
+// Complete = summary.json (which `run` writes last) exists and parses.
+bool is_complete(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  if (!in) return false;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  return !j.is_discarded() && j.is_object() && j.contains("frames");
+}
+
+size_t vulkan_device_count() {
+  vk::Instance instance;
+  return vk::query_devices(instance.handle()).size();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+int run_dataset(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  std::vector<int> slots{-1};  // -1: the child picks its device (--device or the default)
+  if (o.devices) {
+    try {
+      slots = parse_device_list(*o.devices, vulkan_device_count());
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what(), kUsage);
+    }
+  }
+  const auto all = list_dataset_sequences(o.dataset, o.data_roots_file);
+  std::set<std::string> names;
+  for (const auto& s : all)
+    if (!names.insert(s.name).second)
+      throw DatasetError(o.dataset + ": two sequences are named '" + s.name + "' (their outputs would collide)");
+  const auto positions = shard_positions(all.size(), o.shard.value_or(Shard{}));
+
+  const fs::path out_root(o.output), logs = out_root / "logs";
+  fs::create_directories(logs);
+  std::deque<size_t> pending;
+  size_t skipped = 0;
+  for (size_t k : positions) {
+    if (is_complete(out_root / all[k].name)) {
+      ++skipped;
+      if (!o.quiet) std::fprintf(stderr, "%s: complete, skipped\n", all[k].name.c_str());
+    } else {
+      pending.push_back(k);
+    }
+  }
+  const size_t total = positions.size();
+  if (!o.quiet)
+    std::fprintf(stderr, "run --dataset: %zu sequences%s, %zu to run, %zu worker%s\n", total,
+                 o.shard ? (" (shard " + std::to_string(o.shard->index) + "/" + std::to_string(o.shard->count) +
+                            " of " + std::to_string(all.size()) + ")")
+                               .c_str()
+                         : "",
+                 pending.size(), slots.size(), slots.size() == 1 ? "" : "s");
+
+  const std::string exe = self_executable();
+  struct Running {
+    size_t seq;
+    size_t slot;
+    std::chrono::steady_clock::time_point start;
+  };
+  std::map<pid_t, Running> running;
+  std::vector<bool> busy(slots.size(), false);
+  std::vector<std::string> failed;
+  size_t done = 0;
+  bool usage_error = false;
+  const auto start = std::chrono::steady_clock::now();
+  while (!pending.empty() || !running.empty()) {
+    for (size_t slot = 0; slot < slots.size() && !pending.empty() && !usage_error; ++slot) {
+      if (busy[slot]) continue;
+      const size_t k = pending.front();
+      pending.pop_front();
+      const DatasetSequence& seq = all[k];
+      const fs::path out = out_root / seq.name;
+      std::vector<std::string> args{exe, "run", "--input", seq.root, "--output", out.string()};
+      args.insert(args.end(), o.passthrough.begin(), o.passthrough.end());
+      if (slots[slot] >= 0) args.insert(args.end(), {"--device", std::to_string(slots[slot])});
+      std::error_code ec;
+      if (fs::exists(out, ec) && !fs::is_empty(out, ec)) args.push_back("--overwrite");  // half-written: redo
+      const std::string log = (logs / (seq.name + ".log")).string();
+      try {
+        running[spawn_logged(args, log)] = {k, slot, std::chrono::steady_clock::now()};
+        busy[slot] = true;
+        if (!o.quiet)
+          std::fprintf(stderr, "%s: started%s (log %s)\n", seq.name.c_str(),
+                       slots[slot] >= 0 ? (" on device " + std::to_string(slots[slot])).c_str() : "", log.c_str());
+      } catch (const std::runtime_error& e) {
+        failed.push_back(seq.name);
+        std::fprintf(stderr, "%s: FAILED: %s\n", seq.name.c_str(), e.what());
+      }
+    }
+    if (running.empty()) break;
+    const ChildExit ex = wait_any_child();
+    const auto it = running.find(ex.pid);
+    if (it == running.end()) continue;  // not a worker of ours
+    const Running r = it->second;
+    running.erase(it);
+    busy[r.slot] = false;
+    const DatasetSequence& seq = all[r.seq];
+    const std::string log = (logs / (seq.name + ".log")).string();
+    const double secs = seconds_since(r.start);
+    if (ex.code == 0 && is_complete(out_root / seq.name)) {
+      ++done;
+      if (!o.quiet)
+        std::fprintf(stderr, "%s: done in %.1f s [%zu/%zu complete, %zu failed, %.0f s elapsed]\n", seq.name.c_str(),
+                     secs, done + skipped, total, failed.size(), seconds_since(start));
+    } else {
+      failed.push_back(seq.name);
+      const std::string why = ex.signalled ? "killed by signal " + std::to_string(ex.code - 128)
+                                           : "exit " + std::to_string(ex.code);
+      std::fprintf(stderr, "%s: FAILED (%s): %s (log %s)\n", seq.name.c_str(), why.c_str(), last_line(log).c_str(),
+                   log.c_str());
+      // A usage error fails every sequence alike: stop handing out more.
+      if (!ex.signalled && ex.code == 2 && !usage_error) {
+        usage_error = true;
+        std::fprintf(stderr, "run --dataset: the run options were refused; not starting the %zu remaining "
+                     "sequences\n", pending.size());
+      }
+    }
+  }
+  const size_t not_started = usage_error ? pending.size() : 0;
+  std::fprintf(stderr, "run --dataset: %zu of %zu sequences complete (%zu run now, %zu already complete), %zu failed%s\n",
+               done + skipped, total, done, skipped, failed.size(),
+               not_started ? (", " + std::to_string(not_started) + " not started").c_str() : "");
+  for (const auto& f : failed) std::fprintf(stderr, "  failed: %s (log %s)\n", f.c_str(), (logs / (f + ".log")).c_str());
+  return failed.empty() && not_started == 0 ? 0 : 1;
+}
+
+}  // namespace longstream::cli
