@@ -76,7 +76,11 @@ ordered_json matrix_json(const eval::Mat3d& R) {
 }  // namespace
 
 ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::string& pred_seq_dir,
-                                       const std::string& plot_path, const DatasetEvalSettings& s) {
+                                       const std::string& plot_path, const DatasetEvalSettings& s,
+                                       std::vector<std::string>* notes) {
+  auto note = [&](size_t missing, size_t of, const std::string& what) {
+    if (notes && missing) notes->push_back(std::to_string(missing) + " of " + std::to_string(of) + " frames " + what);
+  };
   if (!fs::is_directory(pred_seq_dir)) throw DatasetError("no predictions: " + pred_seq_dir + " is not a folder");
   const SequenceFrames frames = sequence_frames(seq, s.camera, s.stride, s.max_frames);
   const size_t n = frames.images.size();
@@ -102,6 +106,12 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
       pred_centres.push_back(*p);
       gt_centres.push_back(*g);
     }
+    size_t with_gt = 0;
+    for (const auto& key : frames.keys) with_gt += cameras.count(key);
+    note(n - with_gt, n, "have no GT pose in " + camera_files->extri);
+    if (pred_centres.size() < 3)
+      if (notes) notes->push_back("only " + std::to_string(pred_centres.size()) +
+                                  " predicted poses match GT (3 needed): no pose or point-cloud metrics");
     if (pred_centres.size() >= 3) ate = eval::absolute_trajectory_error(pred_centres, gt_centres, s.align_scale);
   }
 
@@ -111,8 +121,11 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
   if (depth_root)
     for (size_t i = 0; i < n; ++i) depth_files[i] = gt_depth_file(*depth_root, frames.image_dir, frames.images[i]);
   eval::DepthMetricsAccumulator depth(s.depth_rel_delta_threshold);
+  size_t no_gt_depth = 0, no_pred_depth = 0;
   for (size_t i = 0; i < n; ++i) {
     const std::string pred_path = pred_depth_file(pred_seq_dir, i);
+    no_gt_depth += !depth_files[i];
+    no_pred_depth += depth_files[i] && !is_file(pred_path);
     if (!depth_files[i] || !is_file(pred_path)) continue;
     const auto pred = read_depth_npy(pred_path);
     const eval::GridSize grid{pred.height, pred.width};
@@ -123,6 +136,8 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
     depth.add_frame(pred, gt, mask_on_grid ? &*mask_on_grid : nullptr);
   }
   const auto video_dpt = depth.result();
+  if (depth_root) note(no_gt_depth, n, "have no GT depth (.exr) in " + *depth_root);
+  note(no_pred_depth, n, "with GT depth have no predicted depth in " + pred_seq_dir + "/depth/dpt");
 
   // Point clouds: GT from GT depth at its own resolution; predictions aligned with the
   // trajectory's similarity. Needs the pose alignment.

@@ -29,9 +29,12 @@ struct DatasetEvalSettings {
 // Evaluates one sequence against the predictions in pred_seq_dir (pred_root/<name>),
 // returning the official per-sequence object (keys in the official order). `plot_path`
 // is recorded as pose.traj_3d_plot and written there (top-down plot) when not empty.
-// Throws DatasetError (or std::runtime_error) for a bad sequence.
+// Frames the official code skips silently (no GT pose, no GT depth, no predicted depth)
+// are counted in `notes` (one line each) when given. Throws DatasetError (or
+// std::runtime_error) for a bad sequence.
 nlohmann::ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::string& pred_seq_dir,
-                                                 const std::string& plot_path, const DatasetEvalSettings& s);
+                                                 const std::string& plot_path, const DatasetEvalSettings& s,
+                                                 std::vector<std::string>* notes = nullptr);
 
 // The official summary.json: counts, unweighted means over the sequences that have each
 // value (null when none), and the per-sequence objects.

@@ -91,7 +91,10 @@ int run_eval_dataset(int argc, char** argv) {
     const std::string pred_dir = pred_root + "/" + seq.name;
     const std::string plot = a.has("--no-plots") ? "" : out_root + "/plots/" + seq.name + "_traj_3d.png";
     try {
-      ordered_json r = evaluate_dataset_sequence(seq, pred_dir, plot, s);
+      std::vector<std::string> notes;
+      ordered_json r = evaluate_dataset_sequence(seq, pred_dir, plot, s, &notes);
+      if (!quiet)
+        for (const auto& line : notes) std::fprintf(stderr, "eval %s: note: %s\n", seq.name.c_str(), line.c_str());
       write_python_json((metrics_dir / (seq.name + ".json")).string(), r);
       if (!quiet) {
         std::fprintf(stderr, "eval %s (%zu/%zu):", seq.name.c_str(), k + 1, sequences.size());
