@@ -20,6 +20,19 @@ std::vector<Point3d> to_points3d(std::span<const float> xyz) {
   return out;
 }
 
+namespace {
+
+// floor(x) as NumPy's astype(int64) gives it on x86-64, without the undefined behaviour of
+// an out-of-range cast in C++: values outside the int64 range (from a cloud with huge
+// coordinates) all become INT64_MIN, as the hardware conversion NumPy uses does.
+int64_t voxel_index(double x) {
+  const double f = std::floor(x);
+  if (!(f >= -9223372036854775808.0 && f < 9223372036854775808.0)) return std::numeric_limits<int64_t>::min();
+  return static_cast<int64_t>(f);
+}
+
+}  // namespace
+
 std::vector<Point3d> voxel_filter(std::span<const Point3d> points, double voxel_size) {
   if (!(voxel_size > 0) || points.empty()) return {points.begin(), points.end()};
   struct Key {
@@ -28,7 +41,7 @@ std::vector<Point3d> voxel_filter(std::span<const Point3d> points, double voxel_
   };
   std::vector<Key> keys(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    for (int k = 0; k < 3; ++k) keys[i].cell[k] = static_cast<int64_t>(std::floor(points[i][k] / voxel_size));
+    for (int k = 0; k < 3; ++k) keys[i].cell[k] = voxel_index(points[i][k] / voxel_size);
     keys[i].index = i;
   }
   // Stable sort by cell: the first of every run is the cell's first point in input order.

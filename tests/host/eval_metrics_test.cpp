@@ -169,6 +169,16 @@ TEST(EvalPointClouds, VoxelFilterKeepsFirstPointPerCellInOrder) {
   EXPECT_EQ(kept[2][0], -0.05);
 }
 
+TEST(EvalPointClouds, VoxelFilterOfHugeCoordinatesIsDefined) {
+  // Cells beyond the int64 range all become INT64_MIN (NumPy's astype on x86-64): the
+  // three far points share one cell, the first of them kept; no undefined cast.
+  const std::vector<Point3d> pts{{1e30, 0, 0}, {0, 0, 0}, {-1e30, 0, 0}, {2e30, 0, 0}};
+  const auto kept = voxel_filter(pts, 0.05);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0][0], 1e30);
+  EXPECT_EQ(kept[1][0], 0);
+}
+
 TEST(EvalPointClouds, NonFiniteDroppedSubsetOnlyAboveLimit) {
   std::vector<Point3d> pts{{0, 0, 0}, {NAN, 0, 0}, {1, 1, 1}, {0, INFINITY, 0}};
   EXPECT_EQ(prepare_point_cloud(pts, std::nullopt, std::nullopt, 0).size(), 2u);
