@@ -23,7 +23,9 @@ set(convert_sources ${src}/convert/zip_archive.cpp ${src}/convert/crc32.cpp ${sr
                     ${src}/convert/pickle_value.cpp ${src}/convert/torch_checkpoint.cpp)
 set(model_config_sources ${src}/weights/model_config.cpp ${src}/weights/model_config_fields.cpp
                          ${src}/weights/config_object.cpp)
-set(eval_input_sources ${src}/eval/trajectory_files.cpp ${src}/pose/rotation.cpp
+set(eval_input_sources ${src}/eval/trajectory_files.cpp ${src}/pose/rotation.cpp ${src}/eval/eval_grid.cpp
+                       ${src}/eval/depth_metrics.cpp ${src}/eval/gt_point_cloud.cpp ${src}/eval/point_cloud_metrics.cpp
+                       ${src}/eval/kd_tree.cpp ${src}/random/numpy_generator.cpp
                        ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
 
 # Instrumented parser objects (no libFuzzer main: -fsanitize=fuzzer-no-link).

@@ -27,8 +27,10 @@ bool safetensors_header(const uint8_t* data, size_t size);  // weights::Safetens
 bool torch_pickle(const uint8_t* data, size_t size);        // convert::unpickle on raw data.pkl bytes
 bool torch_checkpoint(const uint8_t* data, size_t size);    // whole .pt: ZIP, pickle, state dict, tensor copy
 bool model_config(const uint8_t* data, size_t size);        // weights::ModelConfig::parse + to_json round trip
-// `longstream eval`'s ground truth: data[0] % 5 picks read_trajectory (0 w2c, 1 kitti,
-// 2 tum), read_ply (3) or read_npy (4); the rest is the file. Errors: std::runtime_error.
+// `longstream eval`'s ground truth: data[0] % 6 picks read_trajectory (0 w2c, 1 kitti,
+// 2 tum), read_ply (3), read_npy (4), or (5) a predicted depth .npy through the dataset
+// evaluation (grid, depth metrics, GT cloud); the rest is the file. Errors:
+// std::runtime_error (and std::invalid_argument for sizes without an evaluation grid).
 bool eval_inputs(const uint8_t* data, size_t size);
 
 }  // namespace longstream::fuzz

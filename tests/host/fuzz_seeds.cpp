@@ -1,5 +1,6 @@
 #include "tests/host/fuzz_seeds.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -458,6 +459,9 @@ std::vector<FuzzSeed> eval_input_seeds() {
   std::string npy_v2 = "{'descr': '<f8', 'fortran_order': False, 'shape': (3,), }";
   npy_v2 = std::string("\x93NUMPY\x02\x00", 8) + static_cast<char>(npy_v2.size() + 1) + std::string(3, '\0') +
            npy_v2 + "\n" + raw_bytes<double>({1.5, -2, 1e10});
+  std::string npy_depth = "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }";
+  npy_depth = std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(npy_depth.size() + 1) + '\0' + npy_depth + "\n";
+  npy_depth += raw_bytes<float>({100, 120, 1.5f, 1.25f, 2, 0, -1, 4.5f, NAN, INFINITY, 3, 2.5f});
   return {
       seed("w2c_indexed.txt", 0,
            "# i r00 r01 r02 r10 r11 r12 r20 r21 r22 t0 t1 t2\n0 1 0 0 0 1 0 0 0 1 0 0 0\n\n"
@@ -469,6 +473,8 @@ std::vector<FuzzSeed> eval_input_seeds() {
       seed("cloud_colour.ply", 3, ply_colour),
       seed("points_v1.npy", 4, npy_v1),
       seed("points_v2.npy", 4, npy_v2),
+      // GT 7x9 at model size 1 + 31 * 4 = 125, patch 14, delta 1.25, mask on; a 3x4 prediction.
+      seed("dataset_depth_grid.npy", 5, std::string("\x06\x08\x1f\x0d\x10\x03\x05\x26", 8) + npy_depth),
   };
 }
 
