@@ -9,6 +9,9 @@
 #include <optional>
 #include <set>
 
+#include <csignal>
+#include <signal.h>
+
 #include <nlohmann/json.hpp>
 
 #include "cli/args.hpp"
@@ -119,6 +122,27 @@ size_t vulkan_device_count() {
   return vk::query_devices(instance.handle()).size();
 }
 
+// SIGINT / SIGTERM (Ctrl-C, a scheduler's cancel) go on to the workers: they stop, are
+// reported as failed (their outputs stay half-written, so a rerun redoes them), and no
+// further sequence starts.
+constexpr size_t kMaxWorkers = 256;
+volatile pid_t g_workers[kMaxWorkers];
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void forward_stop_signal(int sig) {
+  g_stop_signal = sig;
+  for (size_t i = 0; i < kMaxWorkers; ++i)
+    if (g_workers[i] > 0) ::kill(g_workers[i], sig);
+}
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = forward_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -164,6 +188,8 @@ int run_dataset(int argc, char** argv) {
                  pending.size(), slots.size(), slots.size() == 1 ? "" : "s");
 
   const std::string exe = self_executable();
+  if (slots.size() > kMaxWorkers) throw UsageError("--devices: at most 256 workers", kUsage);
+  install_stop_handlers();
   struct Running {
     size_t seq;
     size_t slot;
@@ -176,7 +202,7 @@ int run_dataset(int argc, char** argv) {
   bool usage_error = false;
   const auto start = std::chrono::steady_clock::now();
   while (!pending.empty() || !running.empty()) {
-    for (size_t slot = 0; slot < slots.size() && !pending.empty() && !usage_error; ++slot) {
+    for (size_t slot = 0; slot < slots.size() && !pending.empty() && !usage_error && !g_stop_signal; ++slot) {
       if (busy[slot]) continue;
       const size_t k = pending.front();
       pending.pop_front();
@@ -189,7 +215,10 @@ int run_dataset(int argc, char** argv) {
       if (fs::exists(out, ec) && !fs::is_empty(out, ec)) args.push_back("--overwrite");  // half-written: redo
       const std::string log = (logs / (seq.name + ".log")).string();
       try {
-        running[spawn_logged(args, log)] = {k, slot, std::chrono::steady_clock::now()};
+        const pid_t pid = spawn_logged(args, log);
+        running[pid] = {k, slot, std::chrono::steady_clock::now()};
+        g_workers[slot] = pid;
+        if (g_stop_signal) ::kill(pid, g_stop_signal);  // the signal came while it started
         busy[slot] = true;
         if (!o.quiet)
           std::fprintf(stderr, "%s: started%s (log %s)\n", seq.name.c_str(),
@@ -206,14 +235,17 @@ int run_dataset(int argc, char** argv) {
     const Running r = it->second;
     running.erase(it);
     busy[r.slot] = false;
+    g_workers[r.slot] = 0;
     const DatasetSequence& seq = all[r.seq];
     const std::string log = (logs / (seq.name + ".log")).string();
     const double secs = seconds_since(r.start);
     if (ex.code == 0 && is_complete(out_root / seq.name)) {
       ++done;
       if (!o.quiet)
-        std::fprintf(stderr, "%s: done in %.1f s [%zu/%zu complete, %zu failed, %.0f s elapsed]\n", seq.name.c_str(),
-                     secs, done + skipped, total, failed.size(), seconds_since(start));
+        std::fprintf(stderr, "%s: done in %.1f s [%zu/%zu complete, %zu failed, %.0f s elapsed, ~%.0f s left]\n",
+                     seq.name.c_str(), secs, done + skipped, total, failed.size(), seconds_since(start),
+                     // Wall time per finished sequence so far (all workers together) x what is left.
+                     seconds_since(start) / double(done) * double(pending.size() + running.size()));
     } else {
       failed.push_back(seq.name);
       const std::string why = ex.signalled ? "killed by signal " + std::to_string(ex.code - 128)
@@ -228,7 +260,8 @@ int run_dataset(int argc, char** argv) {
       }
     }
   }
-  const size_t not_started = usage_error ? pending.size() : 0;
+  const size_t not_started = usage_error || g_stop_signal ? pending.size() : 0;
+  if (g_stop_signal) std::fprintf(stderr, "run --dataset: stopped by signal %d\n", int(g_stop_signal));
   std::fprintf(stderr, "run --dataset: %zu of %zu sequences complete (%zu run now, %zu already complete), %zu failed%s\n",
                done + skipped, total, done, skipped, failed.size(),
                not_started ? (", " + std::to_string(not_started) + " not started").c_str() : "");

@@ -112,4 +112,28 @@ TEST(RunDataset, AFailingSequenceIsReportedAndTheOthersKept) {
   EXPECT_NE(r.err.find("the run options were refused"), std::string::npos) << r.err;
 }
 
+TEST(RunDataset, AStopSignalReachesTheWorkers) {
+  const std::string dir = longstream::testing::temp_dir("run_dataset_signal");
+  for (const char* s : {"a", "b"}) {
+    fs::create_directories(dir + "/ds/" + s);
+    for (int i = 0; i < 4; ++i)
+      cv::imwrite(dir + "/ds/" + s + "/" + std::to_string(i) + ".png", cv::Mat(56, 70, CV_8UC3, cv::Scalar(i, 50, 90)));
+  }
+  // SIGTERM once the first worker's log exists: the worker is stopped, reported, and b never
+  // starts; the parent exits only after its worker has.
+  const std::string cmd = "cd " + dir + " && bash -c '" + std::string(LONGSTREAM_BINARY_DIR) +
+                          "/cli/longstream run --dataset ds --output out --model " +
+                          golden_path("tiny_weights.safetensors") +
+                          " --size 70 2> err.txt & p=$!; while [ ! -s out/logs/a.log ]; do sleep 0.05; done; "
+                          "kill -TERM $p; wait $p; echo $? > rc.txt'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string err = read_text(dir + "/err.txt");
+  EXPECT_EQ(read_text(dir + "/rc.txt"), "1\n") << err;
+  EXPECT_NE(err.find("a: FAILED (killed by signal 15)"), std::string::npos) << err;
+  EXPECT_NE(err.find("stopped by signal 15"), std::string::npos) << err;
+  EXPECT_NE(err.find("1 not started"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir + "/out/a/summary.json"));
+  EXPECT_FALSE(fs::exists(dir + "/out/b"));
+}
+
 }  // namespace
