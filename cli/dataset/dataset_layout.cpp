@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "cli/frame_source.hpp"
 
@@ -125,7 +126,13 @@ SequenceFrames sequence_frames(const DatasetSequence& seq, const std::string& ca
   if (f.images.empty()) throw DatasetError(seq.root + ": no images (looked for *.png, then *.jpg, then *.jpeg)");
   const fs::path dir(f.image_dir);
   if (fs::path(f.image_dir).parent_path().filename() == "images") f.camera = dir.filename().string();
-  for (const auto& img : f.images) f.keys.push_back(fs::path(img).stem().string());
+  // GT keys: the file stems; when stems repeat (one image per sub-folder, the official
+  // nested rule), the sub-folder names.
+  std::set<std::string> stems;
+  for (const auto& img : f.images) stems.insert(fs::path(img).stem().string());
+  const bool repeated = stems.size() != f.images.size();
+  for (const auto& img : f.images)
+    f.keys.push_back(repeated ? fs::path(img).parent_path().filename().string() : fs::path(img).stem().string());
   return f;
 }
 

@@ -38,7 +38,8 @@ struct SequenceFrames {
   std::string image_dir;              // the folder the images were listed from
   std::string camera;                 // its name when its parent is images/, else ""
   std::vector<std::string> images;    // after stride and max_frames
-  std::vector<std::string> keys;      // ground-truth key per image: the file stem
+  std::vector<std::string> keys;      // GT key per image: the file stem (its folder's name
+                                      // when stems repeat)
 };
 
 // The image list of a sequence as the official loader builds it (images/<camera> if

@@ -162,6 +162,9 @@ int run_dataset(int argc, char** argv) {
   const auto all = list_dataset_sequences(o.dataset, o.data_roots_file);
   std::set<std::string> names;
   for (const auto& s : all)
+    if (s.name == "logs")
+      throw DatasetError(o.dataset + ": a sequence named 'logs' would share OUT_ROOT/logs/ with the run logs");
+  for (const auto& s : all)
     if (!names.insert(s.name).second)
       throw DatasetError(o.dataset + ": two sequences are named '" + s.name + "' (their outputs would collide)");
   const auto positions = shard_positions(all.size(), o.shard.value_or(Shard{}));

@@ -65,6 +65,14 @@ TEST(DatasetLayout, ListsWithoutADataRootsFile) {
   ASSERT_EQ(s.size(), 2u);
   EXPECT_EQ(s[1].name, "y");
   EXPECT_EQ(list_dataset_sequences(dir + "/nested/town/a").size(), 1u);
+  // More than ten camera folders of one image each: one frame per folder, keyed by the
+  // folder's name since the stems repeat.
+  for (int i = 0; i < 11; ++i) touch_image(dir + "/frames/s/images/f" + std::to_string(10 + i) + "/image.png");
+  const auto nested = sequence_frames(list_dataset_sequences(dir + "/frames/s")[0], "", 1, 0);
+  ASSERT_EQ(nested.images.size(), 11u);
+  EXPECT_EQ(nested.camera, "");
+  EXPECT_EQ(nested.keys[0], "f10");
+  EXPECT_EQ(nested.keys[10], "f20");
   // An explicit list wins; comments and blank lines are skipped; a missing entry is an error.
   std::ofstream(dir + "/plain/data_roots.txt") << "# test\n\ny\n";
   s = list_dataset_sequences(dir + "/plain");
