@@ -54,6 +54,12 @@ size_t count_at_least(const ParsedArgs& a, const std::string& name, long long fa
   return size_t(v);
 }
 
+// Python's os.path.join for a relative second part: one '/' between, none added after one.
+std::string path_join(const std::string& a, const std::string& b) {
+  if (a.empty()) return b;
+  return a.back() == '/' ? a + b : a + "/" + b;
+}
+
 }  // namespace
 
 int run_eval_dataset(int argc, char** argv) {
@@ -87,9 +93,9 @@ int run_eval_dataset(int argc, char** argv) {
   ordered_json failed = ordered_json::array();
   for (size_t k = 0; k < sequences.size(); ++k) {
     const auto& seq = sequences[k];
-    // Paths as the official code records them: the roots joined as given.
-    const std::string pred_dir = pred_root + "/" + seq.name;
-    const std::string plot = a.has("--no-plots") ? "" : out_root + "/plots/" + seq.name + "_traj_3d.png";
+    // Paths as the official code records them: the roots joined as given (os.path.join).
+    const std::string pred_dir = path_join(pred_root, seq.name);
+    const std::string plot = a.has("--no-plots") ? "" : path_join(path_join(out_root, "plots"), seq.name + "_traj_3d.png");
     try {
       std::vector<std::string> notes;
       ordered_json r = evaluate_dataset_sequence(seq, pred_dir, plot, s, &notes);
