@@ -89,7 +89,8 @@ json similarity_json(const eval::AteResult& ate) {
 
 int run_eval(int argc, char** argv) {
   for (int i = 0; i < argc; ++i)
-    if (std::string(argv[i]) == "--dataset" || std::string(argv[i]).rfind("--dataset=", 0) == 0)
+    if (const std::string arg = argv[i]; arg == "--dataset" || arg.rfind("--dataset=", 0) == 0 || arg == "--img-path" ||
+                                         arg.rfind("--img-path=", 0) == 0)
       return run_eval_dataset(argc, argv);
   ArgParser p("longstream eval", "Evaluate a `longstream run` output folder against ground truth: ATE "
                                  "(Umeyama Sim(3), or SE(3) with --no-scale), RPE (delta 1 frame), and "

@@ -16,13 +16,15 @@ using nlohmann::ordered_json;
 namespace {
 
 ArgParser make_parser() {
-  ArgParser p("longstream eval --dataset",
+  ArgParser p("longstream eval",
               "Evaluate the predictions of a whole dataset as the official eval.py does: per sequence the\n"
               "Sim(3)-aligned ATE, video-depth AbsRel and delta (GT depth, sky masks from the predictions'\n"
               "sky_masks/), Chamfer distance and F1 against clouds built from GT depth; written as\n"
               "OUTPUT/metrics/<seq>.json and OUTPUT/summary.json (with OUTPUT/plots/<seq>_traj_3d.png).");
-  p.option("--dataset", "META_ROOT", "dataset in the official layout (data_roots.txt, <seq>/images/<camera>/, GT)", true)
-      .option("--pred", "OUTPUT_ROOT", "predictions: one output folder per sequence, OUTPUT_ROOT/<seq>/", true)
+  p.option("--dataset", "META_ROOT", "dataset in the official layout (data_roots.txt, <seq>/images/<camera>/, GT)")
+      .option("--img-path", "META_ROOT", "the official name of --dataset")
+      .option("--pred", "OUTPUT_ROOT", "predictions: one output folder per sequence, OUTPUT_ROOT/<seq>/")
+      .option("--output-root", "OUTPUT_ROOT", "the official name of --pred")
       .option("--output", "DIR", "where metrics/, summary.json and plots/ go", false, "OUTPUT_ROOT, as official")
       .option("--size", "N", "the model's long side the predictions were made at (official data.size)", false, "518")
       .option("--camera", "NAME", "camera folder images/<NAME>/ (official data.camera)", false, "the first")
@@ -65,6 +67,14 @@ std::string path_join(const std::string& a, const std::string& b) {
 int run_eval_dataset(int argc, char** argv) {
   const ArgParser parser = make_parser();
   const ParsedArgs a = parser.parse(argc, argv);
+  // One of each pair of names (ours, the official eval.py's).
+  auto either = [&](const char* ours, const char* official) {
+    if (a.has(ours) == a.has(official))
+      throw UsageError(std::string("give exactly one of ") + ours + " and " + official, a.usage());
+    return a.get(a.has(ours) ? ours : official);
+  };
+  const std::string dataset = either("--dataset", "--img-path");
+  const std::string pred_root = either("--pred", "--output-root");
   DatasetEvalSettings s;
   s.size = int(count_at_least(a, "--size", 518, 14));
   s.camera = a.get("--camera");
@@ -79,14 +89,13 @@ int run_eval_dataset(int argc, char** argv) {
   if (s.size == 224) throw UsageError("--size 224 takes the official square-crop path, which is not reproduced", a.usage());
   const bool quiet = a.has("--quiet");
 
-  const std::string pred_root = a.get("--pred");
   if (!fs::is_directory(pred_root)) throw std::runtime_error("--pred " + pred_root + ": not a folder");
   const std::string out_root = a.has("--output") ? a.get("--output") : pred_root;
   const fs::path summary_path = fs::path(out_root) / "summary.json", metrics_dir = fs::path(out_root) / "metrics";
   if (!a.has("--overwrite") && (fs::exists(summary_path) || fs::exists(metrics_dir)))
     throw std::runtime_error(out_root + " already holds an evaluation (summary.json or metrics/); use --overwrite "
                              "to replace it, or --output DIR");
-  const auto sequences = list_dataset_sequences(a.get("--dataset"), a.get("--data-roots-file"));
+  const auto sequences = list_dataset_sequences(dataset, a.get("--data-roots-file"));
   fs::create_directories(metrics_dir);
 
   std::vector<ordered_json> results;

@@ -105,10 +105,11 @@ TEST(EvalDatasetGoldenBytes, SummaryLayoutIsPythonJsonDump) {
   const std::string root = golden_path("eval_dataset");
   fs::copy(root + "/predictions", dir + "/predictions", fs::copy_options::recursive);
   fs::create_directory_symlink(root + "/dataset", dir + "/dataset");
-  // Relative paths, as the official run recorded them: run from `dir`.
+  // Relative paths, as the official run recorded them: run from `dir`, with the official
+  // option names (--img-path, --output-root).
   const std::string cmd = "cd " + dir + " && " + std::string(LONGSTREAM_BINARY_DIR) +
-                          "/cli/longstream eval --dataset dataset --pred predictions --size 126 --quiet > out.txt "
-                          "2> err.txt";
+                          "/cli/longstream eval --img-path dataset --output-root predictions --size 126 --quiet > "
+                          "out.txt 2> err.txt";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << longstream::testing::read_text(dir + "/err.txt");
   const std::string ours = longstream::testing::read_text(dir + "/predictions/metrics/seq_b.json");
   const std::string official = longstream::testing::read_text(root + "/official/default/metrics/seq_b.json");
