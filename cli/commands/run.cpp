@@ -56,8 +56,7 @@ int run_run(int argc, char** argv) {
       return run_dataset(argc, argv);
   ArgParser parser("longstream run",
                    "Reconstruct camera poses, depth and points from an image folder or a video, streaming\n"
-                   "frame by frame. Defaults are the official release's (batch_refresh, causal, stride 8, refresh 4).\n"
-                   "A whole dataset: --dataset META_ROOT --output OUT_ROOT (`longstream run --dataset X --help`).");
+                   "frame by frame. Defaults are the official release's (batch_refresh, causal, stride 8, refresh 4).");
   parser.option("--input", "DIR|VIDEO", "image folder (png, else jpg, else jpeg; or scene/images/<camera>/) or video", true)
       .option("--output", "OUT_DIR", "output folder (refused if not empty, unless --overwrite)", true);
   add_model_options(parser);
@@ -74,6 +73,7 @@ int run_run(int argc, char** argv) {
       .flag("--overwrite", "replace the outputs in a non-empty output folder")
       .flag("--quiet", "no progress line");
   add_device_options(parser);
+  parser.option("--dataset", "META_ROOT", "instead of --input: every sequence of a dataset (`longstream run --dataset X --help`)");
   ParsedArgs args = parser.parse(argc, argv);
   DeviceChoice choice = device_choice(args);
   const bool quiet = args.has("--quiet");
