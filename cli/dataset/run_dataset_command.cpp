@@ -12,12 +12,11 @@
 #include <csignal>
 #include <signal.h>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/args.hpp"
 #include "cli/dataset/child_process.hpp"
 #include "cli/dataset/dataset_layout.hpp"
 #include "cli/dataset/dataset_split.hpp"
+#include "cli/dataset/sequence_status.hpp"
 #include "runtime/device_info.hpp"
 #include "runtime/instance.hpp"
 
@@ -109,14 +108,6 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-// Complete = summary.json (which `run` writes last) exists and parses.
-bool is_complete(const fs::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  if (!in) return false;
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  return !j.is_discarded() && j.is_object() && j.contains("frames");
-}
-
 size_t vulkan_device_count() {
   vk::Instance instance;
   return vk::query_devices(instance.handle()).size();
@@ -174,7 +165,7 @@ int run_dataset(int argc, char** argv) {
   std::deque<size_t> pending;
   size_t skipped = 0;
   for (size_t k : positions) {
-    if (is_complete(out_root / all[k].name)) {
+    if (run_output_complete((out_root / all[k].name).string())) {
       ++skipped;
       if (!o.quiet) std::fprintf(stderr, "%s: complete, skipped\n", all[k].name.c_str());
     } else {
@@ -242,7 +233,7 @@ int run_dataset(int argc, char** argv) {
     const DatasetSequence& seq = all[r.seq];
     const std::string log = (logs / (seq.name + ".log")).string();
     const double secs = seconds_since(r.start);
-    if (ex.code == 0 && is_complete(out_root / seq.name)) {
+    if (ex.code == 0 && run_output_complete((out_root / seq.name).string())) {
       ++done;
       if (!o.quiet)
         std::fprintf(stderr, "%s: done in %.1f s [%zu/%zu complete, %zu failed, %.0f s elapsed, ~%.0f s left]\n",

@@ -10,6 +10,7 @@
 #include "cli/dataset/camera_yaml.hpp"
 #include "cli/dataset/dataset_layout.hpp"
 #include "cli/dataset/dataset_split.hpp"
+#include "cli/dataset/sequence_status.hpp"
 #include "tests/support/golden.hpp"
 
 namespace {
@@ -126,6 +127,22 @@ TEST(DatasetSplit, ShardsPartitionTheListRoundRobin) {
   EXPECT_THROW(parse_device_list("1", 1), std::invalid_argument);
   EXPECT_THROW(parse_device_list("0,", 2), std::invalid_argument);
   EXPECT_THROW(parse_device_list("all", 0), std::invalid_argument);
+}
+
+TEST(DatasetResume, CompleteOnlyWithAFinishedSummary) {
+  const std::string dir = longstream::testing::temp_dir("dataset_resume");
+  auto with_summary = [&](const std::string& text) {
+    std::ofstream(dir + "/summary.json", std::ios::trunc) << text;
+    return run_output_complete(dir);
+  };
+  EXPECT_FALSE(run_output_complete(dir));  // nothing written yet
+  EXPECT_TRUE(with_summary(R"({"frames": 3})"));
+  EXPECT_TRUE(with_summary(R"({"frames": 3, "interrupted": false, "stop_reason": "end of input"})"));
+  EXPECT_TRUE(with_summary(R"({"frames": 3, "stop_reason": "max frames"})"));
+  EXPECT_FALSE(with_summary(R"({"frames": 3, "interrupted": true})"));
+  EXPECT_FALSE(with_summary(R"({"frames": 3, "stop_reason": "source error: frame 2"})"));
+  EXPECT_FALSE(with_summary(R"({"frames": 3, "dev)"));  // cut short
+  EXPECT_FALSE(with_summary(R"({"device": "x"})"));
 }
 
 }  // namespace

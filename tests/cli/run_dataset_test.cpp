@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cli/dataset/sequence_status.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
@@ -119,8 +120,9 @@ TEST(RunDataset, AStopSignalReachesTheWorkers) {
     for (int i = 0; i < 4; ++i)
       cv::imwrite(dir + "/ds/" + s + "/" + std::to_string(i) + ".png", cv::Mat(56, 70, CV_8UC3, cv::Scalar(i, 50, 90)));
   }
-  // SIGTERM once the first worker's log exists: the worker is stopped, reported, and b never
-  // starts; the parent exits only after its worker has.
+  // SIGTERM once the first worker's log exists: the worker is stopped (killed, or stopped
+  // cleanly after its frame in flight where `run` handles the signal), reported, and b never
+  // starts; the parent exits only after its worker has, and a is not complete.
   const std::string cmd = "cd " + dir + " && bash -c '" + std::string(LONGSTREAM_BINARY_DIR) +
                           "/cli/longstream run --dataset ds --output out --model " +
                           golden_path("tiny_weights.safetensors") +
@@ -129,10 +131,12 @@ TEST(RunDataset, AStopSignalReachesTheWorkers) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const std::string err = read_text(dir + "/err.txt");
   EXPECT_EQ(read_text(dir + "/rc.txt"), "1\n") << err;
-  EXPECT_NE(err.find("a: FAILED (killed by signal 15)"), std::string::npos) << err;
+  EXPECT_TRUE(err.find("a: FAILED (killed by signal 15)") != std::string::npos ||
+              err.find("a: FAILED (exit 143)") != std::string::npos)
+      << err;
   EXPECT_NE(err.find("stopped by signal 15"), std::string::npos) << err;
   EXPECT_NE(err.find("1 not started"), std::string::npos) << err;
-  EXPECT_FALSE(fs::exists(dir + "/out/a/summary.json"));
+  EXPECT_FALSE(longstream::cli::run_output_complete(dir + "/out/a"));
   EXPECT_FALSE(fs::exists(dir + "/out/b"));
 }
 
