@@ -12,6 +12,7 @@
 
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
+#include "cli/dataset/run_dataset_command.hpp"
 #include "cli/device_options.hpp"
 #include "cli/frame_source.hpp"
 #include "cli/latency_stats.hpp"
@@ -72,6 +73,9 @@ pose::FrameResult to_result(const stream::StreamFrame& f, PendingFrame&& meta, c
 }
 
 int run_run(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i)  // a whole dataset: cli/dataset/run_dataset_command.cpp
+    if (std::string(argv[i]) == "--dataset" || std::string(argv[i]).rfind("--dataset=", 0) == 0)
+      return run_dataset(argc, argv);
   ArgParser parser("longstream run",
                    "Reconstruct camera poses, depth and points from an image folder, a video, a camera or a\n"
                    "network stream, frame by frame. Defaults are the official release's (batch_refresh, causal,\n"
@@ -104,6 +108,7 @@ int run_run(int argc, char** argv) {
       .flag("--overwrite", "replace the outputs in a non-empty output folder (and an existing --results file)")
       .flag("--quiet", "no progress line");
   add_device_options(parser);
+  parser.option("--dataset", "META_ROOT", "instead of --input: every sequence of a dataset (`longstream run --dataset X --help`)");
   ParsedArgs args = parser.parse(argc, argv);
   DeviceChoice choice = device_choice(args);
   const bool quiet = args.has("--quiet");
