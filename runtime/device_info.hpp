@@ -25,6 +25,10 @@ struct CooperativeMatrixShape {
   std::string describe() const;  // "16x16x16 f16*f16+f32->f32 (subgroup, KHR)"
 };
 
+// The start-up self-test of the real cooperative-matrix fragments (runtime/cooperative_matrix.hpp):
+// run by a Device that enabled VK_NV_cooperative_matrix, never by query_devices.
+enum class FragmentSelfTestState { NotRun, Passed, Failed };
+
 struct DeviceCaps {
   uint32_t index = 0;
   std::string name;
@@ -54,7 +58,9 @@ struct DeviceCaps {
   bool host_query_reset = false;
   bool nv_cooperative_matrix = false;   // GL_NV_cooperative_matrix (Debian 12 glslang compiles it)
   bool khr_cooperative_matrix = false;  // reported only; Debian 12 glslang cannot compile it
-  std::vector<CooperativeMatrixShape> cooperative_matrix_shapes;  // reported only (no such kernels yet)
+  std::vector<CooperativeMatrixShape> cooperative_matrix_shapes;  // NV shapes are used (runtime/cooperative_matrix.hpp)
+  FragmentSelfTestState cooperative_matrix_self_test = FragmentSelfTestState::NotRun;
+  std::string cooperative_matrix_self_test_detail;  // one line, when it ran
   float timestamp_period_ns = 0;
   uint32_t timestamp_valid_bits = 0;
   uint32_t compute_queue_family = UINT32_MAX;
