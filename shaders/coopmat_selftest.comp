@@ -1,5 +1,5 @@
 #version 460
-// The cooperative-matrix fragments on one subgroup, every primitive once:
+// The cooperative-matrix fragments on one subgroup, every primitive at least once:
 //   d = relu(scale * (c + a * b))      a [M, K] f16 row-major, b [K, N] f16, c and d [M, N] f32
 // with M = CM_M * p.tiles_m, N = CM_N * p.tiles_n, K = CM_K * p.k_steps. b is read
 // column-major from a [N, K] tensor when p.b_col_major (as W in x * W^T and K in Q * K^T),
@@ -32,7 +32,7 @@ void main() {
   for (uint tm = 0; tm < p.tiles_m; ++tm)
     for (uint tn = 0; tn < p.tiles_n; ++tn) {
       CmAcc acc;
-      cm_load_acc(acc, Floats(p.c).v, tm * CM_M * N + tn * CM_N, N, false);
+      cm_fill_acc(acc, 0.0);
       for (uint s = 0; s < p.k_steps; ++s) {
         for (uint e = lane; e < CM_M * CM_K; e += CM_SG)
           a_tile[e] = Halfs(p.a).v[(tm * CM_M + e / CM_K) * K + s * CM_K + e % CM_K];
@@ -48,6 +48,9 @@ void main() {
         cm_mul_add(acc, a, b);
         cm_subgroup_sync();  // a_tile is rewritten next step
       }
+      CmAcc c;
+      cm_load_acc(c, Floats(p.c).v, tm * CM_M * N + tn * CM_N, N, false);
+      cm_acc_add(acc, c);
       cm_acc_scale(acc, p.scale);
       cm_acc_apply(acc, relu);
       cm_store_acc(acc, d_tile, 0, CM_N, false);
