@@ -18,7 +18,7 @@ namespace longstream::vk {
 namespace {
 
 bool usable(const CooperativeMatrixShape& s) {
-  auto side = [](uint32_t v) { return v >= 8 && v <= 64 && v % 8 == 0; };
+  auto side = [](uint32_t v) { return v >= 8 && v <= 32 && v % 8 == 0; };
   return s.api == "NV" && s.a == "f16" && s.b == "f16" && s.c == "f32" && s.result == "f32" && s.scope == "subgroup" &&
          side(s.m) && side(s.n) && side(s.k);
 }
@@ -53,16 +53,18 @@ std::optional<FragmentShape> usable_fragment_shape(const DeviceCaps& caps) {
 FragmentShape emulated_fragment_shape() { return {16, 16, 16}; }
 
 std::string real_fragments_problem(const DeviceCaps& caps) {
-  if (!caps.nv_cooperative_matrix) return "needs VK_NV_cooperative_matrix";
-  if (!caps.shader_float16 || !caps.storage_buffer_16bit) return "needs shaderFloat16 and 16-bit storage buffers";
+  if (!caps.nv_cooperative_matrix) return "lacks VK_NV_cooperative_matrix (with its cooperativeMatrix feature)";
+  if (!caps.vulkan_memory_model) return "lacks vulkanMemoryModel, which cooperative-matrix modules declare";
+  if (!caps.shader_float16 || !caps.storage_buffer_16bit) return "lacks shaderFloat16 or 16-bit storage buffers";
   if (!usable_fragment_shape(caps))
-    return "needs an f16*f16+f32->f32 subgroup shape with sides 8..64, multiples of 8 (none listed)";
+    return "lists no f16*f16+f32->f32 subgroup shape with sides from 8 to 32 in multiples of 8";
   switch (caps.cooperative_matrix_self_test) {
     case FragmentSelfTestState::Passed: return "";
-    case FragmentSelfTestState::Failed: return "its start-up self-test failed (" + caps.cooperative_matrix_self_test_detail + ")";
+    case FragmentSelfTestState::Failed:
+      return "failed the cooperative-matrix self-test (" + caps.cooperative_matrix_self_test_detail + ")";
     case FragmentSelfTestState::NotRun: break;
   }
-  return "needs the start-up self-test, which did not run (cooperative matrices switched off)";
+  return "has not run the cooperative-matrix self-test (a device runs it at creation unless coopmat is off)";
 }
 
 FragmentSelfTest run_fragment_self_test(const Device& device, bool emulated) {
@@ -83,7 +85,7 @@ FragmentSelfTest run_fragment_self_test(const Device& device, bool emulated) {
     PipelineLibrary pipelines(device);
     const PipelineKey key = pipeline_key<S>({.emu = emulated}, {.workgroup_size = lanes, .CM_M = shape.m, .CM_N = shape.n,
                                                                 .CM_K = shape.k, .CM_SG = lanes},
-                                            caps.subgroup_size_control ? lanes : 0);
+                                            caps.subgroup_size_control ? lanes : 0, true);
     const VkPipeline pipeline = pipelines.get(key);
     MemoryPool memory(device, MemoryKind::Readback, 4ull << 20);
     std::mt19937 rng(13);

@@ -23,15 +23,16 @@ struct FragmentShape {
 
 // The shape the real fragments use on this device: the first (driver-preferred) NV shape
 // with f16 A and B, f32 C and result at subgroup scope whose sides are multiples of 8 and at
-// most 64 (16-byte aligned rows in shared memory), preferring 16x16x16; none without
+// most 32 (16-byte aligned rows in shared memory, tiles that fit it), preferring 16x16x16; none without
 // VK_NV_cooperative_matrix or such a shape.
 std::optional<FragmentShape> usable_fragment_shape(const DeviceCaps& caps);
 
 // The shape and subgroup size of the emulated fragments (any device with f16 storage).
 FragmentShape emulated_fragment_shape();
 
-// What the device's real fragments may be: the extension, a usable shape and the
-// self-test. "" when they are usable; otherwise why not, for messages.
+// Whether the device's real fragments may be used: the extension and its features, a
+// usable shape and the passed self-test. "" when they may; otherwise why not, as a clause
+// after the device's name ("lacks VK_NV_cooperative_matrix ...").
 std::string real_fragments_problem(const DeviceCaps& caps);
 
 struct FragmentSelfTest {

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "runtime/cooperative_matrix.hpp"
 #include "runtime/vk_error.hpp"
 
 namespace longstream::vk {
@@ -23,9 +24,18 @@ Device::Device(DeviceOptions options) {
   if (!caps_.buffer_device_address)
     throw DeviceUnsupported(caps_.name + " lacks bufferDeviceAddress (required by Vulkan 1.3)");
 
-  policy_ = resolve_kernel_policy(caps_, environment_kernel_overrides().then(options.kernels));
+  const KernelOverrides overrides = environment_kernel_overrides().then(options.kernels);
+  // The real cooperative-matrix fragments: the extension, its feature and the Vulkan memory
+  // model their modules declare are enabled only where they may be used (not switched off,
+  // f16 not forced off, a usable shape), and then checked by the self-test below.
+  const bool try_fragments = overrides.cooperative_matrix.value_or(true) && overrides.fp16.value_or(true) &&
+                             caps_.nv_cooperative_matrix && caps_.vulkan_memory_model && caps_.shader_float16 &&
+                             caps_.storage_buffer_16bit && usable_fragment_shape(caps_).has_value();
 
-  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV fragments{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
+  fragments.cooperativeMatrix = VK_TRUE;
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+                                       try_fragments ? &fragments : nullptr};
   f13.subgroupSizeControl = caps_.subgroup_size_control;
   f13.computeFullSubgroups = caps_.subgroup_size_control;
   f13.synchronization2 = VK_TRUE;
@@ -35,6 +45,7 @@ Device::Device(DeviceOptions options) {
   f12.shaderFloat16 = caps_.shader_float16;
   f12.hostQueryReset = caps_.host_query_reset;
   f12.storageBuffer8BitAccess = VK_FALSE;
+  f12.vulkanMemoryModel = try_fragments;
   VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
   f11.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
   VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
@@ -50,9 +61,27 @@ Device::Device(DeviceOptions options) {
   VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &feats};
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue_info;
+  const char* extensions[] = {"VK_NV_cooperative_matrix"};
+  if (try_fragments) {
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = extensions;
+  }
   check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
   vkGetDeviceQueue(device_, caps_.compute_queue_family, 0, &queue_);
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
+
+  caps_.cooperative_matrix_enabled = try_fragments;
+  try {
+    if (try_fragments) {
+      const FragmentSelfTest t = run_fragment_self_test(*this, false);
+      caps_.cooperative_matrix_self_test = t.passed ? FragmentSelfTestState::Passed : FragmentSelfTestState::Failed;
+      caps_.cooperative_matrix_self_test_detail = t.detail;
+    }
+    policy_ = resolve_kernel_policy(caps_, overrides);
+  } catch (...) {
+    vkDestroyDevice(device_, nullptr);  // the destructor does not run for a throwing constructor
+    throw;
+  }
 }
 
 Device::~Device() {

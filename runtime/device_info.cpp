@@ -76,7 +76,8 @@ std::string scope_name(uint32_t s) {  // VkScopeKHR / VkScopeNV
   }
 }
 
-// The shapes the driver lists; empty when it lists none or the query is unavailable.
+// The shapes the driver lists, KHR ones then NV ones (the kernels use the NV ones);
+// empty when it lists none or the query is unavailable.
 std::vector<CooperativeMatrixShape> cooperative_matrix_shapes(VkInstance instance, VkPhysicalDevice pd, bool khr, bool nv) {
   std::vector<CooperativeMatrixShape> out;
   if (khr) {
@@ -90,7 +91,6 @@ std::vector<CooperativeMatrixShape> cooperative_matrix_shapes(VkInstance instanc
         for (const auto& p : props)
           out.push_back({p.MSize, p.NSize, p.KSize, component_name(p.AType), component_name(p.BType), component_name(p.CType),
                          component_name(p.ResultType), scope_name(p.scope), p.saturatingAccumulation != VK_FALSE, "KHR"});
-        return out;
       }
     }
   }
@@ -172,6 +172,15 @@ std::string DeviceCaps::describe() const {
     for (const auto& shape : cooperative_matrix_shapes) o << "\n      " << shape.describe();
     o << "\n";
   }
+  if (nv_cooperative_matrix) {
+    o << "    cooperative-matrix self-test: ";
+    switch (cooperative_matrix_self_test) {
+      case FragmentSelfTestState::NotRun: o << "not run"; break;
+      case FragmentSelfTestState::Passed: o << "passed"; break;
+      case FragmentSelfTestState::Failed: o << "FAILED"; break;
+    }
+    o << (cooperative_matrix_self_test_detail.empty() ? "" : " (" + cooperative_matrix_self_test_detail + ")") << "\n";
+  }
   o
     << "    timestamps: period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " valid bits\n";
   return o.str();
@@ -220,7 +229,20 @@ std::vector<DeviceCaps> query_devices(VkInstance instance) {
     c.max_subgroup_size = sgc_props.maxSubgroupSize ? sgc_props.maxSubgroupSize : c.subgroup_size;
     c.timestamp_period_ns = p.limits.timestampPeriod;
 
-    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    uint32_t ext_count = 0;
+    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, nullptr);
+    std::vector<VkExtensionProperties> exts(ext_count);
+    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, exts.data());
+    bool nv_extension = false;
+    for (const auto& e : exts) {
+      if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) nv_extension = true;
+      if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
+    }
+
+    // The NV cooperative-matrix feature struct may be chained only where the extension exists.
+    VkPhysicalDeviceCooperativeMatrixFeaturesNV nv_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
+    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+                                         nv_extension ? &nv_features : nullptr};
     VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
     VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
     VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
@@ -231,17 +253,10 @@ std::vector<DeviceCaps> query_devices(VkInstance instance) {
     c.shader_int64 = feats.features.shaderInt64;
     c.host_query_reset = f12.hostQueryReset;
     c.subgroup_size_control = f13.subgroupSizeControl && f13.computeFullSubgroups;
-
-    uint32_t ext_count = 0;
-    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, nullptr);
-    std::vector<VkExtensionProperties> exts(ext_count);
-    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, exts.data());
-    for (const auto& e : exts) {
-      if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) c.nv_cooperative_matrix = true;
-      if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
-    }
-    if (c.khr_cooperative_matrix || c.nv_cooperative_matrix)
-      c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, c.khr_cooperative_matrix, c.nv_cooperative_matrix);
+    c.vulkan_memory_model = f12.vulkanMemoryModel;
+    c.nv_cooperative_matrix = nv_extension && nv_features.cooperativeMatrix;
+    if (c.khr_cooperative_matrix || nv_extension)
+      c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, c.khr_cooperative_matrix, nv_extension);
 
     VkPhysicalDeviceMemoryProperties mem;
     vkGetPhysicalDeviceMemoryProperties(pd, &mem);

@@ -56,9 +56,13 @@ struct DeviceCaps {
   bool storage_buffer_16bit = false;
   bool shader_int64 = false;
   bool host_query_reset = false;
-  bool nv_cooperative_matrix = false;   // GL_NV_cooperative_matrix (Debian 12 glslang compiles it)
+  bool nv_cooperative_matrix = false;   // VK_NV_cooperative_matrix and its cooperativeMatrix feature (GL_NV_cooperative_matrix)
+  bool vulkan_memory_model = false;     // vulkanMemoryModel: cooperative-matrix modules declare it
   bool khr_cooperative_matrix = false;  // reported only; Debian 12 glslang cannot compile it
   std::vector<CooperativeMatrixShape> cooperative_matrix_shapes;  // NV shapes are used (runtime/cooperative_matrix.hpp)
+  // Set by a Device that enabled VK_NV_cooperative_matrix, its feature and vulkanMemoryModel
+  // (where the real fragments may be used): modules declaring them may then be built.
+  bool cooperative_matrix_enabled = false;
   FragmentSelfTestState cooperative_matrix_self_test = FragmentSelfTestState::NotRun;
   std::string cooperative_matrix_self_test_detail;  // one line, when it ran
   float timestamp_period_ns = 0;

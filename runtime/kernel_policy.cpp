@@ -3,6 +3,8 @@
 #include <array>
 #include <cstdlib>
 
+#include "runtime/cooperative_matrix.hpp"
+
 namespace longstream::vk {
 namespace {
 
@@ -12,9 +14,11 @@ struct Named {
   E value;
 };
 
-constexpr std::array<Named<GemmKernel>, 3> kGemm{{{"regblock", GemmKernel::RegisterBlocked},
+constexpr std::array<Named<GemmKernel>, 5> kGemm{{{"regblock", GemmKernel::RegisterBlocked},
                                                   {"regblock-nosubgroups", GemmKernel::RegisterBlockedNoSubgroups},
-                                                  {"tiled", GemmKernel::SharedTiled}}};
+                                                  {"tiled", GemmKernel::SharedTiled},
+                                                  {"coopmat", GemmKernel::CooperativeMatrix},
+                                                  {"coopmat-emulated", GemmKernel::CooperativeMatrixEmulated}}};
 constexpr std::array<Named<AttentionKernel>, 4> kAttention{{{"simple", AttentionKernel::Simple},
                                                             {"lanes", AttentionKernel::Lanes},
                                                             {"tiled", AttentionKernel::Tiled},
@@ -59,8 +63,26 @@ bool fixed_subgroup_size(const DeviceCaps& c) {
   return c.subgroup_size_control || c.min_subgroup_size == c.max_subgroup_size;
 }
 
+// The emulated cooperative-matrix fragments: subgroup shuffles at one pinned size (CM_SG) and
+// f16 arithmetic.
+std::string emulated_fragments_problem(const DeviceCaps& c, const KernelPolicy& p) {
+  if (!p.fp16) return "needs f16 (shaderFloat16 and 16-bit storage, not switched off by f16=off)";
+  if (!shuffles(c, p) || !fixed_subgroup_size(c)) return "needs subgroup shuffles at a fixed subgroup size";
+  if (c.subgroup_size < 4 || c.subgroup_size > 64) return "needs a subgroup size from 4 to 64";
+  return "";
+}
+// Why gemm=coopmat cannot be used ("" when it can), as a whole clause: the policy's switches
+// and the device's real fragments (runtime/cooperative_matrix.hpp).
+std::string coopmat_refusal(const DeviceCaps& c, const KernelPolicy& p) {
+  if (const std::string e = real_fragments_problem(c); !e.empty()) return c.name + " " + e;
+  if (!p.fp16) return "f16 is switched off (f16=off or LONGSTREAM_FORCE_FP32)";
+  if (!p.cooperative_matrix) return "cooperative matrices are switched off (coopmat=off or LONGSTREAM_NO_COOPMAT)";
+  return "";
+}
+
 // Why the device cannot run this choice ("" when it can).
 std::string gemm_problem(const DeviceCaps& c, const KernelPolicy& p) {
+  if (p.gemm == GemmKernel::CooperativeMatrixEmulated) return emulated_fragments_problem(c, p);
   if (p.gemm != GemmKernel::RegisterBlocked) return "";
   const uint32_t n = c.subgroup_size;
   if (!shuffles(c, p) || !fixed_subgroup_size(c)) return "needs subgroup shuffles at a fixed subgroup size";
@@ -173,14 +195,16 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (p.fp16 && !fp16_possible(c)) refuse(c, source, "f16=on needs shaderFloat16 and 16-bit storage buffers");
   p.int64 = o.int64.value_or(int64_possible(c));
   if (p.int64 && !int64_possible(c)) refuse(c, source, "int64=on needs shaderInt64");
-  // No cooperative-matrix kernel exists yet, so the default is off on every device.
-  p.cooperative_matrix = o.cooperative_matrix.value_or(false);
-  if (p.cooperative_matrix) throw KernelPolicyError(source + ": coopmat=on: this build has no cooperative-matrix kernels yet");
+  // Tensor cores where the device has usable NV shapes and passed the start-up self-test.
+  const std::string fragments = real_fragments_problem(c);
+  p.cooperative_matrix = o.cooperative_matrix.value_or(fragments.empty() && p.fp16);
+  if (p.cooperative_matrix && !fragments.empty()) throw KernelPolicyError(source + " (coopmat=on): " + c.name + " " + fragments);
+  if (p.cooperative_matrix && !p.fp16) throw KernelPolicyError(source + " (coopmat=on): needs f16, which f16=off switches off");
 
-  // Defaults: the fastest family the device can run.
+  // Defaults: the fastest family the device can run (never the emulated fragments).
   const bool cpu = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-  p.gemm = cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
-  if (!gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
+  p.gemm = p.cooperative_matrix ? GemmKernel::CooperativeMatrix : cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
+  if (p.gemm == GemmKernel::RegisterBlocked && !gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
   p.attention = cpu ? AttentionKernel::Lanes : AttentionKernel::Tiled;
   if (!attention_problem(c, p).empty())
     p.attention = p.attention == AttentionKernel::Lanes ? AttentionKernel::Simple : AttentionKernel::TiledNoSubgroups;
@@ -190,6 +214,8 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (o.gemm) p.gemm = *o.gemm;
   if (o.attention) p.attention = *o.attention;
   if (o.norm) p.norm = *o.norm;
+  if (p.gemm == GemmKernel::CooperativeMatrix)
+    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (gemm=coopmat): " + e);
   if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, source + " (gemm=" + name_of(kGemm, p.gemm) + ")", e);
   if (auto e = attention_problem(c, p); !e.empty())
     refuse(c, source + " (attention=" + name_of(kAttention, p.attention) + ")", e);
@@ -201,7 +227,10 @@ void check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) {
   if (p.subgroups && !subgroups_possible(c)) refuse(c, "subgroups=on", "needs subgroup arithmetic in compute shaders");
   if (p.fp16 && !fp16_possible(c)) refuse(c, "f16=on", "needs shaderFloat16 and 16-bit storage buffers");
   if (p.int64 && !int64_possible(c)) refuse(c, "int64=on", "needs shaderInt64");
-  if (p.cooperative_matrix) throw KernelPolicyError("coopmat=on: this build has no cooperative-matrix kernels yet");
+  if (p.cooperative_matrix)
+    if (const std::string e = real_fragments_problem(c); !e.empty()) throw KernelPolicyError("coopmat=on: " + c.name + " " + e);
+  if (p.gemm == GemmKernel::CooperativeMatrix)
+    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError("gemm=coopmat: " + e);
   if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, std::string("gemm=") + name_of(kGemm, p.gemm), e);
   if (auto e = attention_problem(c, p); !e.empty()) refuse(c, std::string("attention=") + name_of(kAttention, p.attention), e);
   if (auto e = norm_problem(c, p); !e.empty()) refuse(c, std::string("norm=") + name_of(kNorm, p.norm), e);

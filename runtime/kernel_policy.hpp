@@ -6,13 +6,18 @@
 // the resolved policy; every Graph copies it; tests set it directly.
 //
 // Overrides, by key (`--kernels key=value,...`) and environment variable:
-//   gemm       LONGSTREAM_GEMM         regblock | regblock-nosubgroups | tiled
+//   gemm       LONGSTREAM_GEMM         regblock | regblock-nosubgroups | tiled | coopmat | coopmat-emulated
 //   attention  LONGSTREAM_ATTENTION    simple | lanes | tiled | tiled-nosubgroups
 //   norm       LONGSTREAM_NORM         subgroup | shared
 //   subgroups  LONGSTREAM_NO_SUBGROUPS on | off   (the variable is a flag: 1 = off)
 //   f16        LONGSTREAM_FORCE_FP32   on | off   (f16 storage for weights / K/V; 1 = off)
 //   int64      LONGSTREAM_NO_INT64     on | off   (64-bit integer loads in the CPU kernels; 1 = off)
-//   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (cooperative matrices; no such kernels yet)
+//   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (the real cooperative-matrix kernels; 1 = off)
+// gemm=coopmat (tensor cores, VK_NV_cooperative_matrix) is allowed, and the default, only
+// where the device lists a usable f16 shape and passed the start-up fragment self-test
+// (runtime/cooperative_matrix.hpp), with coopmat and f16 on. gemm=coopmat-emulated is the
+// same kernel on emulated fragments: any device with f16 and pinned subgroup shuffles,
+// never a default (it is how the tensor-core kernels are tested on CPU Vulkan).
 // An unknown key or value, or a kernel the device cannot run, is a KernelPolicyError.
 #include <optional>
 #include <stdexcept>
@@ -24,7 +29,7 @@
 
 namespace longstream::vk {
 
-enum class GemmKernel { RegisterBlocked, RegisterBlockedNoSubgroups, SharedTiled };
+enum class GemmKernel { RegisterBlocked, RegisterBlockedNoSubgroups, SharedTiled, CooperativeMatrix, CooperativeMatrixEmulated };
 enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups };
 enum class NormKernel { Subgroup, Shared };
 
@@ -38,7 +43,7 @@ struct KernelPolicy {
   // attention_lanes; off selects their noint64 variants (uvec2 loads). Addresses never
   // need it (they are uvec2 in every kernel). Default: the device's shaderInt64.
   bool int64 = false;
-  bool cooperative_matrix = false;  // tensor-core kernels
+  bool cooperative_matrix = false;  // the real tensor-core kernels may be used (default: where they passed the self-test)
 
   // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off"
   std::string describe() const;

@@ -24,8 +24,8 @@ const shaders::ShaderBlob& blob_of(shaders::ShaderId id) {
 }  // namespace
 
 bool PipelineKey::operator<(const PipelineKey& o) const {
-  return std::tie(shader, constants, required_subgroup_size) <
-         std::tie(o.shader, o.constants, o.required_subgroup_size);
+  return std::tie(shader, constants, required_subgroup_size, full_subgroups) <
+         std::tie(o.shader, o.constants, o.required_subgroup_size, o.full_subgroups);
 }
 
 std::string cache_directory() {
@@ -123,6 +123,13 @@ std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id) {
       case 65:
         if (!(caps.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT)) return need("subgroup shuffles");
         break;
+      // Enabled by a Device only where the real cooperative-matrix fragments may be used.
+      case 5345:
+        if (!caps.cooperative_matrix_enabled) return need("VulkanMemoryModel (enabled only with VK_NV_cooperative_matrix)");
+        break;
+      case 5357:
+        if (!caps.cooperative_matrix_enabled) return need("CooperativeMatrixNV (VK_NV_cooperative_matrix, enabled)");
+        break;
       default: break;
     }
   }
@@ -163,6 +170,7 @@ VkPipeline PipelineLibrary::get(const PipelineKey& key) {
   pi.stage.pName = "main";
   pi.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
   if (key.required_subgroup_size) pi.stage.pNext = &sg;
+  if (key.full_subgroups) pi.stage.flags |= VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT;
   pi.layout = layout_;
   VkPipeline p;
   check(vkCreateComputePipelines(device_.handle(), cache_, 1, &pi, nullptr, &p),

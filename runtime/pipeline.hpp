@@ -24,6 +24,9 @@ struct PipelineKey {
   shaders::ShaderId shader{};
   std::vector<uint32_t> constants;      // the family's Constants struct as 32-bit words (none: GLSL defaults)
   uint32_t required_subgroup_size = 0;  // 0: driver's choice
+  // Every subgroup full (VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT), as the
+  // cooperative-matrix kernels need; only with a required size (the workgroup size a multiple of it).
+  bool full_subgroups = false;
   bool operator<(const PipelineKey& o) const;
 };
 
@@ -32,9 +35,10 @@ struct PipelineKey {
 //   pipeline_key<shaders::binary>({}, {.workgroup_size = 256, .OP = 1})
 template <class S>
 PipelineKey pipeline_key(const typename S::Variant& variant, const typename S::Constants& constants,
-                         uint32_t required_subgroup_size = 0) {
+                         uint32_t required_subgroup_size = 0, bool full_subgroups = false) {
   static_assert(sizeof(constants) == 4 * S::kConstantCount, "constants are 32-bit words");
-  PipelineKey key{S::id(variant), std::vector<uint32_t>(S::kConstantCount), required_subgroup_size};
+  PipelineKey key{S::id(variant), std::vector<uint32_t>(S::kConstantCount), required_subgroup_size,
+                  full_subgroups && required_subgroup_size != 0};
   std::memcpy(key.constants.data(), &constants, sizeof(constants));
   return key;
 }

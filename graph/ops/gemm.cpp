@@ -1,9 +1,11 @@
 #include "graph/ops/gemm.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "graph/workgroups.hpp"
+#include "runtime/cooperative_matrix.hpp"
 #include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
@@ -39,7 +41,26 @@ void gemm(Graph& g, const GemmArgs& a) {
   node.label = a.label;
   const uint32_t x_mode = a.conv ? 1 : 0, relu = a.relu_x ? 1 : 0, out_mode = a.shuffle ? 1 : 0;
   const vk::GemmKernel kernel = g.policy().gemm;
-  if (kernel != vk::GemmKernel::SharedTiled) {
+  if (kernel == vk::GemmKernel::CooperativeMatrix || kernel == vk::GemmKernel::CooperativeMatrixEmulated) {
+    // Tensor cores (or their emulation): the device's fragment shape, a 2 x 2 grid of
+    // subgroups, each ~32 x 32 outputs (WM x WN fragments), k staged 32 (or CM_K) at a time.
+    // f32 weights are rounded to f16 as they are staged (linear_coopmat.comp). Untuned: no
+    // GPU has run it yet.
+    const bool emulated = kernel == vk::GemmKernel::CooperativeMatrixEmulated;
+    const auto& caps = g.device().caps();
+    const std::optional<vk::FragmentShape> real = vk::usable_fragment_shape(caps);
+    if (!emulated && !real) throw std::logic_error("gemm=coopmat on a device without a usable fragment shape");
+    const vk::FragmentShape f = emulated ? vk::emulated_fragment_shape() : *real;
+    const uint32_t lanes = caps.subgroup_size, sgm = 2, sgn = 2;
+    const uint32_t wm = std::max(1u, 32 / f.m), wn = std::max(1u, 32 / f.n), bk = std::max(32u, f.k);
+    const uint32_t bm = sgm * wm * f.m, bn = sgn * wn * f.n, wg = sgm * sgn * lanes;
+    node.pipeline = vk::pipeline_key<shaders::linear_coopmat>(
+        {.f16w = f16, .emu = emulated},
+        {.workgroup_size = wg, .WM = wm, .WN = wn, .EPILOGUE = epilogue, .SGM = sgm, .SGN = sgn, .BK = bk,
+         .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode, .CM_M = f.m, .CM_N = f.n, .CM_K = f.k, .CM_SG = lanes},
+        caps.subgroup_size_control ? lanes : 0, true);
+    split_groups(((M + bm - 1) / bm) * ((N + bn - 1) / bn) * wg, wg, node.groups);
+  } else if (kernel != vk::GemmKernel::SharedTiled) {
     // Tile shape measured on lavapipe (docs/performance.md): a subgroup owns 24 rows x
     // (lanes * tn) columns; fewer rows when M is small. The policy admits RegisterBlocked
     // only where shuffles work at a fixed power-of-two subgroup size.

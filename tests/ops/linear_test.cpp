@@ -1,7 +1,10 @@
 // linear: register-blocked (with and without subgroup shuffles, with 64-bit integer loads
-// and with their no-int64 variants, as on devices without shaderInt64) and shared-tiled
-// GEMMs, f32 and f16 weights (skipped where f16 storage is unavailable), every fused epilogue, strided and offset views, the GEMM's conv
-// modes with f16 weights, against double-accumulating C++ references.
+// and with their no-int64 variants, as on devices without shaderInt64), shared-tiled and
+// cooperative-matrix GEMMs (the emulated fragments; f16-representable inputs, so that only
+// the kernel's f32 error is measured: the rounding of f32 inputs is tested in
+// coopmat_gemm_test.cpp), f32 and f16 weights (skipped where f16 storage is unavailable),
+// every fused epilogue, strided and offset views, the GEMM's conv modes, against
+// double-accumulating C++ references.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -33,21 +36,28 @@ const LinearCase kCases[] = {{1, 1, 1},     {1, 7, 3},    {5, 1, 9},     {3, 5, 
 // A GEMM family as a kernel policy override; int64=off selects the register-blocked
 // kernels' noint64 variants (uvec2 loads; where the device lacks shaderInt64 they are the
 // default, so the first and second rows then run the same kernel).
+// f16_inputs: the kernel rounds x and W to f16 (cooperative matrices), so the tests give
+// it f16-representable values and skip where f16 is unavailable.
 struct Strategy {
   const char* name;  // in test names
   const char* kernels;
+  bool f16_inputs = false;
 };
 const Strategy kStrategies[] = {{"regblock", "gemm=regblock"},
                                 {"regblock_noint64", "gemm=regblock,int64=off"},
                                 {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
                                 {"regblock_nosubgroups_noint64", "gemm=regblock-nosubgroups,int64=off"},
-                                {"tiled", "gemm=tiled"}};
+                                {"tiled", "gemm=tiled"},
+                                {"coopmat_emulated", "gemm=coopmat-emulated", true}};
+
+// The values a strategy's kernel sees exactly.
+std::vector<float> exact_for(const Strategy& s, std::vector<float> v) { return s.f16_inputs ? round_to_half(std::move(v)) : v; }
 
 class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<LinearCase, Strategy, DType>> {
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    if (std::get<2>(GetParam()) == DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (std::get<2>(GetParam()) == DType::F16 || std::get<1>(GetParam()).f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
     kernels_.emplace(ctx().device(), std::get<1>(GetParam()).kernels);
   }
   void TearDown() override {
@@ -59,9 +69,8 @@ class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::
 
 TEST_P(LinearTest, MatchesReference) {
   auto [c, strategy, wdtype] = GetParam();
-  (void)strategy;
-  auto x = random_values(size_t(c.M * c.K), 1);
-  auto w = random_values(size_t(c.N * c.K), 2, 1.0f / std::sqrt(float(c.K)));
+  auto x = exact_for(strategy, random_values(size_t(c.M * c.K), 1));
+  auto w = exact_for(strategy, random_values(size_t(c.N * c.K), 2, 1.0f / std::sqrt(float(c.K))));
   auto b = random_values(size_t(c.N), 3, 0.1f);
   if (wdtype == DType::F16) w = round_to_half(w);
   OpRun run(ctx());
@@ -113,7 +122,7 @@ class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<s
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    if (std::get<1>(GetParam()) == DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (std::get<1>(GetParam()) == DType::F16 || std::get<0>(GetParam()).f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
     kernels_.emplace(ctx().device(), std::get<0>(GetParam()).kernels);
   }
   void TearDown() override {
@@ -124,15 +133,15 @@ class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<s
 };
 
 TEST_P(LinearViewTest, StridedRowsAndOffsetViews) {
-  const DType wdtype = std::get<1>(GetParam());
+  const auto& [strategy, wdtype] = GetParam();
   const int64_t M = 29, N = 40, K = 36;
   struct View {
     int64_t x_ld, x_skip, w_skip;  // x row stride; elements skipped before x and before W
   };
   for (View v : {View{K, 0, 0}, View{K + 1, 0, 0}, View{K + 2, 0, 0}, View{K, 1, 0}, View{K, 0, 1}, View{K + 2, 2, 4}}) {
     SCOPED_TRACE("x_ld " + std::to_string(v.x_ld) + " x_skip " + std::to_string(v.x_skip) + " w_skip " + std::to_string(v.w_skip));
-    auto xs = random_values(size_t(v.x_skip + M * v.x_ld), 11);
-    auto ws = random_values(size_t(v.w_skip + N * K), 12, 1.0f / std::sqrt(float(K)));
+    auto xs = exact_for(strategy, random_values(size_t(v.x_skip + M * v.x_ld), 11));
+    auto ws = exact_for(strategy, random_values(size_t(v.w_skip + N * K), 12, 1.0f / std::sqrt(float(K))));
     if (wdtype == DType::F16) ws = round_to_half(ws);
     OpRun run(ctx());
     graph::Tensor x = run.input(Shape{v.x_skip + M * v.x_ld}, xs);
@@ -157,15 +166,15 @@ TEST_P(LinearViewTest, StridedRowsAndOffsetViews) {
 // 0 mod 4; stride 1 and 2; ReLU prologue, relu-residual and GELU epilogues) and the pixel
 // shuffle of a transposed conv, against a direct HWC reference.
 TEST_P(LinearViewTest, ConvModes) {
-  const DType wdtype = std::get<1>(GetParam());
+  const auto& [strategy, wdtype] = GetParam();
   struct Conv {
     int64_t H, W, cin, cout, k, stride, pad;
   };
   for (Conv c : {Conv{7, 9, 3, 10, 3, 1, 1}, Conv{9, 6, 6, 33, 3, 2, 1}, Conv{5, 11, 12, 16, 3, 1, 1}, Conv{6, 5, 20, 9, 1, 1, 0}}) {
     SCOPED_TRACE("conv cin " + std::to_string(c.cin) + " cout " + std::to_string(c.cout) + " stride " + std::to_string(c.stride));
     const int64_t K = c.k * c.k * c.cin, ho = (c.H + 2 * c.pad - c.k) / c.stride + 1, wo = (c.W + 2 * c.pad - c.k) / c.stride + 1;
-    auto x = random_values(size_t(c.H * c.W * c.cin), 21);  // HWC
-    auto w = random_values(size_t(c.cout * K), 22, 1.0f / std::sqrt(float(K)));  // [cout, ky, kx, cin]
+    auto x = exact_for(strategy, random_values(size_t(c.H * c.W * c.cin), 21));  // HWC
+    auto w = exact_for(strategy, random_values(size_t(c.cout * K), 22, 1.0f / std::sqrt(float(K))));  // [cout, ky, kx, cin]
     auto b = random_values(size_t(c.cout), 23, 0.1f);
     auto res = random_values(size_t(ho * wo * c.cout), 24);
     if (wdtype == DType::F16) w = round_to_half(w);
@@ -204,8 +213,8 @@ TEST_P(LinearViewTest, ConvModes) {
   for (int64_t cin : {5, 6, 8}) {  // transposed conv, kernel = stride = 2: the pixel-shuffle output
     SCOPED_TRACE("conv_transpose cin " + std::to_string(cin));
     const int64_t H = 5, W = 7, s = 2, cout = 9, N = s * s * cout;
-    auto x = random_values(size_t(H * W * cin), 31);
-    auto w = random_values(size_t(N * cin), 32, 0.5f);  // [(a*s + b)*cout + o, cin]
+    auto x = exact_for(strategy, random_values(size_t(H * W * cin), 31));
+    auto w = exact_for(strategy, random_values(size_t(N * cin), 32, 0.5f));  // [(a*s + b)*cout + o, cin]
     auto b = random_values(size_t(cout), 33, 0.1f);
     if (wdtype == DType::F16) w = round_to_half(w);
     OpRun run(ctx());
@@ -231,16 +240,18 @@ INSTANTIATE_TEST_SUITE_P(Strategies, LinearViewTest,
                                   (std::get<1>(info.param) == DType::F16 ? "_f16w" : "_f32w");
                          });
 
-TEST_F(DeviceTest, LinearResidualEpilogueInPlaceAndStridedOutput) {
+// The layer-scale residual epilogue (res + gamma * (acc + b)) in place on a strided output.
+TEST_P(LinearViewTest, LayerScaleResidualInPlaceOnAStridedOutput) {
+  const auto& [strategy, wdtype] = GetParam();
   const int64_t M = 13, N = 10, K = 12, D = 2 * N + 3;
-  auto x = random_values(size_t(M * K), 4);
-  auto w = random_values(size_t(N * K), 5, 0.3f);
+  auto x = exact_for(strategy, random_values(size_t(M * K), 4));
+  auto w = exact_for(strategy, round_to_half(random_values(size_t(N * K), 5, 0.3f)));
   auto b = random_values(size_t(N), 6, 0.1f);
   auto gamma = random_values(size_t(N), 7, 0.5f);
   auto base = random_values(size_t(M * D), 8);
   OpRun run(ctx());
   auto tx = run.input(Shape{M, K}, x);
-  auto tw = run.constant(Shape{N, K}, w);
+  auto tw = run.constant(Shape{N, K}, w, wdtype);
   auto tb = run.constant(Shape{N}, b);
   auto tg = run.constant(Shape{N}, gamma);
   auto wide = run.input(Shape{M, D}, base);

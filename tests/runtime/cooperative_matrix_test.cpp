@@ -19,7 +19,7 @@ CooperativeMatrixShape nv_shape(uint32_t m, uint32_t n, uint32_t k, const char* 
 DeviceCaps nv_gpu() {
   DeviceCaps c;
   c.name = "NVIDIA H100";
-  c.nv_cooperative_matrix = true;
+  c.nv_cooperative_matrix = c.vulkan_memory_model = true;
   c.shader_float16 = c.storage_buffer_16bit = true;
   c.cooperative_matrix_shapes = {nv_shape(16, 8, 16), nv_shape(16, 16, 16, "f16", "f16"), nv_shape(16, 16, 16),
                                  nv_shape(8, 8, 32, "s8", "s32")};
@@ -31,8 +31,8 @@ TEST(FragmentShape, PrefersSixteenCubedAmongTheUsableShapes) {
   DeviceCaps c = nv_gpu();
   c.cooperative_matrix_shapes = {nv_shape(16, 16, 16, "f16", "f16"), nv_shape(16, 8, 16), nv_shape(32, 8, 16)};
   EXPECT_EQ(usable_fragment_shape(c), (FragmentShape{16, 8, 16}));  // the driver's first usable one
-  c.cooperative_matrix_shapes = {nv_shape(16, 16, 16, "f16", "f16"), nv_shape(12, 16, 16), nv_shape(16, 16, 128)};
-  EXPECT_FALSE(usable_fragment_shape(c));  // f16 accumulators, sides not multiples of 8 or over 64
+  c.cooperative_matrix_shapes = {nv_shape(16, 16, 16, "f16", "f16"), nv_shape(12, 16, 16), nv_shape(16, 64, 16)};
+  EXPECT_FALSE(usable_fragment_shape(c));  // f16 accumulators, sides not multiples of 8 or over 32
   c = nv_gpu();
   c.nv_cooperative_matrix = false;  // shapes from VK_KHR_cooperative_matrix only: not compiled here
   EXPECT_FALSE(usable_fragment_shape(c));
@@ -43,14 +43,17 @@ TEST(FragmentShape, RealFragmentsNeedTheExtensionAShapeAndThePassedSelfTest) {
   EXPECT_NE(real_fragments_problem(c).find("self-test"), std::string::npos);
   c.cooperative_matrix_self_test = FragmentSelfTestState::Failed;
   c.cooperative_matrix_self_test_detail = "16x16x16 NV: FAILED";
-  EXPECT_NE(real_fragments_problem(c).find("self-test failed (16x16x16 NV: FAILED)"), std::string::npos);
+  EXPECT_NE(real_fragments_problem(c).find("failed the cooperative-matrix self-test (16x16x16 NV: FAILED)"), std::string::npos);
   c.cooperative_matrix_self_test = FragmentSelfTestState::Passed;
   EXPECT_EQ(real_fragments_problem(c), "");
   c.shader_float16 = false;
   EXPECT_NE(real_fragments_problem(c).find("shaderFloat16"), std::string::npos);
+  c.shader_float16 = true;
+  c.vulkan_memory_model = false;
+  EXPECT_NE(real_fragments_problem(c).find("vulkanMemoryModel"), std::string::npos);
   c = nv_gpu();
   c.nv_cooperative_matrix = false;
-  EXPECT_EQ(real_fragments_problem(c), "needs VK_NV_cooperative_matrix");
+  EXPECT_NE(real_fragments_problem(c).find("lacks VK_NV_cooperative_matrix"), std::string::npos);
 }
 
 class FragmentSelfTestOnDevice : public testing::DeviceTest {};

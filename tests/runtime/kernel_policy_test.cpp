@@ -41,6 +41,18 @@ DeviceCaps swiftshader_like() {
   return c;
 }
 
+// A GPU with VK_NV_cooperative_matrix (16x16x16 f16) whose device ran the fragment
+// self-test with `state` (NotRun: the device was created with cooperative matrices off).
+DeviceCaps tensor_core_gpu(FragmentSelfTestState state) {
+  DeviceCaps c = gpu_like();
+  c.nv_cooperative_matrix = c.vulkan_memory_model = true;
+  c.cooperative_matrix_enabled = state != FragmentSelfTestState::NotRun;
+  c.cooperative_matrix_shapes = {{16, 16, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"}};
+  c.cooperative_matrix_self_test = state;
+  if (state == FragmentSelfTestState::Failed) c.cooperative_matrix_self_test_detail = "16x16x16 NV, subgroup 32: FAILED";
+  return c;
+}
+
 // No subgroup arithmetic, no f16, no int64.
 DeviceCaps bare() {
   DeviceCaps c;
@@ -105,7 +117,7 @@ TEST(KernelPolicy, OverridesChooseAKernel) {
 
 TEST(KernelPolicy, UnknownKeysAndValuesNameWhatIsAllowed) {
   EXPECT_EQ(error_of(lavapipe_like(), "gemm=fast"),
-            "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled)");
+            "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)");
   EXPECT_EQ(error_of(lavapipe_like(), "attention=flash"),
             "--kernels attention: unknown value 'flash' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
   EXPECT_NE(error_of(lavapipe_like(), "gem=tiled").find("unknown key 'gem' (keys: gemm, attention, norm"), std::string::npos);
@@ -118,11 +130,69 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
   EXPECT_NE(error_of(bare(), "attention=lanes").find("bare does not offer"), std::string::npos);
   EXPECT_NE(error_of(bare(), "f16=on").find("shaderFloat16"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "subgroups=off,norm=subgroup").find("norm=subgroup"), std::string::npos);
-  EXPECT_NE(error_of(gpu_like(), "coopmat=on").find("no cooperative-matrix kernels"), std::string::npos);
+  EXPECT_EQ(error_of(gpu_like(), "coopmat=on"),
+            "--kernels coopmat=on (coopmat=on): NVIDIA H100 lacks VK_NV_cooperative_matrix (with its cooperativeMatrix feature)");
   KernelPolicy p = resolve_kernel_policy(lavapipe_like());
   p.attention = AttentionKernel::Lanes;
   EXPECT_THROW(check_kernel_policy(bare(), p), KernelPolicyError);
   EXPECT_NO_THROW(check_kernel_policy(lavapipe_like(), p));
+}
+
+TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) {
+  const DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
+  EXPECT_EQ(resolve_kernel_policy(passed).describe(),
+            "gemm=coopmat attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=on");
+  // Switched off: by the key, by forcing f32, by the environment.
+  EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).describe(),
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off");
+  EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("f16=off")).gemm, GemmKernel::SharedTiled);
+  setenv("LONGSTREAM_NO_COOPMAT", "1", 1);
+  const KernelOverrides env = environment_kernel_overrides();
+  unsetenv("LONGSTREAM_NO_COOPMAT");
+  EXPECT_EQ(env.cooperative_matrix, false);
+  EXPECT_EQ(resolve_kernel_policy(passed, env).gemm, GemmKernel::SharedTiled);
+  EXPECT_EQ(error_of(passed, "coopmat=off,gemm=coopmat"),
+            "--kernels coopmat=off,gemm=coopmat (gemm=coopmat): cooperative matrices are switched off (coopmat=off or "
+            "LONGSTREAM_NO_COOPMAT)");
+  EXPECT_NE(error_of(passed, "f16=off,gemm=coopmat").find("f16 is switched off"), std::string::npos);
+  EXPECT_NE(error_of(passed, "f16=off,coopmat=on").find("needs f16"), std::string::npos);
+  EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("gemm=regblock")).cooperative_matrix, true);
+
+  // A failed or missing self-test: never the default, and refused when asked for, saying why.
+  const DeviceCaps failed = tensor_core_gpu(FragmentSelfTestState::Failed);
+  EXPECT_EQ(resolve_kernel_policy(failed).describe(),
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off");
+  EXPECT_EQ(error_of(failed, "gemm=coopmat"),
+            "--kernels gemm=coopmat (gemm=coopmat): NVIDIA H100 failed the cooperative-matrix self-test (16x16x16 NV, "
+            "subgroup 32: FAILED)");
+  EXPECT_EQ(error_of(failed, "coopmat=on"),
+            "--kernels coopmat=on (coopmat=on): NVIDIA H100 failed the cooperative-matrix self-test (16x16x16 NV, "
+            "subgroup 32: FAILED)");
+  EXPECT_NE(error_of(tensor_core_gpu(FragmentSelfTestState::NotRun), "coopmat=on").find("has not run the cooperative-matrix self-test"),
+            std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "coopmat=on").find("llvmpipe lacks VK_NV_cooperative_matrix"), std::string::npos);
+  KernelPolicy p = resolve_kernel_policy(passed);
+  EXPECT_NO_THROW(check_kernel_policy(passed, p));
+  EXPECT_THROW(check_kernel_policy(failed, p), KernelPolicyError);
+  p.cooperative_matrix = false;
+  EXPECT_THROW(check_kernel_policy(passed, p), KernelPolicyError);  // gemm=coopmat with coopmat=off
+}
+
+TEST(KernelPolicy, EmulatedCooperativeMatrixGemmRunsWhereF16AndPinnedShufflesAre) {
+  auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("gemm=coopmat-emulated"));
+  EXPECT_EQ(p.describe(), "gemm=coopmat-emulated attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off");
+  // Never a default, not even on a device whose real fragments passed.
+  EXPECT_NE(resolve_kernel_policy(lavapipe_like()).gemm, GemmKernel::CooperativeMatrixEmulated);
+  EXPECT_EQ(resolve_kernel_policy(tensor_core_gpu(FragmentSelfTestState::Passed), parse_kernel_overrides("gemm=coopmat-emulated")).gemm,
+            GemmKernel::CooperativeMatrixEmulated);
+  EXPECT_EQ(error_of(swiftshader_like(), "gemm=coopmat-emulated"),
+            "--kernels gemm=coopmat-emulated (gemm=coopmat-emulated): needs f16 (shaderFloat16 and 16-bit storage, not "
+            "switched off by f16=off), which SwiftShader Device (Subzero) does not offer");
+  EXPECT_NE(error_of(lavapipe_like(), "gemm=coopmat-emulated,f16=off").find("needs f16"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "gemm=coopmat-emulated,subgroups=off").find("needs subgroup shuffles"), std::string::npos);
+  EXPECT_NE(error_of(bare(), "gemm=coopmat-emulated").find("bare does not offer"), std::string::npos);
+  p.fp16 = false;
+  EXPECT_THROW(check_kernel_policy(lavapipe_like(), p), KernelPolicyError);
 }
 
 // The environment reader itself (the engine reads it once, when a device is created).
