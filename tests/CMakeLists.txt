@@ -80,6 +80,16 @@ if(NOT LONGSTREAM_WITH_OPENCV AND LONGSTREAM_BUILD_CLI AND LONGSTREAM_BUILD_BENC
   set_tests_properties(DeviceBundle.PackCheckAndQuickCheckOnLavapipe PROPERTIES LABELS device-bundle TIMEOUT 1200)
 endif()
 
+# Every embedded SPIR-V module through spirv-val, the real cooperative-matrix variants named
+# (no CI device can run them; cmake/SpirvValidate.cmake).
+find_program(SPIRV_VAL spirv-val)
+find_program(SPIRV_DIS spirv-dis)
+add_test(NAME Shaders.SpirvValidates
+         COMMAND "${CMAKE_COMMAND}" "-DSPIRV_VAL=${SPIRV_VAL}" "-DSPIRV_DIS=${SPIRV_DIS}"
+                 "-DDIR=${PROJECT_BINARY_DIR}/shaders/spirv"
+                 "-DREQUIRED=coopmat_selftest,linear_coopmat,linear_coopmat_f16w"
+                 -P "${PROJECT_SOURCE_DIR}/cmake/SpirvValidate.cmake")
+
 # libFuzzer targets (clang only, off by default).
 if(LONGSTREAM_FUZZ)
   add_subdirectory(fuzz)

@@ -7,6 +7,8 @@
 
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
+#include "runtime/cooperative_matrix.hpp"
+#include "runtime/device.hpp"
 #include "runtime/device_info.hpp"
 #include "runtime/instance.hpp"
 #include "runtime/kernel_policy.hpp"
@@ -17,6 +19,32 @@ namespace {
 std::string version_text(uint32_t v) {
   return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
          std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+const char* self_test_state(vk::FragmentSelfTestState s) {
+  switch (s) {
+    case vk::FragmentSelfTestState::Passed: return "passed";
+    case vk::FragmentSelfTestState::Failed: return "failed";
+    case vk::FragmentSelfTestState::NotRun: break;
+  }
+  return "not run";
+}
+
+// The real cooperative-matrix fragments are self-tested when a device is created with them
+// enabled: do that for each device that could use them, so that its report and kernel
+// choices include the result (on devices without them nothing is created).
+vk::DeviceCaps with_fragment_self_test(const vk::DeviceCaps& d) {
+  if (!d.nv_cooperative_matrix || !vk::usable_fragment_shape(d)) return d;
+  try {
+    vk::DeviceOptions options;
+    options.selector = std::to_string(d.index);
+    vk::Device device(options);
+    return device.caps();
+  } catch (const std::exception& e) {
+    vk::DeviceCaps c = d;
+    c.cooperative_matrix_self_test_detail = std::string("could not create the device: ") + e.what();
+    return c;
+  }
 }
 
 // One device for --json: identity, the capabilities the kernel choice reads, the policy it
@@ -44,7 +72,15 @@ nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOver
   for (const auto& s : d.cooperative_matrix_shapes)
     shapes.push_back({{"m", s.m}, {"n", s.n}, {"k", s.k}, {"a", s.a}, {"b", s.b}, {"c", s.c}, {"result", s.result},
                       {"scope", s.scope}, {"saturating", s.saturating}, {"api", s.api}});
-  j["cooperative_matrix"] = {{"nv", d.nv_cooperative_matrix}, {"khr", d.khr_cooperative_matrix}, {"shapes", shapes}};
+  nlohmann::ordered_json fragment = nullptr;
+  if (auto f = vk::usable_fragment_shape(d)) fragment = {{"m", f->m}, {"n", f->n}, {"k", f->k}};
+  j["cooperative_matrix"] = {{"nv", d.nv_cooperative_matrix},
+                             {"khr", d.khr_cooperative_matrix},
+                             {"vulkan_memory_model", d.vulkan_memory_model},
+                             {"shapes", shapes},
+                             {"fragment_shape", fragment},
+                             {"self_test", {{"state", self_test_state(d.cooperative_matrix_self_test)},
+                                            {"detail", d.cooperative_matrix_self_test_detail}}}};
   j["timestamp_period_ns"] = d.timestamp_period_ns;
   try {
     for (const auto& [key, value] : vk::resolve_kernel_policy(d, overrides).fields()) j["kernels"][key] = value;
@@ -78,6 +114,7 @@ int run_devices(int argc, char** argv) {
   }
   vk::Instance instance;
   auto devices = vk::query_devices(instance.handle());
+  for (auto& d : devices) d = with_fragment_self_test(d);
   if (devices.empty()) {
     std::cerr << "longstream devices: no Vulkan devices found (Debian: apt-get install mesa-vulkan-drivers)\n";
     return 1;

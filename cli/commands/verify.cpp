@@ -28,7 +28,9 @@ int run_verify(int argc, char** argv) {
   ArgParser parser("longstream verify",
                    "Run every procedure of a golden-format IO file (full/, batch_refresh/, stream_causal/,\n"
                    "stream_window/) with the settings it records, and compare each output with its reference\n"
-                   "at |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|. Exit 0 only if everything passes (f32 weights).");
+                   "at |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|. Exit 0 only if everything passes (f32 weights).\n"
+                   "With f16 weights, f16 K/V caches or a cooperative-matrix GEMM (f16 inputs) the errors are\n"
+                   "reported, not failed.");
   parser.option("--weights", "W.safetensors", "model weights with their config", true)
       .option("--io", "IO.safetensors", "inputs and reference outputs", true)
       .option("--dump", "OUT.safetensors", "also write every computed output under the reference names");
@@ -62,7 +64,10 @@ int run_verify(int argc, char** argv) {
     for (float v : io.to_f32("keyframe_indices")) settings.keyframe_indices.push_back(int(v));
 
   settings.kv_dtype = choice.kv_dtype;
-  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16;
+  // The cooperative-matrix GEMMs round their inputs to f16, whatever the weights' dtype.
+  const vk::GemmKernel gemm = ctx.device().kernel_policy().gemm;
+  const bool f16_gemm = gemm == vk::GemmKernel::CooperativeMatrix || gemm == vk::GemmKernel::CooperativeMatrixEmulated;
+  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -97,10 +102,13 @@ int run_verify(int argc, char** argv) {
   if (!any) throw std::runtime_error(args.get("--io") + ": no procedure outputs (full/, batch_refresh/, stream_causal/, stream_window/)");
   if (args.has("--dump")) dump.write(args.get("--dump"), false);
   if (f16) {
+    std::string what;
+    auto add = [&](const char* part) { what += (what.empty() ? "" : ", ") + std::string(part); };
+    if (choice.weights_dtype == graph::DType::F16) add("weights");
+    if (choice.kv_dtype == graph::DType::F16) add("K/V caches");
+    if (f16_gemm) add("GEMM inputs (cooperative matrices)");
     std::printf("%s with f16 %s (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE",
-                choice.weights_dtype != graph::DType::F16 ? "K/V caches"
-                : choice.kv_dtype == graph::DType::F16    ? "weights and K/V caches"
-                                                          : "weights");
+                what.c_str());
     return 0;
   }
   std::printf("%s\n", all_ok ? "PASS" : "FAIL");

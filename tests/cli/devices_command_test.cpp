@@ -32,7 +32,19 @@ TEST(DevicesCommand, JsonListsCapabilitiesPolicyAndKernelChoices) {
     ASSERT_TRUE(d["kernel_choices"][key].contains(chosen)) << key << "=" << chosen;
     EXPECT_EQ(d["kernel_choices"][key][chosen], "ok") << key << "=" << chosen;
   }
-  EXPECT_NE(d["kernel_choices"]["coopmat"]["on"], "ok");  // no such kernels yet
+  // The real cooperative-matrix kernels only behind the extension and its self-test; the
+  // emulated ones wherever f16 and pinned shuffles are (lavapipe: yes).
+  const auto& cm = d["cooperative_matrix"];
+  for (const char* key : {"nv", "vulkan_memory_model", "fragment_shape", "self_test"}) EXPECT_TRUE(cm.contains(key)) << key;
+  if (!cm["nv"]) {
+    EXPECT_NE(d["kernel_choices"]["coopmat"]["on"], "ok");
+    EXPECT_NE(std::string(d["kernel_choices"]["gemm"]["coopmat"]).find("lacks VK_NV_cooperative_matrix"), std::string::npos);
+    EXPECT_EQ(cm["self_test"]["state"], "not run");
+  }
+  EXPECT_EQ(d["kernel_choices"]["coopmat"]["on"] == "ok", cm["self_test"]["state"] == "passed");
+  if (d["shader_float16"] && d["subgroup"]["shuffle"] && d["subgroup"]["size_control"]) {
+    EXPECT_EQ(d["kernel_choices"]["gemm"]["coopmat-emulated"], "ok");
+  }
 
   // Overrides the device cannot run leave no policy, and say why.
   auto off = run_longstream("devices --json --kernels coopmat=on", dir);

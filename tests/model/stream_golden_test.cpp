@@ -1,11 +1,14 @@
 // The four inference procedures of the tiny golden case (full/, batch_refresh/,
 // stream_causal/, stream_window/) against the official outputs, at the README
-// section 10 tolerance |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|; and the streaming ones with
-// f16 K/V caches, whose errors are reported (f16 rounding of keys and values is outside
-// that float32 bound, as for f16 weights).
+// section 10 tolerance |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|; the streaming ones with
+// f16 K/V caches, and two with the cooperative-matrix GEMM (emulated fragments, which round
+// every GEMM input to f16), whose errors are reported (f16 rounding is outside that float32
+// bound, as for f16 weights).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <tuple>
 
 #include "engine/stream/procedures.hpp"
 #include "engine/weights/weight_set.hpp"
@@ -63,6 +66,34 @@ TEST_P(F16KvProcedureTest, ErrorReport) {
   EXPECT_LT(worst, 2e-2);
   EXPECT_GT(worst, 3e-5);
 }
+
+// (procedure, kernels): the emulated fragments, and the real ones where the device has them.
+class CoopmatGemmProcedureTest : public DeviceTest,
+                                 public ::testing::WithParamInterface<std::tuple<const char*, const char*>> {};
+
+TEST_P(CoopmatGemmProcedureTest, ErrorReport) {
+  const auto [proc, kernels_value] = GetParam();
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  if (std::string(kernels_value) == "gemm=coopmat") LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx());
+  vk::ScopedKernelPolicy kernels(ctx().device(), kernels_value);
+  double worst = 0;
+  run_golden(proc, graph::DType::F32, false, &worst);
+  std::printf("  coopmat-emulated GEMM worst max abs / max|ref|: %.3g\n", worst);
+  // Every GEMM input rounded to f16 (f32 weights included): about f16-weight errors
+  // (1e-3 of max, docs/numerics.md); the bounds catch a broken path or one that is not f16.
+  EXPECT_LT(worst, 2e-2);
+  EXPECT_GT(worst, 3e-5);
+}
+
+// Two of the four (one batch, one streaming) keep the CI time down; `longstream verify
+// --kernels gemm=coopmat-emulated` runs all four (docs/numerics.md).
+INSTANTIATE_TEST_SUITE_P(Tiny, CoopmatGemmProcedureTest,
+                         ::testing::Combine(::testing::Values("full", "stream_window"),
+                                            ::testing::Values("gemm=coopmat-emulated", "gemm=coopmat")),
+                         [](const auto& info) {
+                           return std::string(std::get<0>(info.param)) +
+                                  (std::string(std::get<1>(info.param)) == "gemm=coopmat" ? "_real" : "_emulated");
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Tiny, F16KvProcedureTest, ::testing::Values("stream_causal", "stream_window"), StringParamName());
 

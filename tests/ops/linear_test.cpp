@@ -37,18 +37,22 @@ const LinearCase kCases[] = {{1, 1, 1},     {1, 7, 3},    {5, 1, 9},     {3, 5, 
 // kernels' noint64 variants (uvec2 loads; where the device lacks shaderInt64 they are the
 // default, so the first and second rows then run the same kernel).
 // f16_inputs: the kernel rounds x and W to f16 (cooperative matrices), so the tests give
-// it f16-representable values and skip where f16 is unavailable.
+// it f16-representable values and skip where f16 is unavailable. tensor_cores: the real
+// cooperative-matrix fragments, skipped where the device has none (every CI device); the
+// device check runs them on a GPU.
 struct Strategy {
   const char* name;  // in test names
   const char* kernels;
   bool f16_inputs = false;
+  bool tensor_cores = false;
 };
 const Strategy kStrategies[] = {{"regblock", "gemm=regblock"},
                                 {"regblock_noint64", "gemm=regblock,int64=off"},
                                 {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
                                 {"regblock_nosubgroups_noint64", "gemm=regblock-nosubgroups,int64=off"},
                                 {"tiled", "gemm=tiled"},
-                                {"coopmat_emulated", "gemm=coopmat-emulated", true}};
+                                {"coopmat_emulated", "gemm=coopmat-emulated", true},
+                                {"coopmat", "gemm=coopmat", true, true}};
 
 // The values a strategy's kernel sees exactly.
 std::vector<float> exact_for(const Strategy& s, std::vector<float> v) { return s.f16_inputs ? round_to_half(std::move(v)) : v; }
@@ -58,6 +62,7 @@ class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::
   void SetUp() override {
     DeviceTest::SetUp();
     if (std::get<2>(GetParam()) == DType::F16 || std::get<1>(GetParam()).f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (std::get<1>(GetParam()).tensor_cores) LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx());
     kernels_.emplace(ctx().device(), std::get<1>(GetParam()).kernels);
   }
   void TearDown() override {
@@ -123,6 +128,7 @@ class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<s
   void SetUp() override {
     DeviceTest::SetUp();
     if (std::get<1>(GetParam()) == DType::F16 || std::get<0>(GetParam()).f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (std::get<0>(GetParam()).tensor_cores) LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx());
     kernels_.emplace(ctx().device(), std::get<0>(GetParam()).kernels);
   }
   void TearDown() override {

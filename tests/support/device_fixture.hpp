@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "runtime/context.hpp"
+#include "runtime/cooperative_matrix.hpp"
 #include "runtime/instance.hpp"
 
 namespace longstream::testing {
@@ -25,7 +26,16 @@ inline vk::Context& shared_context() {
   static std::unique_ptr<vk::Context> ctx = [] {
     vk::DeviceOptions options;
     options.validation = test_validation();
-    return std::make_unique<vk::Context>(options);
+    auto ctx = std::make_unique<vk::Context>(options);
+    // Tests hold the default kernels to f32 bounds, so on a device whose default GEMM is the
+    // tensor-core one (f16 inputs) they start from the f32 tiled GEMM; the cooperative-matrix
+    // tests ask for gemm=coopmat themselves.
+    vk::KernelPolicy policy = ctx->device().kernel_policy();
+    if (policy.gemm == vk::GemmKernel::CooperativeMatrix) {
+      policy.gemm = vk::GemmKernel::SharedTiled;
+      ctx->device().set_kernel_policy(policy);
+    }
+    return ctx;
   }();
   return *ctx;
 }
@@ -37,6 +47,15 @@ inline vk::Context& shared_context() {
   do {                                                                                        \
     if (const std::string why = (ctx).device().fp16_unavailable(); !why.empty()) GTEST_SKIP() \
         << "needs f16 storage: " << why;                                                      \
+  } while (0)
+
+// Where the device's real cooperative-matrix fragments cannot be used (no
+// VK_NV_cooperative_matrix, no usable shape, the start-up self-test failed or was switched
+// off), a test of the tensor-core kernels skips, saying why.
+#define LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx)                                                                   \
+  do {                                                                                                       \
+    if (const std::string why = vk::real_fragments_problem((ctx).device().caps()); !why.empty()) GTEST_SKIP() \
+        << "needs cooperative matrices: " << (ctx).device().caps().name << " " << why;                      \
   } while (0)
 
 class DeviceTest : public ::testing::Test {

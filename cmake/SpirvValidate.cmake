@@ -1,0 +1,37 @@
+# ctest Shaders.SpirvValidates: every embedded SPIR-V module passes spirv-val for the
+# environment it was compiled for (Vulkan 1.3). This is the CI check of the modules no CI
+# device can run: the real cooperative-matrix variants (GL_NV_cooperative_matrix), which
+# must be present (REQUIRED: module names without .spv, comma-separated) and declare
+# CooperativeMatrixNV.
+#   cmake -DSPIRV_VAL=... -DSPIRV_DIS=... -DDIR=<build>/shaders/spirv -DREQUIRED=a,b -P SpirvValidate.cmake
+if(NOT SPIRV_VAL OR NOT SPIRV_DIS)
+  message(FATAL_ERROR "spirv-val / spirv-dis not found (Debian: apt-get install spirv-tools)")
+endif()
+string(REPLACE "," ";" REQUIRED "${REQUIRED}")
+file(GLOB modules "${DIR}/*.spv")
+list(LENGTH modules count)
+if(count EQUAL 0)
+  message(FATAL_ERROR "no SPIR-V modules in ${DIR}")
+endif()
+set(failed "")
+foreach(spv IN LISTS modules)
+  execute_process(COMMAND "${SPIRV_VAL}" --target-env vulkan1.3 "${spv}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(NOT rc EQUAL 0)
+    get_filename_component(name "${spv}" NAME_WE)
+    message("${name}: ${out}")
+    list(APPEND failed "${name}")
+  endif()
+endforeach()
+foreach(name IN LISTS REQUIRED)
+  if(NOT EXISTS "${DIR}/${name}.spv")
+    message(FATAL_ERROR "${name}.spv is missing from ${DIR}")
+  endif()
+  execute_process(COMMAND "${SPIRV_DIS}" "${DIR}/${name}.spv" OUTPUT_VARIABLE text RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0 OR NOT text MATCHES "OpCapability CooperativeMatrixNV")
+    message(FATAL_ERROR "${name} does not declare CooperativeMatrixNV: not the real cooperative-matrix variant")
+  endif()
+endforeach()
+if(failed)
+  message(FATAL_ERROR "spirv-val rejected: ${failed}")
+endif()
+message("spirv-val: ${count} modules valid for vulkan1.3; cooperative-matrix modules: ${REQUIRED}")
