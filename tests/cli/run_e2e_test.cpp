@@ -223,8 +223,20 @@ TEST(VerifyCommand, PassesWithForcedKernelFamilies) {
                                 golden_path("tiny_io.safetensors"),
                             dir);
   EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
-  EXPECT_NE(bad.err.find("unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled)"), std::string::npos)
+  EXPECT_NE(bad.err.find("unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)"),
+            std::string::npos)
       << bad.err;
+  // The tensor-core GEMM: on a device without it (every CI device) one line naming what is
+  // missing; where it passed its self-test, errors reported as f16 inputs.
+  auto coopmat = run_longstream("verify --kernels gemm=coopmat --weights " + golden_path("tiny_weights.safetensors") +
+                                    " --io " + golden_path("tiny_io.safetensors"),
+                                dir);
+  if (coopmat.code != 0) {
+    EXPECT_EQ(coopmat.code, 1) << coopmat.out << coopmat.err;
+    EXPECT_NE(coopmat.err.find("(gemm=coopmat): "), std::string::npos) << coopmat.err;
+  } else {
+    EXPECT_NE(coopmat.out.find("with f16 GEMM inputs (cooperative matrices)"), std::string::npos) << coopmat.out;
+  }
 }
 
 // Where f16 storage is unavailable (here: switched off by LONGSTREAM_FORCE_FP32), asking
