@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -78,9 +79,17 @@ void gemm_cases(PerfRunner& runner) {
       {"regblock-noint64", "gemm=regblock,int64=off"},
       {"regblock-nosubgroups", "gemm=regblock-nosubgroups"},
       {"regblock-nosubgroups-noint64", "gemm=regblock-nosubgroups,int64=off"},
-      {"tiled", "gemm=tiled"}};
+      {"tiled", "gemm=tiled"},
+      {"coopmat", "gemm=coopmat"},                    // tensor cores, where the device has them
+      {"coopmat-emulated", "gemm=coopmat-emulated"}};  // the same kernel on emulated fragments
   for (const auto& [strategy, overrides] : strategies) {
-    vk::ScopedKernelPolicy kernels(runner.ctx().device(), overrides);
+    std::optional<vk::ScopedKernelPolicy> kernels;
+    try {
+      kernels.emplace(runner.ctx().device(), overrides);
+    } catch (const vk::KernelPolicyError& e) {
+      std::printf("  %s: skipped (%s)\n", strategy, e.what());
+      continue;
+    }
     for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
       if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) {
         std::printf("  %s f16: skipped (%s)\n", strategy, runner.ctx().device().fp16_unavailable().c_str());
