@@ -31,7 +31,8 @@
 //       are in elements. For the real variant keep offset and stride multiples of 16 bytes
 //       (8 halves, 4 floats) and the start 16-byte aligned. A transposed operand is a
 //       column-major load: Q * K^T takes K rows [keys, d] as B with col_major = true and
-//       stride = the row stride of K; x * W^T takes W [N, K] the same way.
+//       stride = the row stride of K; x * W^T takes W [N, K] the same way. The macros may
+//       evaluate offset and stride more than once: pass expressions without side effects.
 //   cm_mul_add(inout CmAcc c, CmA a, CmB b)   c += a * b (f32 accumulation)
 //   cm_acc_scale(inout CmAcc c, float s)      c *= s (s uniform over the subgroup)
 //   cm_acc_add(inout CmAcc c, CmAcc d)        c += d
