@@ -15,10 +15,12 @@ struct Named {
 constexpr std::array<Named<GemmKernel>, 3> kGemm{{{"regblock", GemmKernel::RegisterBlocked},
                                                   {"regblock-nosubgroups", GemmKernel::RegisterBlockedNoSubgroups},
                                                   {"tiled", GemmKernel::SharedTiled}}};
-constexpr std::array<Named<AttentionKernel>, 4> kAttention{{{"simple", AttentionKernel::Simple},
+constexpr std::array<Named<AttentionKernel>, 6> kAttention{{{"simple", AttentionKernel::Simple},
                                                             {"lanes", AttentionKernel::Lanes},
                                                             {"tiled", AttentionKernel::Tiled},
-                                                            {"tiled-nosubgroups", AttentionKernel::TiledNoSubgroups}}};
+                                                            {"tiled-nosubgroups", AttentionKernel::TiledNoSubgroups},
+                                                            {"flash", AttentionKernel::Flash},
+                                                            {"flash-emulated", AttentionKernel::FlashEmulated}}};
 constexpr std::array<Named<NormKernel>, 2> kNorm{{{"subgroup", NormKernel::Subgroup}, {"shared", NormKernel::Shared}}};
 constexpr std::array<Named<bool>, 2> kSwitch{{{"on", true}, {"off", false}}};
 // Environment kill-switches: true means "switch the feature off".
@@ -71,6 +73,15 @@ std::string attention_problem(const DeviceCaps& c, const KernelPolicy& p) {
   if (p.attention == AttentionKernel::Lanes && (!shuffles(c, p) || !fixed_subgroup_size(c)))
     return "needs subgroup shuffles at a fixed subgroup size";
   if (p.attention == AttentionKernel::Tiled && !shuffles(c, p)) return "needs subgroup shuffles";
+  if (p.attention == AttentionKernel::Flash || p.attention == AttentionKernel::FlashEmulated) {
+    // f16 fragments in shared memory; a fragment belongs to one subgroup of a known size.
+    if (!p.fp16) return "needs f16 storage (f16=on: shaderFloat16 and 16-bit storage buffers)";
+    if (!shuffles(c, p) || !fixed_subgroup_size(c)) return "needs subgroup shuffles at a fixed subgroup size";
+    // The real fragments: coopmat=on is resolved only where the device has them and their
+    // start-up self-test passed.
+    if (p.attention == AttentionKernel::Flash && !p.cooperative_matrix)
+      return "needs cooperative matrices (coopmat=on: VK_NV_cooperative_matrix and a passing fragment self-test)";
+  }
   return "";
 }
 std::string norm_problem(const DeviceCaps& c, const KernelPolicy& p) {
@@ -181,7 +192,8 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   const bool cpu = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   p.gemm = cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
   if (!gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
-  p.attention = cpu ? AttentionKernel::Lanes : AttentionKernel::Tiled;
+  p.attention = cpu ? AttentionKernel::Lanes : p.cooperative_matrix ? AttentionKernel::Flash : AttentionKernel::Tiled;
+  if (p.attention == AttentionKernel::Flash && !attention_problem(c, p).empty()) p.attention = AttentionKernel::Tiled;
   if (!attention_problem(c, p).empty())
     p.attention = p.attention == AttentionKernel::Lanes ? AttentionKernel::Simple : AttentionKernel::TiledNoSubgroups;
   p.norm = NormKernel::Subgroup;

@@ -7,7 +7,7 @@
 //
 // Overrides, by key (`--kernels key=value,...`) and environment variable:
 //   gemm       LONGSTREAM_GEMM         regblock | regblock-nosubgroups | tiled
-//   attention  LONGSTREAM_ATTENTION    simple | lanes | tiled | tiled-nosubgroups
+//   attention  LONGSTREAM_ATTENTION    simple | lanes | tiled | tiled-nosubgroups | flash | flash-emulated
 //   norm       LONGSTREAM_NORM         subgroup | shared
 //   subgroups  LONGSTREAM_NO_SUBGROUPS on | off   (the variable is a flag: 1 = off)
 //   f16        LONGSTREAM_FORCE_FP32   on | off   (f16 storage for weights / K/V; 1 = off)
@@ -25,7 +25,10 @@
 namespace longstream::vk {
 
 enum class GemmKernel { RegisterBlocked, RegisterBlockedNoSubgroups, SharedTiled };
-enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups };
+// Flash: the fused cooperative-matrix kernel (attention_flash.comp) on tensor cores;
+// FlashEmulated: the same kernel on the plain-GLSL fragment emulation (any device with f16
+// storage and subgroup shuffles; slow, for tests and for checking a device's real variant).
+enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups, Flash, FlashEmulated };
 enum class NormKernel { Subgroup, Shared };
 
 struct KernelPolicy {

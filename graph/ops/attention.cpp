@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "graph/ops/attention_flash.hpp"
 #include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
 
@@ -17,7 +18,8 @@ using vk::AttentionKernel;
 
 // The policy's kernel: attention_lanes.comp (K/V rows shared by the lanes of a subgroup)
 // on CPU devices, attention_tiled.comp (workgroup per query block, K/V tiles in shared
-// memory) on GPUs, attention.comp (one invocation per query) where neither applies.
+// memory) on GPUs, attention.comp (one invocation per query) where neither applies;
+// attention_flash.comp (cooperative matrices, attention_flash.hpp) where the policy says.
 // Lanes serves only shapes whose rows split into 64-bit loads over the lanes; other
 // shapes take the simple kernel.
 AttentionKernel attention_kernel(const Graph& g, const AttentionArgs& a, int64_t kv_ld) {
@@ -80,6 +82,8 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
         g.device().caps().subgroup_size_control ? lanes : 0);
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + lanes * ql - 1) / (lanes * ql);
     split_groups(blocks * static_cast<uint64_t>(a.heads) * lanes, wg, node.groups);
+  } else if (kernel == AttentionKernel::Flash || kernel == AttentionKernel::FlashEmulated) {
+    set_flash_attention_kernel(g, d, mask, a.queries, a.heads, kv_f16, kernel == AttentionKernel::FlashEmulated, node);
   } else {
     // T invocations per query (a power of 2 up to 8 that leaves each a whole number of
     // vec4s and fits a subgroup), 128 per workgroup; the K and V tiles take at most half

@@ -4,8 +4,11 @@
 // lanes (attention_lanes.comp, with 64-bit integer loads and with its no-int64 variant as
 // on devices without shaderInt64; head dim 4 falls back to the portable one) and the GPU
 // one with K/V tiles in shared memory (attention_tiled.comp), with and without subgroup
-// shuffles; and each kernel's f16kv variant (an f16 K/V cache; skipped where f16 storage
-// is unavailable).
+// shuffles; the fused cooperative-matrix kernel on its fragment emulation
+// (attention_flash.comp, flash-emulated: f16 fragments, so its inputs are f16-exact and its
+// bound adds the rounding of the softmax weights to f16, see flash_bound); and each
+// kernel's f16kv variant (an f16 K/V cache). The f16 variants and the flash kernel skip
+// where f16 storage is unavailable.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -39,18 +42,75 @@ const Variant kVariants[] = {{"simple", "attention=simple"},
                              {"lanes", "attention=lanes"},
                              {"lanes_noint64", "attention=lanes,int64=off"},
                              {"tiled", "attention=tiled"},
-                             {"tiled_nosubgroups", "attention=tiled-nosubgroups"}};
+                             {"tiled_nosubgroups", "attention=tiled-nosubgroups"},
+                             {"flash_emulated", "attention=flash-emulated"}};
 
-// Forces one attention kernel for the duration of a test.
+bool is_flash(const Variant& v) { return std::string(v.kernels).find("flash") != std::string::npos; }
+
+// Forces one attention kernel for the duration of a test. The flash kernel's fragments are
+// f16: where f16 storage is unavailable it skips (callers return when IsSkipped()).
 class AttentionVariantTest : public DeviceTest {
  protected:
-  void use_variant(const Variant& variant) { kernels_.emplace(ctx().device(), variant.kernels); }
+  void use_variant(const Variant& variant) {
+    flash_ = is_flash(variant);
+    if (flash_) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    kernels_.emplace(ctx().device(), variant.kernels);
+  }
   void TearDown() override {
     kernels_.reset();
     DeviceTest::TearDown();
   }
+  // The inputs as the kernel sees them: the flash kernel rounds Q, K and V to f16, so its
+  // tests give it f16-exact values and the reference computes with the same ones.
+  std::vector<float> kernel_input(std::vector<float> v) const { return flash_ ? round_to_half(std::move(v)) : v; }
+  // Compares with the reference `ref`: the f32 kernels within a·max|ref| + r·|ref|; the
+  // flash kernel within that plus flash_bound (`ref_abs` is the reference over |V|).
+  void expect_near(const std::vector<float>& out, const std::vector<float>& ref, const std::vector<float>& ref_abs,
+                   const std::vector<float>& v, size_t keys, double a, double r, const char* label) const;
   std::optional<vk::ScopedKernelPolicy> kernels_;
+  bool flash_ = false;
 };
+
+std::vector<float> absolute(std::vector<float> v) {
+  for (auto& x : v) x = std::fabs(x);
+  return v;
+}
+
+// The flash kernel's extra error: each softmax weight p_j in (0, 1] is rounded to f16 once
+// and the row sum takes the rounded weights, so the output is an exact convex combination
+// of the values with weights perturbed by |p~_j - p_j| <= u p_j + eta (u = 2^-10, the unit
+// roundoff of either rounding mode a device may use for the conversion; eta = 2^-24, the
+// f16 subnormal spacing, for weights below 2^-14). With the row sum >= 1 (its largest
+// weight is exp(0)) that gives, per output element,
+//   |O~ - O| <= 2 u sum_j w_j |v_j| + 2 eta N max|v|   (N keys),
+// where sum_j w_j |v_j| is the attention over |V| (ref_abs).
+double flash_bound(double ref_abs, size_t keys, double max_abs_v) {
+  const double u = std::ldexp(1.0, -10), eta = std::ldexp(1.0, -24);
+  return 2 * u * ref_abs + 2 * eta * double(keys) * max_abs_v;
+}
+
+void AttentionVariantTest::expect_near(const std::vector<float>& out, const std::vector<float>& ref,
+                                       const std::vector<float>& ref_abs, const std::vector<float>& v, size_t keys,
+                                       double a, double r, const char* label) const {
+  if (!flash_) {
+    EXPECT_TENSOR_NEAR(out, ref, a, r, label);
+    return;
+  }
+  ASSERT_EQ(out.size(), ref.size());
+  double max_ref = 0, max_v = 0;
+  for (float x : ref) max_ref = std::max(max_ref, double(std::fabs(x)));
+  for (float x : v) max_v = std::max(max_v, double(std::fabs(x)));
+  size_t worst = 0, failures = 0;
+  double worst_ratio = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const double bound = a * max_ref + r * std::fabs(ref[i]) + flash_bound(ref_abs[i], keys, max_v);
+    const double ratio = std::fabs(double(out[i]) - ref[i]) / bound;
+    if (!(ratio <= 1)) ++failures;  // NaN fails too
+    if (!(ratio <= worst_ratio)) worst_ratio = ratio, worst = i;
+  }
+  EXPECT_EQ(failures, 0u) << label << ": worst element " << worst << ": " << out[worst] << " vs " << ref[worst]
+                          << " (" << worst_ratio << " of its bound)";
+}
 
 const AttnCase kCases[] = {
     {1, 1, 1, 4, 1, ops::AttentionMask::None, 0},
@@ -96,13 +156,14 @@ class AttentionTest : public AttentionVariantTest,
 TEST_P(AttentionTest, MatchesReference) {
   auto [c, variant] = GetParam();
   use_variant(variant);
+  if (IsSkipped()) return;
   check(c, graph::DType::F32);
 }
 
 void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
   const int64_t W = c.heads * c.head_dim;
-  auto q = random_values(size_t(c.queries * W), 1), k = random_values(size_t(c.keys * W), 2),
-       v = random_values(size_t(c.keys * W), 3);
+  auto q = kernel_input(random_values(size_t(c.queries * W), 1)), k = kernel_input(random_values(size_t(c.keys * W), 2)),
+       v = kernel_input(random_values(size_t(c.keys * W), 3));
   if (kv_dtype == graph::DType::F16) {
     k = round_to_half(k);
     v = round_to_half(v);
@@ -135,10 +196,14 @@ void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
     a.visible_cols = kf;
   }
   auto out = run.run({ops::attention(run.graph(), a)});
-  auto ref = reference::attention(q, k, v, size_t(c.queries), size_t(c.keys), size_t(c.heads), size_t(c.head_dim),
-                                  1.0 / std::sqrt(double(c.head_dim)), reference_mask(c, table));
+  auto reference_over = [&](const std::vector<float>& values) {
+    return reference::attention(q, k, values, size_t(c.queries), size_t(c.keys), size_t(c.heads), size_t(c.head_dim),
+                                1.0 / std::sqrt(double(c.head_dim)), reference_mask(c, table));
+  };
+  auto ref = reference_over(v);
   // fp32 scores and online softmax: error ~ ulps of the largest contributions.
-  EXPECT_TENSOR_NEAR(out[0], ref, 2e-6 * std::sqrt(double(c.head_dim)), 2e-6, "attention");
+  expect_near(out[0], ref, flash_ ? reference_over(absolute(v)) : ref, v, size_t(c.keys),
+              2e-6 * std::sqrt(double(c.head_dim)), 2e-6, "attention");
   if (c.mask == ops::AttentionMask::FrameTable) {
     for (int64_t i = 0; i < c.per_frame * W; ++i) EXPECT_EQ(out[0][size_t(i)], 0.0f) << "all-masked row must be 0";
   }
@@ -175,14 +240,50 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
                                   std::get<1>(info.param).name;
                          });
 
+// The flash kernel on shapes of its own (the emulated fragments; the other kernels have
+// these paths covered above): 37-token frames over 1, 10 and 48 cached frames (partial
+// 32-key tiles, masks cutting tiles), head dims 20 (padded to 32), 32, 64 and 128 with
+// odd query counts (partial 16-query fragments and 64-query blocks).
+const AttnCase kFlashCases[] = {
+    {37, 37, 2, 64, 37, ops::AttentionMask::None, 0},
+    {37, 370, 2, 64, 37, ops::AttentionMask::BlockCausal, 0, 9},
+    {37, 1776, 1, 64, 37, ops::AttentionMask::Window, 5, 47},
+    {20, 60, 3, 20, 20, ops::AttentionMask::None, 0},
+    {17, 51, 2, 128, 17, ops::AttentionMask::BlockCausal, 0, 1},
+    {65, 130, 2, 32, 13, ops::AttentionMask::FrameTable, 0},
+    {100, 33, 4, 16, 1, ops::AttentionMask::BlockCausal, 0},
+};
+
+class AttentionFlashTest : public AttentionTest {};
+
+TEST_P(AttentionFlashTest, MatchesReference) {
+  auto [c, variant] = GetParam();
+  use_variant(variant);
+  if (IsSkipped()) return;
+  check(c, graph::DType::F32);
+  check(c, graph::DType::F16);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, AttentionFlashTest,
+                         ::testing::Combine(::testing::ValuesIn(kFlashCases),
+                                            ::testing::Values(Variant{"flash_emulated", "attention=flash-emulated"})),
+                         [](const auto& info) {
+                           const auto& c = std::get<0>(info.param);
+                           return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
+                                  "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
+                                  (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "");
+                         });
+
 // A KV ring: anchor frame at rows [0, P), a wrapped ring of recent frames read in two
 // pieces, with per-run (params) ranges that change between runs of one recording.
 class AttentionRingTest : public AttentionVariantTest, public ::testing::WithParamInterface<Variant> {};
 
 TEST_P(AttentionRingTest, WrappedKvRingWithPerRunRanges) {
   use_variant(GetParam());
+  if (IsSkipped()) return;
   const int64_t P = 7, slots = 6, heads = 2, D = 16, Wd = heads * D, rows = P * slots;
-  auto q = random_values(size_t(P * Wd), 4), k = random_values(size_t(rows * Wd), 5), v = random_values(size_t(rows * Wd), 6);
+  auto q = kernel_input(random_values(size_t(P * Wd), 4)), k = kernel_input(random_values(size_t(rows * Wd), 5)),
+       v = kernel_input(random_values(size_t(rows * Wd), 6));
   graph::Graph g(ctx().device());
   auto tq = g.input("q", Shape{P, Wd}), tk = g.input("k", Shape{rows, Wd}), tv = g.input("v", Shape{rows, Wd});
   auto table = g.params("ring", (1 + 2 * ops::kMaxKeyRanges) * 4);
@@ -210,9 +311,11 @@ TEST_P(AttentionRingTest, WrappedKvRingWithPerRunRanges) {
     compiled.set_params(table, t.data(), t.size() * 4);
     compiled.run();
     std::vector<reference::KeyRange> ref_ranges;
-    for (auto [o, l] : ranges) ref_ranges.push_back({o, l});
+    size_t keys = 0;
+    for (auto [o, l] : ranges) ref_ranges.push_back({o, l}), keys += l;
     auto ref = reference::attention(q, k, v, P, rows, heads, D, 0.25, {}, ref_ranges);
-    EXPECT_TENSOR_NEAR(compiled.read("out"), ref, 1e-5, 2e-6, "ring attention");
+    auto ref_abs = flash_ ? reference::attention(q, k, absolute(v), P, rows, heads, D, 0.25, {}, ref_ranges) : ref;
+    expect_near(compiled.read("out"), ref, ref_abs, v, keys, 1e-5, 2e-6, "ring attention");
   }
 }
 

@@ -1,0 +1,81 @@
+#include "graph/ops/attention_flash.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "graph/workgroups.hpp"
+#include "runtime/device.hpp"
+
+namespace longstream::graph::ops {
+namespace {
+
+// The real fragments' shape: the device's NV f16 * f16 + f32 -> f32 subgroup shape,
+// 16x16x16 where offered (the choice the cooperative-matrix self-test validates); the
+// emulation's is 16x16x16.
+void fragment_shape(const vk::DeviceCaps& caps, bool emulated, FlashTiling& t) {
+  if (emulated) return;
+  bool found = false;
+  for (const auto& s : caps.cooperative_matrix_shapes) {
+    auto side = [](uint32_t v) { return v >= 8 && v <= 64 && v % 8 == 0; };
+    if (s.api != "NV" || s.a != "f16" || s.b != "f16" || s.c != "f32" || s.result != "f32" || s.scope != "subgroup" ||
+        !side(s.m) || !side(s.n) || !side(s.k))
+      continue;
+    if (!found || (s.m == 16 && s.n == 16 && s.k == 16)) {
+      t.m = s.m, t.n = s.n, t.k = s.k;
+      found = true;
+    }
+  }
+  if (!found) throw std::invalid_argument("attention=flash: " + caps.name + " offers no f16 cooperative-matrix shape");
+}
+
+uint32_t round_up(uint32_t v, uint32_t to) { return (v + to - 1) / to * to; }
+
+// The shared arrays of attention_flash.comp, in bytes.
+uint32_t shared_bytes(const FlashTiling& t) {
+  const uint32_t bq = t.subgroups * t.m;
+  return 2 * bq * t.padded_dim            // q_sh (f16)
+         + 2 * 2 * t.tile_keys * t.padded_dim  // k_sh, v_sh (f16)
+         + (4 + 2) * bq * t.tile_keys     // s_sh (f32), p_sh (f16)
+         + 3 * 4 * bq                     // m_sh, l_sh, corr_sh
+         + 2 * 4 * t.tile_keys;           // tile_row, tile_frame
+}
+
+}  // namespace
+
+FlashTiling flash_tiling(const vk::DeviceCaps& caps, uint32_t head_dim, bool emulated) {
+  FlashTiling t;
+  fragment_shape(caps, emulated, t);
+  t.lanes = caps.subgroup_size;
+  const uint32_t side = std::lcm(t.n, t.k);
+  t.padded_dim = round_up(head_dim, side);
+  // 32-key tiles (at least one fragment side) and up to 4 query fragments per workgroup,
+  // fewer where the tiles would not fit 48 KiB (the common default) or the device's limit.
+  const uint32_t budget = std::min<uint32_t>(caps.max_shared_memory, 48 * 1024);
+  t.tile_keys = round_up(32, side);
+  for (t.subgroups = 4; t.subgroups > 1; t.subgroups /= 2)
+    if (shared_bytes(t) <= budget && t.subgroups * t.lanes <= caps.max_workgroup_invocations) break;
+  t.shared_bytes = shared_bytes(t);
+  if (t.shared_bytes > budget || t.lanes * t.subgroups > caps.max_workgroup_invocations)
+    throw std::invalid_argument("attention=flash: head_dim " + std::to_string(head_dim) + " needs " +
+                                std::to_string(t.shared_bytes) + " bytes of shared memory, over " + std::to_string(budget));
+  return t;
+}
+
+void set_flash_attention_kernel(const Graph& g, uint32_t head_dim, uint32_t mask, int64_t queries, int64_t heads,
+                                bool kv_f16, bool emulated, Node& node) {
+  const auto& caps = g.device().caps();
+  const FlashTiling t = flash_tiling(caps, head_dim, emulated);
+  const uint32_t wg = t.subgroups * t.lanes;
+  // Lanes are pinned to the size the fragments were built for (every lane of a full subgroup).
+  node.pipeline = vk::pipeline_key<shaders::attention_flash>(
+      {.emu = emulated, .f16kv = kv_f16},
+      {.workgroup_size = wg, .D = head_dim, .MASK = mask, .DP = t.padded_dim, .BK = t.tile_keys, .NSG = t.subgroups,
+       .CM_M = t.m, .CM_N = t.n, .CM_K = t.k, .CM_SG = t.lanes},
+      caps.subgroup_size_control ? t.lanes : 0);
+  const uint64_t blocks = (static_cast<uint64_t>(queries) + t.subgroups * t.m - 1) / (t.subgroups * t.m);
+  split_groups(blocks * static_cast<uint64_t>(heads) * wg, wg, node.groups);
+}
+
+}  // namespace longstream::graph::ops
