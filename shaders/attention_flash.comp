@@ -38,6 +38,16 @@ const uint CHUNKS = DP / CM_N;                  // output fragments per row bloc
 const uint kNoKey = 0xffffffffu;
 const float kNegInf = -1.0 / 0.0;
 
+// Loops over fragments: unrolled for the real fragments (constant indices into the lanes'
+// O registers); not in the emulation, whose fragment operations are long unrolled
+// sequences that would otherwise be repeated per fragment and make pipelines slow to build
+// on llvmpipe (and the lanes' arrays live in memory there anyway).
+#ifdef COOPMAT_EMULATED
+#define FRAGMENT_LOOP [[dont_unroll]]
+#else
+#define FRAGMENT_LOOP [[unroll]]
+#endif
+
 shared float16_t q_sh[BQ * DP];     // the block's queries, f16, zero-padded
 shared float16_t k_sh[BK * DP];     // the tile's keys (rows), f16
 shared float16_t v_sh[BK * DP];     // the tile's values (rows), f16
@@ -110,9 +120,9 @@ void main() {
     barrier();
 
     // S = Q * K^T for the subgroup's rows: K rows are B's columns (column-major load).
-    [[unroll]] for (uint n0 = 0; n0 < BK; n0 += CM_N) {
+    FRAGMENT_LOOP for (uint n0 = 0; n0 < BK; n0 += CM_N) {
       CmAcc s;
-      cm_acc_fill(s, 0.0);
+      cm_fill_acc(s, 0.0);
       for (uint k0 = 0; k0 < DP; k0 += CM_K) {
         CmA a;
         cm_load_a(a, q_sh, qrow0 * DP + k0, DP, false);
@@ -160,9 +170,9 @@ void main() {
 
     // O = O * corr + P * V, one CM_M x CM_N chunk of the head dimension at a time; the
     // chunk goes through the subgroup's score rows (no longer needed) to the lanes.
-    [[unroll]] for (uint c = 0; c < CHUNKS; ++c) {
+    FRAGMENT_LOOP for (uint c = 0; c < CHUNKS; ++c) {
       CmAcc pv;
-      cm_acc_fill(pv, 0.0);
+      cm_fill_acc(pv, 0.0);
       for (uint k0 = 0; k0 < BK; k0 += CM_K) {
         CmA a;
         cm_load_a(a, p_sh, qrow0 * BK + k0, BK, false);
@@ -182,7 +192,7 @@ void main() {
   }
 
   Floats O = Floats(p.o);
-  [[unroll]] for (uint c = 0; c < CHUNKS; ++c)
+  FRAGMENT_LOOP for (uint c = 0; c < CHUNKS; ++c)
     [[unroll]] for (uint i = 0; i < PER_LANE; ++i) {
       const uint e = lane + i * CM_SG, row = qrow0 + e / CM_N, col = c * CM_N + e % CM_N;
       if (e < FRAG && q0 + row < p.Tq && col < D) {

@@ -19,12 +19,8 @@
 //
 // Primitives (every one is a subgroup operation: call it in subgroup-uniform control flow
 // with every lane of a full subgroup active, with the same arguments on every lane):
-//   CmAcc cm_acc_filled(float v), CmA cm_a_filled(float v), CmB cm_b_filled(float v)
-//       every element v (v rounded to f16 for A and B).
-//   cm_acc_fill(frag, v)                     (macro) every element of an accumulator v. Use
-//       this one in kernels: the emulation's fragments hold arrays sized by specialization
-//       constants, which glslang lets no initializer or assignment copy, so the *_filled
-//       functions compile only where their result is never assigned.
+//   cm_fill_acc(frag, VALUE), cm_fill_a(frag, VALUE), cm_fill_b(frag, VALUE)
+//       (macros) every element VALUE (rounded to f16 for A and B).
 //   cm_load_a(frag, ARRAY, offset, stride, col_major)    ARRAY holds float16_t
 //   cm_load_b(frag, ARRAY, offset, stride, col_major)    ARRAY holds float16_t
 //   cm_load_acc(frag, ARRAY, offset, stride, col_major)  ARRAY holds float
@@ -42,6 +38,11 @@
 //   cm_acc_apply(frag, FUNC)                  (macro) frag[e] = FUNC(frag[e]) for every element,
 //       FUNC a `float FUNC(float)` that does not depend on the element's position.
 //   cm_subgroup_sync()                        shared-memory barrier within the subgroup.
+//
+// Fragments are variables, never values: do not assign (`=`), return or construct them
+// (glslang refuses assignment of the emulation's structs, whose arrays are sized by
+// specialization constants); fill or load them, and pass them to functions as in/inout
+// parameters. Arrays of fragments are fine (CmAcc acc[4]).
 //
 // Per-row or per-element work (softmax running max and sums, epilogues that depend on the
 // row or column, conversion of an accumulator into an A operand as in P * V): lanes do not
@@ -82,16 +83,14 @@ layout(constant_id = 23) const uint CM_SG = 32;
 #define CmB fcoopmatNV<16, gl_ScopeSubgroup, CM_K, CM_N>
 #define CmAcc fcoopmatNV<32, gl_ScopeSubgroup, CM_M, CM_N>
 
-CmAcc cm_acc_filled(float v) { return CmAcc(v); }
-CmA cm_a_filled(float v) { return CmA(float16_t(v)); }
-CmB cm_b_filled(float v) { return CmB(float16_t(v)); }
+#define cm_fill_acc(frag, VALUE) frag = CmAcc(float(VALUE))
+#define cm_fill_a(frag, VALUE) frag = CmA(float16_t(VALUE))
+#define cm_fill_b(frag, VALUE) frag = CmB(float16_t(VALUE))
 
 #define cm_load_a(frag, ARRAY, offset, stride, col_major) coopMatLoadNV(frag, ARRAY, offset, stride, col_major)
 #define cm_load_b(frag, ARRAY, offset, stride, col_major) coopMatLoadNV(frag, ARRAY, offset, stride, col_major)
 #define cm_load_acc(frag, ARRAY, offset, stride, col_major) coopMatLoadNV(frag, ARRAY, offset, stride, col_major)
 #define cm_store_acc(frag, ARRAY, offset, stride, col_major) coopMatStoreNV(frag, ARRAY, offset, stride, col_major)
-
-#define cm_acc_fill(frag, value) frag = CmAcc(value)
 
 void cm_mul_add(inout CmAcc c, CmA a, CmB b) { c = coopMatMulAddNV(a, b, c); }
 void cm_acc_scale(inout CmAcc c, float s) { c = c * s; }
@@ -123,21 +122,21 @@ struct CmAcc {
   float v[CM_ROWS_M * CM_N];
 };
 
-CmAcc cm_acc_filled(float v) {
-  CmAcc f;
-  [[unroll]] for (uint e = 0; e < CM_ROWS_M * CM_N; ++e) f.v[e] = v;
-  return f;
-}
-CmA cm_a_filled(float v) {
-  CmA f;
-  [[unroll]] for (uint e = 0; e < CM_ROWS_M * CM_K; ++e) f.v[e] = float16_t(v);
-  return f;
-}
-CmB cm_b_filled(float v) {
-  CmB f;
-  [[unroll]] for (uint e = 0; e < CM_ROWS_K * CM_N; ++e) f.v[e] = float16_t(v);
-  return f;
-}
+#define cm_fill_acc(frag, VALUE)                                                    \
+  {                                                                             \
+    const float cm_v = float(VALUE);                                                \
+    [[unroll]] for (uint cm_e = 0; cm_e < CM_ROWS_M * CM_N; ++cm_e) frag.v[cm_e] = cm_v; \
+  }
+#define cm_fill_a(frag, VALUE)                                                      \
+  {                                                                             \
+    const float16_t cm_v = float16_t(VALUE);                                        \
+    [[unroll]] for (uint cm_e = 0; cm_e < CM_ROWS_M * CM_K; ++cm_e) frag.v[cm_e] = cm_v; \
+  }
+#define cm_fill_b(frag, VALUE)                                                      \
+  {                                                                             \
+    const float16_t cm_v = float16_t(VALUE);                                        \
+    [[unroll]] for (uint cm_e = 0; cm_e < CM_ROWS_K * CM_N; ++cm_e) frag.v[cm_e] = cm_v; \
+  }
 
 // Element (r, c) of a fragment in an array: see the header.
 uint cm_element(uint offset, uint stride, bool col_major, uint r, uint c) {
@@ -172,11 +171,6 @@ uint cm_element(uint offset, uint stride, bool col_major, uint r, uint c) {
 #define cm_store_acc(frag, ARRAY, offset, stride, col_major) \
   cm_for_lane_elements(CM_ROWS_M, CM_N,                \
                        if (cm_r < CM_M) ARRAY[cm_element(offset, stride, col_major, cm_r, cm_c)] = frag.v[cm_s])
-
-#define cm_acc_fill(frag, value)                                                   \
-  {                                                                                \
-    [[unroll]] for (uint cm_e = 0; cm_e < CM_ROWS_M * CM_N; ++cm_e) frag.v[cm_e] = (value); \
-  }
 
 void cm_mul_add(inout CmAcc c, CmA a, CmB b) {
   [[unroll]] for (uint k = 0; k < CM_K; ++k)

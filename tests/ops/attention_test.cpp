@@ -43,7 +43,7 @@ const Variant kVariants[] = {{"simple", "attention=simple"},
                              {"lanes_noint64", "attention=lanes,int64=off"},
                              {"tiled", "attention=tiled"},
                              {"tiled_nosubgroups", "attention=tiled-nosubgroups"},
-                             {"flash_emulated", "attention=flash-emulated"}};
+                             {"flash_emulated", "attention=flash-emulated"}};  // keep last (AttentionF16KvTest)
 
 bool is_flash(const Variant& v) { return std::string(v.kernels).find("flash") != std::string::npos; }
 
@@ -231,8 +231,10 @@ TEST_P(AttentionF16KvTest, MatchesReference) {
   check(c, graph::DType::F16);
 }
 
+// (The flash kernel's f16 K/V runs with its own cases, AttentionFlashTest.)
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
-                         ::testing::Combine(::testing::ValuesIn(kF16KvCases), ::testing::ValuesIn(kVariants)),
+                         ::testing::Combine(::testing::ValuesIn(kF16KvCases),
+                                            ::testing::ValuesIn(std::begin(kVariants), std::end(kVariants) - 1)),
                          [](const auto& info) {
                            const auto& c = std::get<0>(info.param);
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" +
