@@ -84,3 +84,14 @@ endif()
 if(LONGSTREAM_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Every embedded SPIR-V module passes spirv-val, the real cooperative-matrix variants
+# (which no CPU driver runs) included (cmake/ValidateSpirv.cmake).
+find_program(SPIRV_VAL spirv-val)
+if(SPIRV_VAL)
+  add_test(NAME Shaders.SpirvValidatesEveryModule
+           COMMAND "${CMAKE_COMMAND}" -DSPIRV_VAL=${SPIRV_VAL} -DSPIRV_DIR=${PROJECT_BINARY_DIR}/shaders/spirv
+                   -P "${PROJECT_SOURCE_DIR}/cmake/ValidateSpirv.cmake")
+else()
+  message(WARNING "spirv-val not found (Debian: spirv-tools): the SPIR-V validation test is not added")
+endif()
