@@ -62,7 +62,11 @@ int run_verify(int argc, char** argv) {
     for (float v : io.to_f32("keyframe_indices")) settings.keyframe_indices.push_back(int(v));
 
   settings.kv_dtype = choice.kv_dtype;
-  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16;
+  // Flash attention rounds Q, K, V and the softmax weights to f16 (its fragments' inputs).
+  const auto attention = ctx.device().kernel_policy().attention;
+  const bool f16_attention =
+      attention == vk::AttentionKernel::Flash || attention == vk::AttentionKernel::FlashEmulated;
+  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_attention;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -97,10 +101,13 @@ int run_verify(int argc, char** argv) {
   if (!any) throw std::runtime_error(args.get("--io") + ": no procedure outputs (full/, batch_refresh/, stream_causal/, stream_window/)");
   if (args.has("--dump")) dump.write(args.get("--dump"), false);
   if (f16) {
+    std::string what;
+    auto add = [&](const char* part) { what += (what.empty() ? "" : " and ") + std::string(part); };
+    if (choice.weights_dtype == graph::DType::F16) add("weights");
+    if (choice.kv_dtype == graph::DType::F16) add("K/V caches");
+    if (f16_attention) add("flash attention");
     std::printf("%s with f16 %s (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE",
-                choice.weights_dtype != graph::DType::F16 ? "K/V caches"
-                : choice.kv_dtype == graph::DType::F16    ? "weights and K/V caches"
-                                                          : "weights");
+                what.c_str());
     return 0;
   }
   std::printf("%s\n", all_ok ? "PASS" : "FAIL");
