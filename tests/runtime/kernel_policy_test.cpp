@@ -106,8 +106,8 @@ TEST(KernelPolicy, OverridesChooseAKernel) {
 TEST(KernelPolicy, UnknownKeysAndValuesNameWhatIsAllowed) {
   EXPECT_EQ(error_of(lavapipe_like(), "gemm=fast"),
             "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled)");
-  EXPECT_EQ(error_of(lavapipe_like(), "attention=flash"),
-            "--kernels attention: unknown value 'flash' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
+  EXPECT_EQ(error_of(lavapipe_like(), "attention=fast"),
+            "--kernels attention: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups, flash, flash-emulated)");
   EXPECT_NE(error_of(lavapipe_like(), "gem=tiled").find("unknown key 'gem' (keys: gemm, attention, norm"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "tiled").find("is not key=value"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "subgroups=maybe").find("(allowed: on, off)"), std::string::npos);
@@ -125,6 +125,30 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
   EXPECT_NO_THROW(check_kernel_policy(lavapipe_like(), p));
 }
 
+// The fused flash kernel: its emulation runs wherever f16 storage and fixed-size subgroup
+// shuffles exist and is never a default; the real one needs cooperative matrices.
+TEST(KernelPolicy, FlashAttentionNeedsItsFragments) {
+  EXPECT_EQ(resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("attention=flash-emulated")).attention,
+            AttentionKernel::FlashEmulated);
+  EXPECT_EQ(resolve_kernel_policy(gpu_like(), parse_kernel_overrides("attention=flash-emulated")).attention,
+            AttentionKernel::FlashEmulated);
+  EXPECT_NE(error_of(swiftshader_like(), "attention=flash-emulated").find("needs f16 storage"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "f16=off,attention=flash-emulated").find("needs f16 storage"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "subgroups=off,attention=flash-emulated").find("needs subgroup shuffles"),
+            std::string::npos);
+  EXPECT_NE(error_of(bare(), "attention=flash-emulated").find("bare does not offer"), std::string::npos);
+  // Without cooperative matrices (coopmat=off: every device until its self-test passes).
+  EXPECT_NE(error_of(lavapipe_like(), "attention=flash").find("needs cooperative matrices (coopmat=on"), std::string::npos);
+  EXPECT_NE(error_of(gpu_like(), "attention=flash").find("NVIDIA H100 does not offer"), std::string::npos);
+  EXPECT_EQ(resolve_kernel_policy(gpu_like()).attention, AttentionKernel::Tiled);
+  KernelPolicy p = resolve_kernel_policy(lavapipe_like());
+  p.attention = AttentionKernel::FlashEmulated;
+  EXPECT_NO_THROW(check_kernel_policy(lavapipe_like(), p));
+  KernelPolicy s = resolve_kernel_policy(swiftshader_like());
+  s.attention = AttentionKernel::FlashEmulated;
+  EXPECT_THROW(check_kernel_policy(swiftshader_like(), s), KernelPolicyError);
+}
+
 // The environment reader itself (the engine reads it once, when a device is created).
 TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
   setenv("LONGSTREAM_GEMM", "tiled", 1);
@@ -139,7 +163,9 @@ TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
     environment_kernel_overrides();
     ADD_FAILURE() << "expected an error";
   } catch (const KernelPolicyError& e) {
-    EXPECT_STREQ(e.what(), "LONGSTREAM_ATTENTION: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
+    EXPECT_STREQ(e.what(),
+                 "LONGSTREAM_ATTENTION: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups, flash, "
+                 "flash-emulated)");
   }
   setenv("LONGSTREAM_ATTENTION", "simple", 1);
   setenv("LONGSTREAM_FORCE_FP32", "perhaps", 1);
