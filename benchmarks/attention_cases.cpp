@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -36,8 +37,13 @@ void attention_cases(PerfRunner& runner) {
                                                               {"lanes-noint64", "attention=lanes,int64=off"},
                                                               {"simple", "attention=simple"},
                                                               {"tiled", "attention=tiled"},
-                                                              {"tiled-nosubgroups", "attention=tiled-nosubgroups"}};
+                                                              {"tiled-nosubgroups", "attention=tiled-nosubgroups"},
+                                                              {"flash-emulated", "attention=flash-emulated"}};
       for (const auto& [variant, overrides] : variants) {
+        if (std::string(variant) == "flash-emulated" && !runner.ctx().device().fp16_unavailable().empty()) {
+          std::printf("  flash-emulated: skipped (%s)\n", runner.ctx().device().fp16_unavailable().c_str());
+          continue;
+        }
         vk::ScopedKernelPolicy kernels(runner.ctx().device(), overrides);
         char label[160];
         std::snprintf(label, sizeof label, "%s %s K/V K=%ld (%ld keys)", variant, graph::dtype_name(kv_dtype),

@@ -2,7 +2,9 @@
 // stream_causal/, stream_window/) against the official outputs, at the README
 // section 10 tolerance |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|; and the streaming ones with
 // f16 K/V caches, whose errors are reported (f16 rounding of keys and values is outside
-// that float32 bound, as for f16 weights).
+// that float32 bound, as for f16 weights); and two of them with the fused flash-attention
+// kernel on its fragment emulation (attention=flash-emulated: Q, K, V and the softmax
+// weights rounded to f16), errors reported and bounded the same way.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -63,6 +65,24 @@ TEST_P(F16KvProcedureTest, ErrorReport) {
   EXPECT_LT(worst, 2e-2);
   EXPECT_GT(worst, 3e-5);
 }
+
+class FlashEmulatedProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(FlashEmulatedProcedureTest, ErrorReport) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  vk::ScopedKernelPolicy kernels(ctx().device(), "attention=flash-emulated");
+  double worst = 0;
+  run_golden(GetParam(), graph::DType::F32, false, &worst);
+  std::printf("  flash attention (emulated) worst max abs / max|ref|: %.3g\n", worst);
+  // Attention inputs rounded to 11-bit mantissas (unit roundoff 4.9e-4): below 1e-3 of max
+  // measured (docs/numerics.md); 5e-3 catches a broken kernel, 3e-5 one that is not f16.
+  EXPECT_LT(worst, 5e-3);
+  EXPECT_GT(worst, 3e-5);
+}
+
+// full/ (batch attention over every frame) and stream_window/ (KV rings with the anchor
+// and window pieces, the pose head's frame table); the other two repeat these paths.
+INSTANTIATE_TEST_SUITE_P(Tiny, FlashEmulatedProcedureTest, ::testing::Values("full", "stream_window"), StringParamName());
 
 INSTANTIATE_TEST_SUITE_P(Tiny, F16KvProcedureTest, ::testing::Values("stream_causal", "stream_window"), StringParamName());
 
