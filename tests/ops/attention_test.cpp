@@ -42,8 +42,16 @@ const Variant kVariants[] = {{"simple", "attention=simple"},
                              {"lanes", "attention=lanes"},
                              {"lanes_noint64", "attention=lanes,int64=off"},
                              {"tiled", "attention=tiled"},
-                             {"tiled_nosubgroups", "attention=tiled-nosubgroups"},
-                             {"flash_emulated", "attention=flash-emulated"}};  // keep last (AttentionF16KvTest)
+                             {"tiled_nosubgroups", "attention=tiled-nosubgroups"}};
+// The fused cooperative-matrix kernel: emulated (lavapipe runs it), and real, which runs
+// where the device's cooperative matrices passed their self-test (a GPU's device check)
+// and skips elsewhere, saying why.
+const Variant kFlashVariants[] = {{"flash_emulated", "attention=flash-emulated"}, {"flash", "attention=flash"}};
+std::vector<Variant> all_variants() {
+  std::vector<Variant> v(std::begin(kVariants), std::end(kVariants));
+  v.insert(v.end(), std::begin(kFlashVariants), std::end(kFlashVariants));
+  return v;
+}
 
 bool is_flash(const Variant& v) { return std::string(v.kernels).find("flash") != std::string::npos; }
 
@@ -54,6 +62,14 @@ class AttentionVariantTest : public DeviceTest {
   void use_variant(const Variant& variant) {
     flash_ = is_flash(variant);
     if (flash_) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (flash_) {
+      try {
+        kernels_.emplace(ctx().device(), variant.kernels);
+      } catch (const vk::KernelPolicyError& e) {
+        GTEST_SKIP() << e.what();
+      }
+      return;
+    }
     kernels_.emplace(ctx().device(), variant.kernels);
   }
   void TearDown() override {
@@ -209,7 +225,7 @@ void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::Combine(::testing::ValuesIn(kCases), ::testing::ValuesIn(kVariants)),
+INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::Combine(::testing::ValuesIn(kCases), ::testing::ValuesIn(all_variants())),
                          [](const auto& info) {
                            const auto& c = std::get<0>(info.param);
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
@@ -233,8 +249,7 @@ TEST_P(AttentionF16KvTest, MatchesReference) {
 
 // (The flash kernel's f16 K/V runs with its own cases, AttentionFlashTest.)
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
-                         ::testing::Combine(::testing::ValuesIn(kF16KvCases),
-                                            ::testing::ValuesIn(std::begin(kVariants), std::end(kVariants) - 1)),
+                         ::testing::Combine(::testing::ValuesIn(kF16KvCases), ::testing::ValuesIn(kVariants)),
                          [](const auto& info) {
                            const auto& c = std::get<0>(info.param);
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" +
@@ -268,12 +283,13 @@ TEST_P(AttentionFlashTest, MatchesReference) {
 
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionFlashTest,
                          ::testing::Combine(::testing::ValuesIn(kFlashCases),
-                                            ::testing::Values(Variant{"flash_emulated", "attention=flash-emulated"})),
+                                            ::testing::ValuesIn(kFlashVariants)),
                          [](const auto& info) {
                            const auto& c = std::get<0>(info.param);
                            return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
                                   "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
-                                  (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "");
+                                  (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" +
+                                  std::get<1>(info.param).name;
                          });
 
 // A KV ring: anchor frame at rows [0, P), a wrapped ring of recent frames read in two
@@ -321,7 +337,7 @@ TEST_P(AttentionRingTest, WrappedKvRingWithPerRunRanges) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, AttentionRingTest, ::testing::ValuesIn(kVariants),
+INSTANTIATE_TEST_SUITE_P(Variants, AttentionRingTest, ::testing::ValuesIn(all_variants()),
                          [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
