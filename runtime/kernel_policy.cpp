@@ -19,10 +19,12 @@ constexpr std::array<Named<GemmKernel>, 5> kGemm{{{"regblock", GemmKernel::Regis
                                                   {"tiled", GemmKernel::SharedTiled},
                                                   {"coopmat", GemmKernel::CooperativeMatrix},
                                                   {"coopmat-emulated", GemmKernel::CooperativeMatrixEmulated}}};
-constexpr std::array<Named<AttentionKernel>, 4> kAttention{{{"simple", AttentionKernel::Simple},
+constexpr std::array<Named<AttentionKernel>, 6> kAttention{{{"simple", AttentionKernel::Simple},
                                                             {"lanes", AttentionKernel::Lanes},
                                                             {"tiled", AttentionKernel::Tiled},
-                                                            {"tiled-nosubgroups", AttentionKernel::TiledNoSubgroups}}};
+                                                            {"tiled-nosubgroups", AttentionKernel::TiledNoSubgroups},
+                                                            {"flash", AttentionKernel::Flash},
+                                                            {"flash-emulated", AttentionKernel::FlashEmulated}}};
 constexpr std::array<Named<NormKernel>, 2> kNorm{{{"subgroup", NormKernel::Subgroup}, {"shared", NormKernel::Shared}}};
 constexpr std::array<Named<bool>, 2> kSwitch{{{"on", true}, {"off", false}}};
 // Environment kill-switches: true means "switch the feature off".
@@ -93,6 +95,10 @@ std::string attention_problem(const DeviceCaps& c, const KernelPolicy& p) {
   if (p.attention == AttentionKernel::Lanes && (!shuffles(c, p) || !fixed_subgroup_size(c)))
     return "needs subgroup shuffles at a fixed subgroup size";
   if (p.attention == AttentionKernel::Tiled && !shuffles(c, p)) return "needs subgroup shuffles";
+  // Flash runs on the same fragments as the cooperative-matrix GEMM: the emulation's needs
+  // for both variants, and for the real one also coopmat_refusal (checked by the callers).
+  if (p.attention == AttentionKernel::Flash || p.attention == AttentionKernel::FlashEmulated)
+    return emulated_fragments_problem(c, p);
   return "";
 }
 std::string norm_problem(const DeviceCaps& c, const KernelPolicy& p) {
@@ -205,7 +211,8 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   const bool cpu = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   p.gemm = p.cooperative_matrix ? GemmKernel::CooperativeMatrix : cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
   if (p.gemm == GemmKernel::RegisterBlocked && !gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
-  p.attention = cpu ? AttentionKernel::Lanes : AttentionKernel::Tiled;
+  p.attention = cpu ? AttentionKernel::Lanes : p.cooperative_matrix ? AttentionKernel::Flash : AttentionKernel::Tiled;
+  if (p.attention == AttentionKernel::Flash && !attention_problem(c, p).empty()) p.attention = AttentionKernel::Tiled;
   if (!attention_problem(c, p).empty())
     p.attention = p.attention == AttentionKernel::Lanes ? AttentionKernel::Simple : AttentionKernel::TiledNoSubgroups;
   p.norm = NormKernel::Subgroup;
@@ -216,6 +223,8 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (o.norm) p.norm = *o.norm;
   if (p.gemm == GemmKernel::CooperativeMatrix)
     if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (gemm=coopmat): " + e);
+  if (p.attention == AttentionKernel::Flash)
+    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (attention=flash): " + e);
   if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, source + " (gemm=" + name_of(kGemm, p.gemm) + ")", e);
   if (auto e = attention_problem(c, p); !e.empty())
     refuse(c, source + " (attention=" + name_of(kAttention, p.attention) + ")", e);
@@ -231,6 +240,8 @@ void check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) {
     if (const std::string e = real_fragments_problem(c); !e.empty()) throw KernelPolicyError("coopmat=on: " + c.name + " " + e);
   if (p.gemm == GemmKernel::CooperativeMatrix)
     if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError("gemm=coopmat: " + e);
+  if (p.attention == AttentionKernel::Flash)
+    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError("attention=flash: " + e);
   if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, std::string("gemm=") + name_of(kGemm, p.gemm), e);
   if (auto e = attention_problem(c, p); !e.empty()) refuse(c, std::string("attention=") + name_of(kAttention, p.attention), e);
   if (auto e = norm_problem(c, p); !e.empty()) refuse(c, std::string("norm=") + name_of(kNorm, p.norm), e);
@@ -243,7 +254,8 @@ std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_va
     return v;
   };
   return {{"gemm", names(kGemm)},           {"attention", names(kAttention)}, {"norm", names(kNorm)},
-          {"subgroups", names(kSwitch)},    {"f16", names(kSwitch)},          {"coopmat", names(kSwitch)}};
+          {"subgroups", names(kSwitch)},    {"f16", names(kSwitch)},          {"int64", names(kSwitch)},
+          {"coopmat", names(kSwitch)}};
 }
 
 std::string kernel_override_help() {

@@ -87,7 +87,7 @@ find_program(SPIRV_DIS spirv-dis)
 add_test(NAME Shaders.SpirvValidates
          COMMAND "${CMAKE_COMMAND}" "-DSPIRV_VAL=${SPIRV_VAL}" "-DSPIRV_DIS=${SPIRV_DIS}"
                  "-DDIR=${PROJECT_BINARY_DIR}/shaders/spirv"
-                 "-DREQUIRED=coopmat_selftest,linear_coopmat,linear_coopmat_f16w"
+                 "-DREQUIRED=coopmat_selftest,linear_coopmat,linear_coopmat_f16w,attention_flash,attention_flash_f16kv"
                  -P "${PROJECT_SOURCE_DIR}/cmake/SpirvValidate.cmake")
 
 # libFuzzer targets (clang only, off by default).

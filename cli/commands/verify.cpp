@@ -64,10 +64,15 @@ int run_verify(int argc, char** argv) {
     for (float v : io.to_f32("keyframe_indices")) settings.keyframe_indices.push_back(int(v));
 
   settings.kv_dtype = choice.kv_dtype;
-  // The cooperative-matrix GEMMs round their inputs to f16, whatever the weights' dtype.
-  const vk::GemmKernel gemm = ctx.device().kernel_policy().gemm;
-  const bool f16_gemm = gemm == vk::GemmKernel::CooperativeMatrix || gemm == vk::GemmKernel::CooperativeMatrixEmulated;
-  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm;
+  // The cooperative-matrix GEMMs round their inputs to f16, whatever the weights' dtype;
+  // flash attention rounds Q, K, V and the softmax weights to f16 (its fragments' inputs).
+  const vk::KernelPolicy& policy = ctx.device().kernel_policy();
+  const bool f16_gemm =
+      policy.gemm == vk::GemmKernel::CooperativeMatrix || policy.gemm == vk::GemmKernel::CooperativeMatrixEmulated;
+  const bool f16_attention =
+      policy.attention == vk::AttentionKernel::Flash || policy.attention == vk::AttentionKernel::FlashEmulated;
+  const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm ||
+                   f16_attention;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -107,6 +112,7 @@ int run_verify(int argc, char** argv) {
     if (choice.weights_dtype == graph::DType::F16) add("weights");
     if (choice.kv_dtype == graph::DType::F16) add("K/V caches");
     if (f16_gemm) add("GEMM inputs (cooperative matrices)");
+    if (f16_attention) add("flash attention");
     std::printf("%s with f16 %s (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE",
                 what.c_str());
     return 0;

@@ -118,8 +118,8 @@ TEST(KernelPolicy, OverridesChooseAKernel) {
 TEST(KernelPolicy, UnknownKeysAndValuesNameWhatIsAllowed) {
   EXPECT_EQ(error_of(lavapipe_like(), "gemm=fast"),
             "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)");
-  EXPECT_EQ(error_of(lavapipe_like(), "attention=flash"),
-            "--kernels attention: unknown value 'flash' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
+  EXPECT_EQ(error_of(lavapipe_like(), "attention=fast"),
+            "--kernels attention: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups, flash, flash-emulated)");
   EXPECT_NE(error_of(lavapipe_like(), "gem=tiled").find("unknown key 'gem' (keys: gemm, attention, norm"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "tiled").find("is not key=value"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "subgroups=maybe").find("(allowed: on, off)"), std::string::npos);
@@ -141,7 +141,7 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
 TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) {
   const DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
   EXPECT_EQ(resolve_kernel_policy(passed).describe(),
-            "gemm=coopmat attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=on");
+            "gemm=coopmat attention=flash norm=subgroup subgroups=on f16=on int64=on coopmat=on");
   // Switched off: by the key, by forcing f32, by the environment.
   EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).describe(),
             "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off");
@@ -195,6 +195,39 @@ TEST(KernelPolicy, EmulatedCooperativeMatrixGemmRunsWhereF16AndPinnedShufflesAre
   EXPECT_THROW(check_kernel_policy(lavapipe_like(), p), KernelPolicyError);
 }
 
+// The fused flash kernel: its emulation runs wherever f16 storage and fixed-size subgroup
+// shuffles exist and is never a default; the real one needs cooperative matrices.
+TEST(KernelPolicy, FlashAttentionNeedsItsFragments) {
+  EXPECT_EQ(resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("attention=flash-emulated")).attention,
+            AttentionKernel::FlashEmulated);
+  EXPECT_EQ(resolve_kernel_policy(gpu_like(), parse_kernel_overrides("attention=flash-emulated")).attention,
+            AttentionKernel::FlashEmulated);
+  EXPECT_NE(error_of(swiftshader_like(), "attention=flash-emulated").find("needs f16 storage"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "f16=off,attention=flash-emulated").find("needs f16 storage"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "subgroups=off,attention=flash-emulated").find("needs subgroup shuffles"),
+            std::string::npos);
+  EXPECT_NE(error_of(bare(), "attention=flash-emulated").find("bare does not offer"), std::string::npos);
+  // Without cooperative matrices (coopmat=off: every device until its self-test passes).
+  EXPECT_NE(error_of(lavapipe_like(), "attention=flash").find("llvmpipe lacks VK_NV_cooperative_matrix"), std::string::npos);
+  EXPECT_EQ(resolve_kernel_policy(gpu_like()).attention, AttentionKernel::Tiled);
+  // The real kernel: the default only where the fragments' self-test passed and coopmat is on.
+  const DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
+  EXPECT_EQ(resolve_kernel_policy(passed).attention, AttentionKernel::Flash);
+  EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).attention, AttentionKernel::Tiled);
+  EXPECT_EQ(error_of(passed, "coopmat=off,attention=flash"),
+            "--kernels coopmat=off,attention=flash (attention=flash): cooperative matrices are switched off (coopmat=off "
+            "or LONGSTREAM_NO_COOPMAT)");
+  EXPECT_EQ(resolve_kernel_policy(tensor_core_gpu(FragmentSelfTestState::Failed)).attention, AttentionKernel::Tiled);
+  EXPECT_NE(error_of(tensor_core_gpu(FragmentSelfTestState::Failed), "attention=flash").find("failed the cooperative-matrix self-test"),
+            std::string::npos);
+  KernelPolicy p = resolve_kernel_policy(lavapipe_like());
+  p.attention = AttentionKernel::FlashEmulated;
+  EXPECT_NO_THROW(check_kernel_policy(lavapipe_like(), p));
+  KernelPolicy s = resolve_kernel_policy(swiftshader_like());
+  s.attention = AttentionKernel::FlashEmulated;
+  EXPECT_THROW(check_kernel_policy(swiftshader_like(), s), KernelPolicyError);
+}
+
 // The environment reader itself (the engine reads it once, when a device is created).
 TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
   setenv("LONGSTREAM_GEMM", "tiled", 1);
@@ -209,7 +242,9 @@ TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
     environment_kernel_overrides();
     ADD_FAILURE() << "expected an error";
   } catch (const KernelPolicyError& e) {
-    EXPECT_STREQ(e.what(), "LONGSTREAM_ATTENTION: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups)");
+    EXPECT_STREQ(e.what(),
+                 "LONGSTREAM_ATTENTION: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups, flash, "
+                 "flash-emulated)");
   }
   setenv("LONGSTREAM_ATTENTION", "simple", 1);
   setenv("LONGSTREAM_FORCE_FP32", "perhaps", 1);

@@ -27,14 +27,13 @@ inline vk::Context& shared_context() {
     vk::DeviceOptions options;
     options.validation = test_validation();
     auto ctx = std::make_unique<vk::Context>(options);
-    // Tests hold the default kernels to f32 bounds, so on a device whose default GEMM is the
-    // tensor-core one (f16 inputs) they start from the f32 tiled GEMM; the cooperative-matrix
-    // tests ask for gemm=coopmat themselves.
+    // Tests hold the default kernels to f32 bounds, so on a device whose defaults are the
+    // tensor-core ones (f16 inputs) they start from the f32 tiled GEMM and attention; the
+    // cooperative-matrix tests ask for gemm=coopmat / attention=flash themselves.
     vk::KernelPolicy policy = ctx->device().kernel_policy();
-    if (policy.gemm == vk::GemmKernel::CooperativeMatrix) {
-      policy.gemm = vk::GemmKernel::SharedTiled;
-      ctx->device().set_kernel_policy(policy);
-    }
+    if (policy.gemm == vk::GemmKernel::CooperativeMatrix) policy.gemm = vk::GemmKernel::SharedTiled;
+    if (policy.attention == vk::AttentionKernel::Flash) policy.attention = vk::AttentionKernel::Tiled;
+    if (!(policy == ctx->device().kernel_policy())) ctx->device().set_kernel_policy(policy);
     return ctx;
   }();
   return *ctx;
