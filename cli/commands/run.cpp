@@ -10,12 +10,14 @@
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
 #include "cli/device_options.hpp"
+#include "cli/export_options.hpp"
 #include "cli/frame_source.hpp"
 #include "cli/model_loading.hpp"
 #include "cli/outputs/image_files.hpp"
 #include "cli/outputs/sequence_writer.hpp"
 #include "cli/progress.hpp"
 #include "cli/session_options.hpp"
+#include "cli/user_frame_inputs.hpp"
 #include "engine/stream/frame_session.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
@@ -29,6 +31,7 @@ struct PendingFrame {
   std::string stem;
   double timestamp = 0;
   std::vector<uint8_t> rgb;
+  UserFrameInputs user;
 };
 
 pose::FrameResult to_result(const stream::StreamFrame& f, PendingFrame&& meta, const model::FrameGeometry& geo) {
@@ -46,6 +49,7 @@ pose::FrameResult to_result(const stream::StreamFrame& f, PendingFrame&& meta, c
   r.points_cam = f.points;
   r.points_conf = f.points_conf;
   r.rgb = std::move(meta.rgb);
+  meta.user.apply_to(r);
   return r;
 }
 
@@ -64,10 +68,12 @@ int run_run(int argc, char** argv) {
       .option("--camera", "NAME", "camera folder of the images/<camera>/ layout (default: the first)")
       .flag("--no-frame-points", "do not write per-frame PLY files")
       .flag("--no-videos", "do not write the MP4 previews (images/rgb.mp4, depth/dpt_plasma.mp4)")
-      .option("--min-confidence", "C", "merged point clouds: drop points below this confidence", false, "0")
       .flag("--save-inputs", "also write each preprocessed frame as inputs/frame_%06d.png")
       .flag("--overwrite", "replace the outputs in a non-empty output folder")
       .flag("--quiet", "no progress line");
+  add_point_filter_options(parser);
+  add_known_camera_options(parser);
+  add_colmap_options(parser, true);
   add_device_options(parser);
   ParsedArgs args = parser.parse(argc, argv);
   DeviceChoice choice = device_choice(args);
@@ -79,6 +85,11 @@ int run_run(int argc, char** argv) {
     throw std::runtime_error("output folder " + out_dir + " is not empty (use --overwrite to replace its outputs)");
   stream::SessionOptions o = session_options(args);
   o.kv_dtype = choice.kv_dtype;
+  const PointFilter filter = point_filter(args);
+  const auto colmap = colmap_options(args, args.has("--overwrite"));
+  if (colmap && fs::weakly_canonical(colmap->dir) == fs::weakly_canonical(out_dir))
+    throw UsageError("--colmap needs a folder of its own, not the output folder", parser.usage());
+  UserInputs user(args, quiet);
 
   // Cheap checks first: a bad model file or input fails before any device work.
   if (args.has("--model")) {
@@ -108,7 +119,9 @@ int run_run(int argc, char** argv) {
   oo.save_frame_points = o.dense_outputs && !args.has("--no-frame-points");
   oo.save_merged_points = o.dense_outputs;
   oo.save_videos = !args.has("--no-videos");
-  oo.min_confidence = float(args.get_double("--min-confidence", 0));
+  oo.point_filter = filter;
+  if (colmap && !o.dense_outputs) throw UsageError("--colmap needs the depth head (drop --poses-only)", parser.usage());
+  oo.colmap = colmap;
   SequenceWriter writer;
   writer.open(out_dir, oo);
   if (args.has("--save-inputs")) fs::create_directories(fs::path(out_dir) / "inputs");
@@ -136,8 +149,8 @@ int run_run(int argc, char** argv) {
       if (!cv::imwrite((fs::path(out_dir) / "inputs" / name).string(), bgr))
         throw std::runtime_error("cannot write " + (fs::path(out_dir) / "inputs" / name).string());
     }
-    pending[int64_t(frame->index)] = {frame->name, frame->timestamp,
-                                      rgb8_from_model_input(frame->chw, int(H), int(W))};
+    pending[int64_t(frame->index)] = {frame->name, frame->timestamp, rgb8_from_model_input(frame->chw, int(H), int(W)),
+                                      user.for_frame(*frame, int(W), int(H))};
     emit(session->push(frame->chw));
   }
   emit(session->finish());
@@ -159,6 +172,7 @@ int run_run(int argc, char** argv) {
                          {"stride", so.stride},
                          {"max_frames", so.max_frames},
                          {"model_input", {{"height", H}, {"width", W}}}};
+  user.describe(summary, filter);
   const double wall = progress.elapsed_s();
   summary["frames"] = done;
   summary["timings"] = {{"wall_s", wall}, {"fps", wall > 0 ? double(done) / wall : 0.0}, {"gpu_ms_total", gpu_ms}};

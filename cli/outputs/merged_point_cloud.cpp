@@ -12,12 +12,15 @@
 
 namespace longstream::cli {
 
-namespace {
-constexpr size_t kRecord = 15;  // 3 x f32 + 3 x u8, as a PLY vertex
-}
+// Spill records: 3 x f32 + 3 x u8, as a PLY vertex [+ frame u32 + pixel u32].
 
-MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path)
-    : budget_(budget), min_conf_(min_confidence), seed_(seed), spill_path_(std::move(spill_path)) {}
+MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path,
+                                   bool track_origins)
+    : budget_(budget),
+      min_conf_(min_confidence),
+      seed_(seed),
+      spill_path_(std::move(spill_path)),
+      track_origins_(track_origins) {}
 
 MergedPointCloud::~MergedPointCloud() {
   close_spill();
@@ -33,27 +36,35 @@ void MergedPointCloud::close_spill() {
 void MergedPointCloud::spill_memory() {
   spill_ = std::fopen(spill_path_.c_str(), "w+b");
   if (!spill_) throw std::runtime_error("cannot create " + spill_path_ + ": " + std::strerror(errno));
-  for (size_t i = 0; i < xyz_.size() / 3; ++i) append(&xyz_[3 * i], &rgb_[3 * i]);
+  for (size_t i = 0; i < xyz_.size() / 3; ++i)
+    append(&xyz_[3 * i], &rgb_[3 * i], track_origins_ ? origins_[i] : Origin{0, 0});
   xyz_.clear();
   xyz_.shrink_to_fit();
   rgb_.clear();
   rgb_.shrink_to_fit();
+  origins_.clear();
+  origins_.shrink_to_fit();
 }
 
-void MergedPointCloud::append(const float* p, const uint8_t* c) {
+void MergedPointCloud::append(const float* p, const uint8_t* c, Origin o) {
   if (!spill_) {
     xyz_.insert(xyz_.end(), p, p + 3);
     rgb_.insert(rgb_.end(), c, c + 3);
+    if (track_origins_) origins_.push_back(o);
     return;
   }
-  uint8_t rec[kRecord];
+  uint8_t rec[23];
   std::memcpy(rec, p, 12);
   std::memcpy(rec + 12, c, 3);
-  if (std::fwrite(rec, kRecord, 1, spill_) != 1) throw std::runtime_error("cannot write " + spill_path_ + " (disk full?)");
+  std::memcpy(rec + 15, &o.frame, 4);
+  std::memcpy(rec + 19, &o.pixel, 4);
+  if (std::fwrite(rec, record_size(), 1, spill_) != 1)
+    throw std::runtime_error("cannot write " + spill_path_ + " (disk full?)");
 }
 
 void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> rgb, std::span<const float> conf,
-                           std::span<const uint8_t> keep) {
+                           std::span<const uint8_t> keep, uint32_t frame) {
+  if (selected_) throw std::logic_error("MergedPointCloud::add after select");
   const size_t n = xyz.size() / 3;
   if (xyz.size() % 3 || (!rgb.empty() && rgb.size() != 3 * n) || (!conf.empty() && conf.size() != n) ||
       (!keep.empty() && keep.size() != n))
@@ -66,13 +77,16 @@ void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> 
     const float* p = &xyz[3 * i];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
     if (offered_ == budget_ && !spill_) spill_memory();
-    append(p, rgb.empty() ? black : &rgb[3 * i]);
+    append(p, rgb.empty() ? black : &rgb[3 * i], Origin{frame, uint32_t(i)});
     ++offered_;
   }
 }
 
-void MergedPointCloud::write(const std::string& stem) {
+void MergedPointCloud::select() {
+  if (selected_) return;
+  selected_ = true;
   if (spill_) {
+    const size_t record = record_size();
     // The official selection, read from the spill file in one sequential pass.
     const auto choice = random::NumpyGenerator(seed_).choice_without_replacement(int64_t(offered_), int64_t(budget_));
     std::vector<std::pair<int64_t, size_t>> wanted(choice.size());  // (record, output slot)
@@ -80,24 +94,33 @@ void MergedPointCloud::write(const std::string& stem) {
     std::sort(wanted.begin(), wanted.end());
     xyz_.assign(3 * budget_, 0.0f);
     rgb_.assign(3 * budget_, 0);
+    if (track_origins_) origins_.assign(budget_, Origin{0, 0});
     if (std::fflush(spill_) != 0 || std::fseek(spill_, 0, SEEK_SET) != 0)
       throw std::runtime_error("cannot read back " + spill_path_);
     constexpr size_t kChunk = 1 << 16;  // records per read
-    std::vector<uint8_t> buf(kChunk * kRecord);
+    std::vector<uint8_t> buf(kChunk * record);
     size_t next = 0;
     for (uint64_t base = 0; base < offered_ && next < wanted.size(); base += kChunk) {
       const size_t count = size_t(std::min<uint64_t>(kChunk, offered_ - base));
-      if (std::fread(buf.data(), kRecord, count, spill_) != count) throw std::runtime_error("cannot read back " + spill_path_);
+      if (std::fread(buf.data(), record, count, spill_) != count) throw std::runtime_error("cannot read back " + spill_path_);
       for (; next < wanted.size() && uint64_t(wanted[next].first) < base + count; ++next) {
-        const uint8_t* rec = &buf[size_t(uint64_t(wanted[next].first) - base) * kRecord];
+        const uint8_t* rec = &buf[size_t(uint64_t(wanted[next].first) - base) * record];
         std::memcpy(&xyz_[3 * wanted[next].second], rec, 12);
         std::memcpy(&rgb_[3 * wanted[next].second], rec + 12, 3);
+        if (track_origins_) {
+          std::memcpy(&origins_[wanted[next].second].frame, rec + 15, 4);
+          std::memcpy(&origins_[wanted[next].second].pixel, rec + 19, 4);
+        }
       }
     }
     close_spill();
     std::error_code ec;
     std::filesystem::remove(spill_path_, ec);
   }
+}
+
+void MergedPointCloud::write(const std::string& stem) {
+  select();
   write_ply(stem + ".ply", xyz_, has_colour_ ? std::span<const uint8_t>(rgb_) : std::span<const uint8_t>());
   write_npy_f32(stem + ".npy", {int64_t(xyz_.size() / 3), 3}, xyz_);
 }

@@ -5,7 +5,9 @@
 // result is the concatenation in frame order; above it, NumPy's
 // default_rng(seed).choice(n, budget, replace=False) of the concatenation, in that order.
 // Once more than `budget` points were offered they go to a spill file (15 bytes a
-// point) instead of memory; write() picks the chosen ones from it and removes it.
+// point, 23 with origins) instead of memory; select() picks the chosen ones from it and
+// removes it. With track_origins each point remembers the frame and pixel it came from
+// (the COLMAP export's tracks).
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -17,24 +19,38 @@ namespace longstream::cli {
 
 class MergedPointCloud {
  public:
-  MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path);
+  MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path,
+                   bool track_origins = false);
   ~MergedPointCloud();
   MergedPointCloud(const MergedPointCloud&) = delete;
   MergedPointCloud& operator=(const MergedPointCloud&) = delete;
 
   // xyz: N*3; rgb: N*3 or empty; conf: N or empty (no threshold); keep: N or empty
-  // (0 = drop, e.g. sky).
+  // (0 = drop, e.g. sky). `frame` is recorded as the origin of each point (with the
+  // pixel, its index in the frame) when origins are tracked.
   void add(std::span<const float> xyz, std::span<const uint8_t> rgb, std::span<const float> conf,
-           std::span<const uint8_t> keep);
+           std::span<const uint8_t> keep, uint32_t frame = 0);
 
   uint64_t offered() const { return offered_; }  // points that passed the filters
   size_t size() const { return size_t(std::min<uint64_t>(offered_, budget_)); }  // points written
 
-  // Writes <stem>.ply and <stem>.npy (N x 3 float32), N = min(offered, budget).
+  // Makes the selection (reads the spill file back, removes it); idempotent. Then the
+  // chosen points are xyz() (N*3), rgb() (N*3) and origins() (N, with track_origins).
+  void select();
+  struct Origin {
+    uint32_t frame, pixel;
+  };
+  const std::vector<float>& xyz() const { return xyz_; }
+  const std::vector<uint8_t>& rgb() const { return rgb_; }
+  const std::vector<Origin>& origins() const { return origins_; }
+  bool has_colour() const { return has_colour_; }
+
+  // select(), then writes <stem>.ply and <stem>.npy (N x 3 float32), N = min(offered, budget).
   void write(const std::string& stem);
 
  private:
-  void append(const float* p, const uint8_t* c);
+  void append(const float* p, const uint8_t* c, Origin o);
+  size_t record_size() const { return track_origins_ ? 23 : 15; }
   void spill_memory();
   void close_spill();
 
@@ -47,6 +63,9 @@ class MergedPointCloud {
   bool has_colour_ = true;
   std::vector<float> xyz_;     // in memory while offered <= budget
   std::vector<uint8_t> rgb_;
+  std::vector<Origin> origins_;
+  bool track_origins_ = false;
+  bool selected_ = false;
 };
 
 }  // namespace longstream::cli

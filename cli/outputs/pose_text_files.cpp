@@ -26,6 +26,7 @@ void PoseTextWriter::open(const std::string& dir) {
   open_file(rel_, dir + "/rel_pose.txt", "# tx ty tz qx qy qz qw fov_h fov_w");
   open_file(tum_, dir + "/trajectory_tum.txt", nullptr);
   open_file(kitti_, dir + "/trajectory_kitti.txt", nullptr);
+  open_file(frames_, dir + "/frames.txt", "# i source_width source_height name");
 }
 
 void PoseTextWriter::add(const pose::FrameResult& f) {
@@ -54,7 +55,16 @@ void PoseTextWriter::add(const pose::FrameResult& f) {
   }
   kitti_ << '\n';
 
-  for (auto* s : {&abs_, &intri_, &rel_, &tum_, &kitti_}) {
+  frames_ << i << ' ' << f.source_width << ' ' << f.source_height << ' ' << (f.source_name.empty() ? f.stem : f.source_name)
+          << '\n';
+  if (f.known_intrinsics) {
+    if (!known_.is_open()) open_file(known_, dir_ + "/intri_known.txt", "# fx fy cx cy (given, model pixels)");
+    const auto& k = *f.known_intrinsics;
+    known_ << i << ' ' << fmt(k.fx) << ' ' << fmt(k.fy) << ' ' << fmt(k.cx) << ' ' << fmt(k.cy) << '\n';
+  }
+
+  for (auto* s : {&abs_, &intri_, &rel_, &tum_, &kitti_, &frames_, &known_}) {
+    if (!s->is_open()) continue;
     s->flush();
     if (!*s) throw std::runtime_error("write failed under " + dir_);
   }
@@ -62,7 +72,7 @@ void PoseTextWriter::add(const pose::FrameResult& f) {
 
 void PoseTextWriter::close() {
   bool ok = true;
-  for (auto* s : {&abs_, &intri_, &rel_, &tum_, &kitti_}) {
+  for (auto* s : {&abs_, &intri_, &rel_, &tum_, &kitti_, &frames_, &known_}) {
     if (!s->is_open()) continue;
     s->flush();
     ok = ok && bool(*s);

@@ -5,6 +5,11 @@
 //   rel_pose.txt         "# tx ty tz qx qy qz qw fov_h fov_w", then "i" + 9 values
 //   trajectory_tum.txt   "timestamp tx ty tz qx qy qz qw" (camera-to-world, no header)
 //   trajectory_kitti.txt 12 values of the row-major camera-to-world [R | t] (no header)
+//   frames.txt           "# i source_width source_height name": the original image size
+//                        and "<parent>/<file name>" (video: frame_NNNNNN) of each frame,
+//                        for `longstream export` (the name is the rest of the line)
+//   intri_known.txt      "# fx fy cx cy (given, model pixels)": only with known
+//                        intrinsics, the ones used instead of intri.txt's prediction
 // The first three are the official files (spec 10.7): float32 values printed as
 // Python's repr of the double. The trajectories are for evo; they are derived in
 // float64 from the float32 w2c (R^T, -R^T t, quaternion by the official algorithm).
@@ -25,7 +30,7 @@ class PoseTextWriter {
 
  private:
   std::string dir_;
-  std::ofstream abs_, intri_, rel_, tum_, kitti_;
+  std::ofstream abs_, intri_, rel_, tum_, kitti_, frames_, known_;
 };
 
 }  // namespace longstream::cli

@@ -61,7 +61,10 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
     make_dirs(root / "poses");
     poses_.open((root / "poses").string());
   }
-  if (options.save_depth) make_dirs(root / "depth" / "dpt");
+  if (options.save_depth) {
+    make_dirs(root / "depth" / "dpt");
+    make_dirs(root / "depth" / "dpt_conf");
+  }
   if (options.save_depth_previews) make_dirs(root / "depth" / "dpt_plasma");
   if (options.save_images) make_dirs(root / "images" / "rgb");
   if (options.save_frame_points) {
@@ -75,11 +78,13 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
   if (options.save_merged_points) {
     make_dirs(root / "points");
     // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
-    point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 0,
+    // The confidence rule is applied by select_points; 0 here drops NaN confidences only.
+    point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, 0.0f, 0,
                                                      (root / "points" / "point_head_full.spill").string());
-    dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, options.min_confidence, 1,
+    dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, 0.0f, 1,
                                                      (root / "points" / "dpt_unproj_full.spill").string());
   }
+  if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap);
   open_ = true;
 }
 
@@ -131,6 +136,7 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
   optional_len(f.rgb.size(), 3 * n, "rgb");
   optional_len(f.sky_mask.size(), n, "sky_mask");
 
+  if (f.known_intrinsics) focal_errors_.add(f.intrinsics, *f.known_intrinsics);
   if (options_.save_poses) {
     poses_.add(f);
     const auto c = pose::camera_center(f.w2c);
@@ -143,7 +149,11 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
     if (!f.sky_mask.empty())
       for (size_t p = 0; p < n; ++p)
         if (f.sky_mask[p] == 0) depth_out[p] = 0;
-    if (options_.save_depth) write_npy_f32(frame_path("depth/dpt", f.index, "npy"), {f.height, f.width}, depth_out);
+    if (options_.save_depth) {
+      write_npy_f32(frame_path("depth/dpt", f.index, "npy"), {f.height, f.width}, depth_out);
+      if (!f.depth_conf.empty())
+        write_npy_f32(frame_path("depth/dpt_conf", f.index, "npy"), {f.height, f.width}, f.depth_conf);
+    }
     if (options_.save_depth_previews) {
       const auto preview = plasma_depth_preview(depth_out, f.height, f.width);
       write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"), preview, f.height, f.width);
@@ -158,13 +168,19 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
   const bool want_points = options_.save_frame_points || options_.save_merged_points;
   if (want_points && !f.points_cam.empty()) {
     const auto world = pose::camera_points_to_world(f.points_cam, f.w2c);
-    if (options_.save_frame_points) write_frame_points("points/point_head", f.index, world, f.rgb, f.sky_mask);
-    if (options_.save_merged_points) point_head_->add(world, f.rgb, f.points_conf, f.sky_mask);
+    const auto keep = select_points(options_.point_filter, f.points_conf, f.sky_mask, n);
+    if (options_.save_frame_points) write_frame_points("points/point_head", f.index, world, f.rgb, keep);
+    if (options_.save_merged_points) point_head_->add(world, f.rgb, f.points_conf, keep);
   }
-  if (want_points && !f.depth.empty()) {
-    const auto world = pose::unproject_depth_to_world(f.depth, f.height, f.width, f.intrinsics, f.w2c);
-    if (options_.save_frame_points) write_frame_points("points/dpt_unproj", f.index, world, f.rgb, f.sky_mask);
-    if (options_.save_merged_points) dpt_unproj_->add(world, f.rgb, f.depth_conf, f.sky_mask);
+  if ((want_points || colmap_) && !f.depth.empty()) {
+    const auto world = pose::unproject_depth_to_world(f.depth, f.height, f.width, f.camera_intrinsics(), f.w2c);
+    const auto keep = select_points(options_.point_filter, f.depth_conf, f.sky_mask, n);
+    if (options_.save_frame_points) write_frame_points("points/dpt_unproj", f.index, world, f.rgb, keep);
+    if (options_.save_merged_points) dpt_unproj_->add(world, f.rgb, f.depth_conf, keep);
+    if (colmap_) {
+      if (f.rgb.empty()) throw std::invalid_argument("frame " + std::to_string(f.index) + ": COLMAP export needs rgb");
+      colmap_->add_frame({f.index, f.height, f.width, f.w2c, f.camera_intrinsics(), f.rgb, world, keep});
+    }
   }
   ++frames_;
 }
@@ -195,6 +211,15 @@ void SequenceWriter::finish(const nlohmann::json& summary) {
   }
   nlohmann::json doc = summary.is_object() ? summary : nlohmann::json::object();
   if (!summary.is_object() && !summary.is_null()) doc["summary"] = summary;
+  if (!focal_errors_.empty()) doc["intrinsics"]["focal_error_vs_given"] = focal_errors_.report();
+  if (colmap_) {
+    nlohmann::json extra = {{"run", dir_}};
+    if (doc.contains("intrinsics")) extra["intrinsics"] = doc["intrinsics"];
+    if (doc.contains("point_filter")) extra["point_filter"] = doc["point_filter"];
+    const auto report = colmap_->finish(extra);
+    outputs["colmap"] = {{"dir", options_.colmap->dir}, {"images", report["images"]}, {"points3D", report["points3D"]},
+                         {"mean_reprojection_error_px", report["mean_reprojection_error_px"]}};
+  }
   doc["outputs"] = outputs;
   const std::string path = (root / "summary.json").string();
   std::ofstream out(path, std::ios::trunc);

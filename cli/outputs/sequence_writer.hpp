@@ -10,7 +10,8 @@
 //
 // Layout under the output folder:
 //   poses/{abs_pose,intri,rel_pose,trajectory_tum,trajectory_kitti}.txt
-//   depth/dpt/frame_%06d.npy          float32 H x W (sky pixels zeroed when a mask is given)
+//   depth/dpt/frame_%06d.npy          float32 H x W (masked pixels zeroed when a mask is given)
+//   depth/dpt_conf/frame_%06d.npy     float32 H x W depth confidence (for longstream export)
 //   depth/dpt_plasma/frame_%06d.png   preview
 //   images/rgb/frame_%06d.png         the exported model input
 //   points/point_head/frame_%06d.ply, points/dpt_unproj/frame_%06d.ply   (optional)
@@ -18,15 +19,23 @@
 //   summary.json
 //   images/rgb.mp4, depth/dpt_plasma.mp4   H.264 previews, 30 fps
 //   poses/trajectory.png              top-down plot of the predicted camera centres
+//   poses/frames.txt, poses/intri_known.txt   see pose_text_files.hpp
+//   and with OutputOptions::colmap, a COLMAP model in its own folder (colmap_export.hpp)
+// Points are chosen by select_points (mask, then OutputOptions::point_filter) for every
+// point output alike.
 // Frame files are numbered by FrameResult::index.
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "cli/outputs/colmap_export.hpp"
+#include "cli/outputs/focal_error.hpp"
 #include "cli/outputs/merged_point_cloud.hpp"
+#include "cli/outputs/point_selection.hpp"
 #include "cli/outputs/pose_text_files.hpp"
 #include "cli/outputs/preview_video.hpp"
 #include "engine/pose/frame_result.hpp"
@@ -44,7 +53,8 @@ struct OutputOptions {
   bool save_merged_points = true;   // *_full.{ply,npy}
   size_t max_frame_points = 200000;   // per-frame PLY budget (official)
   size_t max_merged_points = 2000000; // merged cloud budget (official)
-  float min_confidence = 0;         // merged clouds: drop points with confidence below
+  PointFilter point_filter;         // every point output: confidence threshold / percentile
+  std::optional<ColmapExportOptions> colmap;  // also write a COLMAP model there
 };
 
 class SequenceWriter {
@@ -73,6 +83,8 @@ class SequenceWriter {
   std::string frame_path(const std::string& sub, int64_t index, const char* ext) const;
   void write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
                           std::span<const uint8_t> rgb, std::span<const uint8_t> keep);
+  FocalErrorStats focal_errors_;
+  std::unique_ptr<ColmapExport> colmap_;
 
   std::vector<std::array<double, 3>> centres_;  // camera centres, for poses/trajectory.png
   std::unique_ptr<PreviewVideo> rgb_video_, depth_video_;

@@ -1,4 +1,4 @@
-// run, eval and example in a build without OpenCV (-DLONGSTREAM_WITH_OPENCV=OFF): each is
+// run, eval, export and example in a build without OpenCV (-DLONGSTREAM_WITH_OPENCV=OFF): each is
 // listed and answers with one clear error, so a user of such a build (the device bundle,
 // benchmarks/device/bundle.sh) learns why the command is missing instead of "unknown".
 #include <iostream>
@@ -21,6 +21,8 @@ const CommandRegistration kRun("run", "(not in this build: needs OpenCV for imag
                                unavailable("run", "reading images and video"));
 const CommandRegistration kEval("eval", "(not in this build: needs OpenCV for the trajectory plot)",
                                 unavailable("eval", "the trajectory plot"));
+const CommandRegistration kExport("export", "(not in this build: needs OpenCV for images)",
+                                  unavailable("export", "reading and writing the images"));
 const CommandRegistration kExample("example", "(not in this build: needs OpenCV to write images)",
                                    unavailable("example", "writing the example images"));
 

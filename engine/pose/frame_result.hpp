@@ -13,13 +13,21 @@ namespace longstream::pose {
 struct FrameResult {
   int64_t index = 0;          // 0-based index in the loaded sequence (written as "i")
   std::string stem;           // source file stem (image name) or "" for video frames
+  // "<parent folder>/<file name>" of the image, or the video frame's name: how
+  // poses/frames.txt names the frame (masks are matched by it); empty = stem.
+  std::string source_name;
   double timestamp = 0;       // seconds (video) or the frame index; TUM trajectory column
 
   int height = 0, width = 0;  // model-input size H x W
+  int source_width = 0, source_height = 0;  // decoded original image size (0: unknown)
 
   PoseEncoding rel_pose_enc{};  // relative encoding (translation already scaled)
   CameraW2C w2c;                // absolute camera, from PoseChain + extrinsics_from_encoding
-  Intrinsics intrinsics;        // intrinsics_from_encoding(abs, H, W)
+  Intrinsics intrinsics;        // intrinsics_from_encoding(abs, H, W): the prediction
+  // Given intrinsics mapped to model pixels (--intrinsics / --calibration): used instead
+  // of the prediction for depth unprojection and exports; intri.txt keeps the prediction.
+  std::optional<Intrinsics> known_intrinsics;
+  const Intrinsics& camera_intrinsics() const { return known_intrinsics ? *known_intrinsics : intrinsics; }
 
   std::vector<float> depth;       // H*W metric depth (empty: not produced)
   std::vector<float> depth_conf;  // H*W (empty allowed)
@@ -28,7 +36,7 @@ struct FrameResult {
   std::vector<float> points_cam;
   std::vector<float> points_conf;  // H*W (empty allowed)
   std::vector<uint8_t> rgb;        // H*W*3 RGB8, the exported model input (section 10.7)
-  std::vector<uint8_t> sky_mask;   // H*W, > 0 = keep; empty = no masking
+  std::vector<uint8_t> sky_mask;   // H*W, > 0 = keep; empty = no masking (sky or --masks)
 };
 
 }  // namespace longstream::pose

@@ -25,6 +25,7 @@
 #include "engine/pose/unproject.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/cli/golden_frame_results.hpp"
 
 namespace {
 
@@ -66,44 +67,10 @@ std::vector<std::vector<double>> read_rows(const std::string& path, std::string*
   return rows;
 }
 
-// The 20 golden frames of stream_causal as the streaming driver would hand them over.
-std::vector<pose::FrameResult> golden_frames() {
-  const auto& io = golden_file("tiny_io.safetensors");
-  const std::string p = "stream_causal/";
-  const auto rel = io.to_f32(p + "rel_pose_enc");
-  const auto kf = io.to_f64("keyframe_indices");
-  const auto depth = io.to_f32(p + "depth");
-  const auto depth_conf = io.to_f32(p + "depth_conf");
-  const auto pts = io.to_f32(p + "world_points");
-  const auto pts_conf = io.to_f32(p + "world_points_conf");
-  const auto images = io.to_f32("images");
-  const int S = 20, H = 56, W = 70;
-  const size_t n = size_t(H) * W;
-  pose::PoseChain chain;
-  std::vector<pose::FrameResult> frames(S);
-  for (int s = 0; s < S; ++s) {
-    auto& f = frames[s];
-    f.index = s;
-    f.timestamp = s;
-    f.height = H;
-    f.width = W;
-    for (int k = 0; k < 9; ++k) f.rel_pose_enc[k] = rel[9 * s + k];
-    const auto abs = chain.add(f.rel_pose_enc, int64_t(kf[s]));
-    f.w2c = pose::extrinsics_from_encoding(abs);
-    f.intrinsics = pose::intrinsics_from_encoding(abs, H, W);
-    f.depth.assign(depth.begin() + s * n, depth.begin() + (s + 1) * n);
-    f.depth_conf.assign(depth_conf.begin() + s * n, depth_conf.begin() + (s + 1) * n);
-    f.points_cam.assign(pts.begin() + 3 * s * n, pts.begin() + 3 * (s + 1) * n);
-    f.points_conf.assign(pts_conf.begin() + s * n, pts_conf.begin() + (s + 1) * n);
-    f.rgb = cli::rgb8_from_model_input(std::span<const float>(images).subspan(3 * s * n, 3 * n), H, W);
-  }
-  return frames;
-}
-
 class OutputsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    frames_ = new std::vector<pose::FrameResult>(golden_frames());
+    frames_ = new std::vector<pose::FrameResult>(longstream::testing::golden_frame_results());
     dir_ = new std::string(longstream::testing::temp_dir("outputs_seq") + "/seq");
     cli::SequenceWriter w;
     w.open(*dir_, cli::OutputOptions{});

@@ -1,0 +1,86 @@
+// longstream export: turns the outputs of `longstream run` into a COLMAP sparse model
+// (cameras, poses, depth-unprojected points with their tracks, images at model size),
+// optionally with known intrinsics, masks and confidence filters applied.
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "cli/args.hpp"
+#include "cli/command_registry.hpp"
+#include "cli/export_options.hpp"
+#include "cli/frame_masks.hpp"
+#include "cli/outputs/colmap_export.hpp"
+#include "cli/outputs/focal_error.hpp"
+#include "cli/outputs/run_folder.hpp"
+#include "engine/pose/unproject.hpp"
+
+namespace longstream::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run_export(int argc, char** argv) {
+  ArgParser parser("longstream export",
+                   "Export the outputs of `longstream run` (OUT) as a COLMAP model for Gaussian-splatting trainers:\n"
+                   "DIR/images/ (model resolution) and DIR/sparse/0/{cameras,images,points3D}.bin.");
+  parser.positional("OUT", "output folder of longstream run")
+      .option("--colmap", "DIR", "where to write the COLMAP model", true);
+  add_colmap_options(parser, false);
+  add_point_filter_options(parser);
+  add_known_camera_options(parser);
+  parser.flag("--overwrite", "replace an earlier export in DIR").flag("--quiet", "no summary line");
+  ParsedArgs args = parser.parse(argc, argv);
+  if (args.positional().size() != 1) throw UsageError("give one run output folder", parser.usage());
+  const bool quiet = args.has("--quiet");
+  const std::string out_dir = args.positional()[0];
+  const PointFilter filter = point_filter(args);
+  auto colmap = colmap_options(args, args.has("--overwrite"));
+  if (fs::weakly_canonical(colmap->dir) == fs::weakly_canonical(out_dir))
+    throw UsageError("--colmap needs a folder of its own, not the run's output folder", parser.usage());
+  auto known = KnownCamera::from_args(args, quiet);
+  std::optional<FrameMasks> masks;
+  if (args.has("--masks")) masks.emplace(args.get("--masks"));
+
+  const RunFolder run(out_dir);
+  if ((known || masks) && !run.has_frame_list())
+    throw std::runtime_error(out_dir + " has no poses/frames.txt (original image sizes and names), which --intrinsics, "
+                             "--calibration and --masks need; rerun it, or give them to run");
+  ColmapExport exporter(*colmap);
+  FocalErrorStats focal_errors;
+  int height = 0, width = 0;
+  for (const auto& f : run.frames()) {
+    const auto depth = run.depth(f.index, height, width);
+    const size_t n = size_t(height) * size_t(width);
+    pose::Intrinsics K = f.known ? *f.known : f.predicted;
+    if (known) K = known->model_intrinsics(f.source_width, f.source_height, width, height);
+    if (known || f.known) focal_errors.add(f.predicted, K);
+    // Masked pixels have depth 0 in the run's depth maps (and depth is positive elsewhere).
+    std::vector<uint8_t> keep(n);
+    for (size_t p = 0; p < n; ++p) keep[p] = std::isfinite(depth[p]) && depth[p] > 0;
+    if (masks) {
+      const auto m = masks->load(f.source_name, f.source_width, f.source_height, width, height);
+      for (size_t p = 0; p < n; ++p) keep[p] = keep[p] && m[p];
+    }
+    std::vector<float> conf;
+    if (filter.uses_confidence()) conf = run.depth_confidence(f.index, height, width);
+    const auto selected = select_points(filter, conf, keep, n);
+    const auto world = pose::unproject_depth_to_world(depth, height, width, K, f.w2c);
+    const auto rgb = run.rgb(f.index, height, width);
+    exporter.add_frame({f.index, height, width, f.w2c, K, rgb, world, selected});
+  }
+  nlohmann::json extra = {{"run", out_dir}};
+  extra["intrinsics"]["used"] = known ? "given" : run.frames()[0].known ? "given (the run's intri_known.txt)" : "predicted";
+  if (known) extra["intrinsics"]["given"] = known->describe();
+  if (!focal_errors.empty()) extra["intrinsics"]["focal_error_vs_given"] = focal_errors.report();
+  extra["point_filter"] = point_filter_json(filter, args.get("--masks"));
+  const auto report = exporter.finish(extra);
+  if (!quiet)
+    std::cerr << "wrote " << report["images"].get<size_t>() << " images and " << report["points3D"].get<size_t>()
+              << " points to " << colmap->dir << "\n";
+  return 0;
+}
+
+CommandRegistration registration("export", "export a run's outputs as a COLMAP model (Gaussian splatting)", run_export);
+
+}  // namespace
+}  // namespace longstream::cli

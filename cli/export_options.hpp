@@ -1,0 +1,53 @@
+#pragma once
+// The options `run` and `export` share for what leaves the engine: known intrinsics,
+// masks and confidence filters, and the COLMAP export. Declared only here, so both
+// commands take the same names, defaults and checks.
+#include <map>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/args.hpp"
+#include "cli/outputs/colmap_export.hpp"
+#include "cli/outputs/point_selection.hpp"
+#include "engine/pose/calibration_file.hpp"
+
+namespace longstream::cli {
+
+// --intrinsics fx,fy,cx,cy and --calibration FILE (original-image pixels).
+void add_known_camera_options(ArgParser& parser);
+// --min-confidence C, --confidence-percentile P, --masks DIR.
+void add_point_filter_options(ArgParser& parser);
+// --colmap DIR (only when `with_dir`: export has it required, positional-like),
+// --colmap-text, --shared-camera, --colmap-max-points N.
+void add_colmap_options(ArgParser& parser, bool with_dir);
+
+// The filter of --min-confidence / --confidence-percentile; UsageError when out of range.
+PointFilter point_filter(const ParsedArgs& args);
+nlohmann::json point_filter_json(const PointFilter& filter, const std::string& masks_dir);
+
+// The COLMAP options, or nullopt without --colmap. `overwrite`: --overwrite was given.
+std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite);
+
+// Given intrinsics mapped to model pixels, per original image size. Checks once per
+// size: a size the calibration file declares must equal the image's, and the values must
+// be plausible for it (preprocess::invalid_intrinsics); errors are one line.
+class KnownCamera {
+ public:
+  // nullopt without --intrinsics / --calibration; both together is a UsageError. Reads
+  // and parses the file (at most 1 MiB); prints a warning when it has distortion.
+  static std::optional<KnownCamera> from_args(const ParsedArgs& args, bool quiet);
+  explicit KnownCamera(pose::Calibration calibration, std::string source);
+
+  pose::Intrinsics model_intrinsics(int source_width, int source_height, int model_width, int model_height);
+  // {"source", "format", "original": {fx, fy, cx, cy}, "distortion_ignored"}.
+  nlohmann::json describe() const;
+
+ private:
+  pose::Calibration calibration_;
+  std::string source_;
+  std::map<std::pair<int, int>, pose::Intrinsics> mapped_;
+};
+
+}  // namespace longstream::cli
