@@ -1,5 +1,6 @@
 #include "cli/outputs/colmap_export.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -84,13 +85,16 @@ nlohmann::json ColmapExport::finish(const nlohmann::json& extra) {
   cloud_->select();
   ColmapModel model;
   std::unordered_map<int64_t, size_t> image_of;  // frame index -> position in model.images
-  pose::Intrinsics mean{0, 0, 0, 0};
+  double sum[4] = {0, 0, 0, 0};
   for (const auto& f : frames_) {
-    mean.fx += f.K.fx / float(frames_.size());
-    mean.fy += f.K.fy / float(frames_.size());
-    mean.cx += f.K.cx / float(frames_.size());
-    mean.cy += f.K.cy / float(frames_.size());
+    sum[0] += f.K.fx;
+    sum[1] += f.K.fy;
+    sum[2] += f.K.cx;
+    sum[3] += f.K.cy;
   }
+  const double count = double(std::max<size_t>(1, frames_.size()));
+  const pose::Intrinsics mean{float(sum[0] / count), float(sum[1] / count), float(sum[2] / count),
+                              float(sum[3] / count)};
   std::vector<pose::Intrinsics> camera_of_image;
   for (const auto& f : frames_) {
     if (image_of.count(f.index)) throw std::invalid_argument("COLMAP export: frame " + std::to_string(f.index) + " given twice");

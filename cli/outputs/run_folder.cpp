@@ -92,12 +92,8 @@ RunFolder::RunFolder(std::string dir) : dir_(std::move(dir)) {
     const auto it = intri.find(index);
     if (it == intri.end()) throw std::runtime_error((poses / "intri.txt").string() + ": no line for frame " + std::to_string(index));
     f.predicted = intrinsics_row(it->second);
-    if (!known.empty()) {
-      const auto k = known.find(index);
-      if (k == known.end())
-        throw std::runtime_error((poses / "intri_known.txt").string() + ": no line for frame " + std::to_string(index));
-      f.known = intrinsics_row(k->second);
-    }
+    // Frames without a line had no known intrinsics (the prediction was used).
+    if (const auto k = known.find(index); k != known.end()) f.known = intrinsics_row(k->second);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06lld", static_cast<long long>(index));
     f.source_name = name;

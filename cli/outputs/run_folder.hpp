@@ -15,7 +15,7 @@ struct RunFrame {
   int64_t index = 0;
   pose::CameraW2C w2c;                      // poses/abs_pose.txt
   pose::Intrinsics predicted;               // poses/intri.txt
-  std::optional<pose::Intrinsics> known;    // poses/intri_known.txt
+  std::optional<pose::Intrinsics> known;    // poses/intri_known.txt (frames listed there)
   int source_width = 0, source_height = 0;  // poses/frames.txt (0 when absent)
   std::string source_name;                  // poses/frames.txt, else frame_%06d
 };

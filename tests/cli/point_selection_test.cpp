@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "cli/frame_masks.hpp"
 #include "cli/outputs/point_selection.hpp"
@@ -51,7 +52,8 @@ TEST(PointSelection, ThresholdAndPercentileOverTheMaskedCandidates) {
   // NaN confidences never pass and do not take part in the percentile.
   PointFilter p25;
   p25.percentile = 25;
-  EXPECT_EQ(select_points(p25, {NAN, 1, 2, 3, 4, 5}, {}, 6), (std::vector<uint8_t>{0, 0, 1, 1, 1, 1}));  // 2.0
+  const std::vector<float> with_nan = {NAN, 1, 2, 3, 4, 5};
+  EXPECT_EQ(select_points(p25, with_nan, {}, 6), (std::vector<uint8_t>{0, 0, 1, 1, 1, 1}));  // 2.0
   EXPECT_THROW(select_points(p25, {}, {}, 6), std::invalid_argument);  // needs the confidences
 }
 
