@@ -47,6 +47,7 @@ longstream_test_suite(host_tests host longstream_test_support longstream_op_refe
 # standard library.)
 target_sources(host_tests PRIVATE fuzz/safetensors_header_fuzzer.cpp fuzz/torch_pickle_fuzzer.cpp
                fuzz/torch_checkpoint_fuzzer.cpp fuzz/model_config_fuzzer.cpp fuzz/eval_inputs_fuzzer.cpp
+               fuzz/calibration_file_fuzzer.cpp
                ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference longstream_float16)

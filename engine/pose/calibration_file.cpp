@@ -3,6 +3,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -62,6 +63,13 @@ std::vector<double> numbers(std::string_view s, const std::string& where) {
   return out;
 }
 
+// A value that must also be a finite float (the engine's intrinsics are float32).
+float to_float(double v, const std::string& where) {
+  if (!(std::fabs(v) <= double(std::numeric_limits<float>::max())))
+    throw CalibrationError(where + ": " + std::to_string(v) + " is out of range");
+  return float(v);
+}
+
 int image_side(double v, const std::string& where) {
   if (!(v >= 1 && v <= kMaxImageSide) || v != std::floor(v))
     throw CalibrationError(where + ": image size must be a whole number of pixels in 1.." +
@@ -77,10 +85,10 @@ Intrinsics from_camera_matrix(const std::vector<double>& m, const std::string& w
   if (m[3] != 0 || m[6] != 0 || m[7] != 0 || m[8] != 1)
     throw CalibrationError(where + ": not a camera matrix (expected [[fx 0 cx] [0 fy cy] [0 0 1]])");
   Intrinsics k;
-  k.fx = float(m[0]);
-  k.fy = float(m[4]);
-  k.cx = float(m[2]);
-  k.cy = float(m[5]);
+  k.fx = to_float(m[0], where);
+  k.fy = to_float(m[4], where);
+  k.cx = to_float(m[2], where);
+  k.cy = to_float(m[5], where);
   return k;
 }
 
@@ -364,11 +372,11 @@ Calibration parse_colmap_cameras(std::string_view text) {
     c.height = image_side(v[1], where + ": HEIGHT");
     const double* p = v.data() + 2;
     const size_t first_extra = model->single_focal ? 3 : 4;
-    c.K.fx = float(p[0]);
-    c.K.fy = float(model->single_focal ? p[0] : p[1]);
+    c.K.fx = to_float(p[0], where);
+    c.K.fy = to_float(model->single_focal ? p[0] : p[1], where);
     // COLMAP puts the top-left pixel's centre at (0.5, 0.5).
-    c.K.cx = float(p[first_extra - 2] - 0.5);
-    c.K.cy = float(p[first_extra - 1] - 0.5);
+    c.K.cx = to_float(p[first_extra - 2] - 0.5, where);
+    c.K.cy = to_float(p[first_extra - 1] - 0.5, where);
     for (size_t k = first_extra; k < model->count; ++k) c.distorted = c.distorted || p[k] != 0;
     found = c;
   }
@@ -401,10 +409,10 @@ Calibration parse_intrinsics_list(std::string_view text) {
     throw CalibrationError("--intrinsics wants fx,fy,cx,cy (four finite numbers), got " + std::to_string(v.size()));
   Calibration c;
   c.format = "list";
-  c.K.fx = float(v[0]);
-  c.K.fy = float(v[1]);
-  c.K.cx = float(v[2]);
-  c.K.cy = float(v[3]);
+  c.K.fx = to_float(v[0], "--intrinsics");
+  c.K.fy = to_float(v[1], "--intrinsics");
+  c.K.cx = to_float(v[2], "--intrinsics");
+  c.K.cy = to_float(v[3], "--intrinsics");
   return c;
 }
 

@@ -5,7 +5,7 @@
 //
 // Contract of every entry: it returns true when the parser accepted the input, false
 // when the parser rejected it with its own documented error type (CheckpointError,
-// SafetensorsError, ConfigError; std::runtime_error for the eval readers). It throws
+// SafetensorsError, ConfigError, CalibrationError; std::runtime_error for the eval readers). It throws
 // InvariantError when the parser accepted the input but broke one of its guarantees (a
 // view outside the input, a round trip that changes the value, ...). Anything else
 // escaping -- another exception type, a crash, a sanitizer report, a leak -- is a bug
@@ -30,5 +30,8 @@ bool model_config(const uint8_t* data, size_t size);        // weights::ModelCon
 // `longstream eval`'s ground truth: data[0] % 5 picks read_trajectory (0 w2c, 1 kitti,
 // 2 tum), read_ply (3) or read_npy (4); the rest is the file. Errors: std::runtime_error.
 bool eval_inputs(const uint8_t* data, size_t size);
+// --calibration files (pose::parse_calibration) and the --intrinsics list, then the
+// plausibility check and the mapping to model pixels. Errors: CalibrationError.
+bool calibration_file(const uint8_t* data, size_t size);
 
 }  // namespace longstream::fuzz

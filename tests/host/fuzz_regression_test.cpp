@@ -38,6 +38,7 @@ const std::vector<Target>& targets() {
       {"torch_checkpoint", torch_checkpoint},
       {"model_config", model_config},
       {"eval_inputs", eval_inputs},
+      {"calibration_file", calibration_file},
   };
   return list;
 }
