@@ -51,7 +51,7 @@ nlohmann::json point_filter_json(const PointFilter& f, const std::string& masks_
   return j;
 }
 
-std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite) {
+std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite, const std::string& output_dir) {
   if (!args.has("--colmap")) {
     for (const char* o : {"--colmap-text", "--shared-camera", "--colmap-max-points"})
       if (args.has(o)) throw UsageError(std::string(o) + " needs --colmap DIR", args.usage());
@@ -60,12 +60,15 @@ std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool o
   ColmapExportOptions o;
   o.dir = args.get("--colmap");
   if (o.dir.empty()) throw UsageError("--colmap needs a folder", args.usage());
+  if (std::filesystem::weakly_canonical(o.dir) == std::filesystem::weakly_canonical(output_dir))
+    throw UsageError("--colmap needs a folder of its own, not the run's output folder", args.usage());
   o.text = args.has("--colmap-text");
   o.shared_camera = args.has("--shared-camera");
   const long long n = args.get_int("--colmap-max-points", 2000000);
   if (n < 1) throw UsageError("--colmap-max-points must be >= 1", args.usage());
   o.max_points = size_t(n);
   o.overwrite = overwrite;
+  ColmapExport::check_folder(o);  // refuse before any device work
   return o;
 }
 

@@ -27,8 +27,9 @@ void add_colmap_options(ArgParser& parser, bool with_dir);
 PointFilter point_filter(const ParsedArgs& args);
 nlohmann::json point_filter_json(const PointFilter& filter, const std::string& masks_dir);
 
-// The COLMAP options, or nullopt without --colmap. `overwrite`: --overwrite was given.
-std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite);
+// The COLMAP options, or nullopt without --colmap, checked before any work: the folder
+// is not `output_dir` (the run's) and is empty or an earlier export (ColmapExport).
+std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite, const std::string& output_dir);
 
 // Given intrinsics mapped to model pixels, per original image size. Checks once per
 // size: a size the calibration file declares must equal the image's, and the values must

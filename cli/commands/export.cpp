@@ -17,7 +17,6 @@
 namespace longstream::cli {
 namespace {
 
-namespace fs = std::filesystem;
 
 int run_export(int argc, char** argv) {
   ArgParser parser("longstream export",
@@ -34,9 +33,7 @@ int run_export(int argc, char** argv) {
   const bool quiet = args.has("--quiet");
   const std::string out_dir = args.positional()[0];
   const PointFilter filter = point_filter(args);
-  auto colmap = colmap_options(args, args.has("--overwrite"));
-  if (fs::weakly_canonical(colmap->dir) == fs::weakly_canonical(out_dir))
-    throw UsageError("--colmap needs a folder of its own, not the run's output folder", parser.usage());
+  auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
   auto known = KnownCamera::from_args(args, quiet);
   std::optional<FrameMasks> masks;
   if (args.has("--masks")) masks.emplace(args.get("--masks"));

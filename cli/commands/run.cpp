@@ -86,9 +86,7 @@ int run_run(int argc, char** argv) {
   stream::SessionOptions o = session_options(args);
   o.kv_dtype = choice.kv_dtype;
   const PointFilter filter = point_filter(args);
-  const auto colmap = colmap_options(args, args.has("--overwrite"));
-  if (colmap && fs::weakly_canonical(colmap->dir) == fs::weakly_canonical(out_dir))
-    throw UsageError("--colmap needs a folder of its own, not the output folder", parser.usage());
+  const auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
   UserInputs user(args, quiet);
 
   // Cheap checks first: a bad model file or input fails before any device work.

@@ -40,22 +40,29 @@ std::string image_name(int64_t index) {
 
 }  // namespace
 
-ColmapExport::ColmapExport(const ColmapExportOptions& options) : options_(options) {
+void ColmapExport::check_folder(const ColmapExportOptions& options) {
   const fs::path root(options.dir);
   std::error_code ec;
-  if (fs::exists(root, ec)) {
-    if (!fs::is_directory(root, ec)) throw std::runtime_error("COLMAP folder " + options.dir + " is not a folder");
-    if (!fs::is_empty(root, ec)) {
-      if (!fs::exists(root / kMarker))
-        throw std::runtime_error("COLMAP folder " + options.dir +
-                                 " is not empty and holds no earlier export (no longstream_export.json); choose "
-                                 "another folder");
-      if (!options.overwrite)
-        throw std::runtime_error("COLMAP folder " + options.dir + " holds an earlier export (use --overwrite to replace it)");
-      for (const char* name : {"images", "sparse", kMarker, "points3D.spill"}) {
-        fs::remove_all(root / name, ec);
-        if (ec) throw std::runtime_error("cannot remove " + (root / name).string() + ": " + ec.message());
-      }
+  if (!fs::exists(root, ec)) return;
+  if (!fs::is_directory(root, ec)) throw std::runtime_error("COLMAP folder " + options.dir + " is not a folder");
+  if (fs::is_empty(root, ec)) return;
+  if (!fs::exists(root / kMarker))
+    throw std::runtime_error("COLMAP folder " + options.dir +
+                             " is not empty and holds no earlier export (no longstream_export.json); choose "
+                             "another folder");
+  if (!options.overwrite)
+    throw std::runtime_error("COLMAP folder " + options.dir + " holds an earlier export (use --overwrite to replace it)");
+}
+
+ColmapExport::ColmapExport(const ColmapExportOptions& options) : options_(options) {
+  check_folder(options);
+  const fs::path root(options.dir);
+  std::error_code ec;
+  if (fs::exists(root, ec) && !fs::is_empty(root, ec)) {
+    // An earlier export, and --overwrite: only what an export writes goes.
+    for (const char* name : {"images", "sparse", kMarker, "points3D.spill"}) {
+      fs::remove_all(root / name, ec);
+      if (ec) throw std::runtime_error("cannot remove " + (root / name).string() + ": " + ec.message());
     }
   }
   make_dirs(root / "images");

@@ -50,6 +50,8 @@ class ColmapExport {
   // Prepares the folder: a non-empty one is refused unless it holds an earlier export
   // (longstream_export.json) and `overwrite` is set; then its images/ and sparse/ go.
   explicit ColmapExport(const ColmapExportOptions& options);
+  // The constructor's refusals, without touching anything: for a check before any work.
+  static void check_folder(const ColmapExportOptions& options);
   ~ColmapExport();
   void add_frame(const ColmapFrame& frame);
   // Writes the model and longstream_export.json (`extra` merged in); returns the report.
