@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "cli/outputs/colmap_model.hpp"
+#include "cli/outputs/merged_point_cloud.hpp"
 #include "cli/outputs/ply_file.hpp"
 #include "cli/outputs/sequence_writer.hpp"
 #include "engine/pose/unproject.hpp"
@@ -293,6 +294,37 @@ TEST_F(ColmapExportTest, TextFormatHasTheSameValuesAsColmapsConversion) {
   }
   // And COLMAP reads the text model too.
   EXPECT_EQ(run_colmap("model_analyzer --path " + o.dir + "/sparse/0", *root_ + "/analyzer_text.txt"), 0);
+}
+
+// Over the budget the points are the merged cloud's NumPy selection (seed 1), read back
+// from the spill file with their origins: each is still its track pixel's unprojection.
+TEST_F(ColmapExportTest, BudgetKeepsTheMergedSelectionAndTheOrigins) {
+  cli::ColmapExportOptions o;
+  o.dir = *root_ + "/colmap_budget";
+  o.text = true;
+  o.max_points = 1000;
+  cli::ColmapExport e(o);
+  cli::MergedPointCloud reference(1000, 0.0f, 1, *root_ + "/reference.spill");
+  std::map<int, std::vector<float>> world;
+  for (const auto& f : *frames_) {
+    world[int(f.index) + 1] = pose::unproject_depth_to_world(f.depth, H, W, f.camera_intrinsics(), f.w2c);
+    const auto keep = cli::select_points({}, {}, f.sky_mask, size_t(H) * W);
+    e.add_frame({f.index, H, W, f.w2c, f.camera_intrinsics(), f.rgb, world[int(f.index) + 1], keep});
+    reference.add(world[int(f.index) + 1], f.rgb, {}, keep);
+  }
+  EXPECT_TRUE(fs::exists(o.dir + "/points3D.spill"));
+  e.finish();
+  EXPECT_FALSE(fs::exists(o.dir + "/points3D.spill"));
+  reference.select();
+  const TxtModel m = read_txt_model(o.dir + "/sparse/0");
+  ASSERT_EQ(m.points.size(), 1000u);
+  for (size_t k = 0; k < 1000; ++k) {
+    const TxtPoint& p = m.points.at(long(k) + 1);
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(float(p.xyz[size_t(c)]), reference.xyz()[3 * k + size_t(c)]) << k;
+    const auto& obs = m.images.at(p.track[0].first).points2D.at(size_t(p.track[0].second));
+    const size_t px = size_t(obs[1]) * W + size_t(obs[0]);
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(float(p.xyz[size_t(c)]), world[p.track[0].first][3 * px + size_t(c)]) << k;
+  }
 }
 
 TEST_F(ColmapExportTest, ExportCommandReproducesTheRunsExportByteForByte) {
