@@ -87,6 +87,7 @@ int run_run(int argc, char** argv) {
   o.kv_dtype = choice.kv_dtype;
   const PointFilter filter = point_filter(args);
   const auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
+  if (colmap && !o.dense_outputs) throw UsageError("--colmap needs the depth head (drop --poses-only)", parser.usage());
   UserInputs user(args, quiet);
 
   // Cheap checks first: a bad model file or input fails before any device work.
@@ -118,7 +119,6 @@ int run_run(int argc, char** argv) {
   oo.save_merged_points = o.dense_outputs;
   oo.save_videos = !args.has("--no-videos");
   oo.point_filter = filter;
-  if (colmap && !o.dense_outputs) throw UsageError("--colmap needs the depth head (drop --poses-only)", parser.usage());
   oo.colmap = colmap;
   SequenceWriter writer;
   writer.open(out_dir, oo);
