@@ -115,6 +115,7 @@ bool is_one_of(std::string_view key, const char* const (&names)[4]) {
 // ---- OpenCV YAML (the subset cv::FileStorage writes for matrices) ----
 
 struct YamlMatrix {
+  bool tagged = false;  // !!opencv-matrix (else a plain mapping, as ROS camera_info files write)
   std::optional<double> rows, cols;
   std::string dt;
   std::optional<std::vector<double>> data;
@@ -141,6 +142,9 @@ Calibration parse_opencv_yaml(std::string_view text) {
       if (matrices.count(key) || scalars.count(key)) throw CalibrationError(where + ": '" + key + "' given twice");
       if (value.substr(0, 15) == "!!opencv-matrix") {
         if (!trim(value.substr(15)).empty()) throw CalibrationError(where + ": text after !!opencv-matrix");
+        matrices[key].tagged = true;
+        current = key;
+      } else if (value.empty()) {
         matrices[key];
         current = key;
       } else {
@@ -169,7 +173,7 @@ Calibration parse_opencv_yaml(std::string_view text) {
       if (!trim(std::string_view(all).substr(close + 1)).empty())
         throw CalibrationError(where + ": text after the closing ']' of data");
       m.data = numbers(std::string_view(all).substr(0, close), where);
-    } else {
+    } else if (m.tagged) {
       throw CalibrationError(where + ": unknown matrix field '" + key + "'");
     }
   }
@@ -187,9 +191,10 @@ Calibration parse_opencv_yaml(std::string_view text) {
       c.distorted = c.distorted || any_nonzero(*m.data);
     }
   }
-  if (!camera) throw CalibrationError("no camera_matrix (or cameraMatrix, K) !!opencv-matrix");
+  if (!camera) throw CalibrationError("no camera_matrix (or cameraMatrix, K) matrix");
   if (camera->rows != 3.0 || camera->cols != 3.0) throw CalibrationError("'" + camera_key + "' must have rows 3 and cols 3");
-  if (camera->dt != "d" && camera->dt != "f") throw CalibrationError("'" + camera_key + "': dt must be d or f");
+  if ((camera->tagged || !camera->dt.empty()) && camera->dt != "d" && camera->dt != "f")
+    throw CalibrationError("'" + camera_key + "': dt must be d or f");
   if (!camera->data) throw CalibrationError("'" + camera_key + "' has no data");
   c.K = from_camera_matrix(*camera->data, "'" + camera_key + "'");
   const bool has_w = scalars.count("image_width") != 0, has_h = scalars.count("image_height") != 0;
@@ -420,7 +425,9 @@ Calibration parse_calibration(std::string_view text) {
   const std::string_view body = trim(text);
   if (body.empty()) throw CalibrationError("empty calibration file");
   if (body.front() == '{') return parse_opencv_json(body);
-  if (body.substr(0, 5) == "%YAML" || text.find("!!opencv-matrix") != std::string_view::npos) return parse_opencv_yaml(text);
+  if (body.substr(0, 5) == "%YAML" || text.find("!!opencv-matrix") != std::string_view::npos ||
+      text.find("camera_matrix:") != std::string_view::npos)
+    return parse_opencv_yaml(text);
   if (has_kitti_key(text)) return parse_kitti(text);
   return parse_colmap_cameras(text);
 }

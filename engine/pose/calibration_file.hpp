@@ -2,7 +2,8 @@
 // Known camera intrinsics from the command line or a calibration file (untrusted input:
 // strict parsers, one error naming the line or key). Formats, detected from the content:
 //   OpenCV YAML  (%YAML:1.0, a `camera_matrix` / `cameraMatrix` / `K` !!opencv-matrix with
-//                rows 3, cols 3, data [9 values]; optional image_width / image_height)
+//                rows 3, cols 3, data [9 values]; optional image_width / image_height;
+//                also the plain mapping of ROS camera_info YAML files)
 //   OpenCV JSON  (an object with that key: 3 x 3 nested, 9 flat, or {rows, cols, data})
 //   KITTI calib.txt (the `P2:` line, or `P_rect_02:` of calib_cam_to_cam.txt; 12 values)
 //   COLMAP cameras.txt (exactly one camera; SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL,

@@ -56,6 +56,31 @@ TEST(CalibrationFile, OpenCvYaml) {
   EXPECT_TRUE(parse_calibration(distorted).distorted);
 }
 
+// ROS camera_calibration's camera_info YAML: plain mappings, no !!opencv-matrix tag.
+TEST(CalibrationFile, RosCameraInfoYaml) {
+  const auto c = parse_calibration(R"(image_width: 1242
+image_height: 375
+camera_name: kitti_02
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [721.5377, 0, 609.5593, 0, 721.5377, 172.854, 0, 0, 1]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [0, 0, 0, 0, 0]
+projection_matrix:
+  rows: 3
+  cols: 4
+  data: [721.5377, 0, 609.5593, 44.85728, 0, 721.5377, 172.854, 0.2163791, 0, 0, 1, 0.002745884]
+)");
+  EXPECT_EQ(c.format, "opencv-yaml");
+  expect_k(c, 721.5377f, 721.5377f, 609.5593f, 172.854f);
+  EXPECT_EQ(c.width, 1242);
+  EXPECT_FALSE(c.distorted);
+}
+
 TEST(CalibrationFile, OpenCvJsonShapes) {
   expect_k(parse_calibration(R"({"camera_matrix": [[500, 0, 320], [0, 510, 240], [0, 0, 1]]})"), 500, 510, 320, 240);
   expect_k(parse_calibration(R"({"K": [500, 0, 320, 0, 510, 240, 0, 0, 1], "image_width": 641, "image_height": 481})"),
@@ -132,6 +157,7 @@ TEST(CalibrationFile, MalformedInputIsOneNamedError) {
   word.replace(word.find("5.2e+02"), 7, "fivehun");
   EXPECT_NE(error_of(word).find("not a finite number"), std::string::npos);
   EXPECT_NE(error_of("%YAML:1.0\nfoo: 1\n").find("no camera_matrix"), std::string::npos);
+  EXPECT_NE(error_of("camera_matrix:\n  rows: 3\n  cols: 3\n").find("has no data"), std::string::npos);
   EXPECT_NE(error_of("P2: 1 0 2 0 0 1 2 0 0 0 1\n").find("12 values"), std::string::npos);
   EXPECT_NE(error_of("P2: 1 0 2 0 0 1 2 0 0 0 1 0\nP2: 1 0 2 0 0 1 2 0 0 0 1 0\n").find("second"), std::string::npos);
   EXPECT_NE(error_of("1 PINHOLE 640 480 500 510 320\n").find("4 parameters"), std::string::npos);
