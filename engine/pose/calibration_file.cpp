@@ -101,12 +101,8 @@ bool any_nonzero(const std::vector<double>& v) {
 const char* const kMatrixKeys[] = {"camera_matrix", "cameraMatrix", "K"};
 const char* const kDistortionKeys[] = {"distortion_coefficients", "dist_coeffs", "distCoeffs", "D"};
 
-bool is_one_of(std::string_view key, const char* const (&names)[3]) {
-  for (const char* n : names)
-    if (key == n) return true;
-  return false;
-}
-bool is_one_of(std::string_view key, const char* const (&names)[4]) {
+template <size_t N>
+bool is_one_of(std::string_view key, const char* const (&names)[N]) {
   for (const char* n : names)
     if (key == n) return true;
   return false;
