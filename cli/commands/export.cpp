@@ -58,12 +58,13 @@ int run_export(int argc, char** argv) {
       const auto m = masks->load(f.source_name, f.source_width, f.source_height, width, height);
       for (size_t p = 0; p < n; ++p) keep[p] = keep[p] && m[p];
     }
+    // Read whenever present: the merged cloud drops NaN confidences even unfiltered.
     std::vector<float> conf;
-    if (filter.uses_confidence()) conf = run.depth_confidence(f.index, height, width);
+    if (filter.uses_confidence() || run.has_depth_confidence(f.index)) conf = run.depth_confidence(f.index, height, width);
     const auto selected = select_points(filter, conf, keep, n);
     const auto world = pose::unproject_depth_to_world(depth, height, width, K, f.w2c);
     const auto rgb = run.rgb(f.index, height, width);
-    exporter.add_frame({f.index, height, width, f.w2c, K, rgb, world, selected});
+    exporter.add_frame({f.index, height, width, f.w2c, K, rgb, world, selected, conf});
   }
   nlohmann::json extra = {{"run", out_dir}};
   extra["intrinsics"]["used"] = known ? "given" : run.frames()[0].known ? "given (the run's intri_known.txt)" : "predicted";

@@ -76,7 +76,8 @@ ColmapExport::~ColmapExport() = default;
 
 void ColmapExport::add_frame(const ColmapFrame& f) {
   const size_t n = size_t(f.height) * size_t(f.width);
-  if (f.height <= 0 || f.width <= 0 || f.rgb.size() != 3 * n || f.world.size() != 3 * n || f.selected.size() != n)
+  if (f.height <= 0 || f.width <= 0 || f.rgb.size() != 3 * n || f.world.size() != 3 * n || f.selected.size() != n ||
+      (!f.conf.empty() && f.conf.size() != n))
     throw std::invalid_argument("COLMAP export: frame " + std::to_string(f.index) + " has inconsistent array sizes");
   if (f.index < 0 || f.index >= int64_t(UINT32_MAX) - 1)
     throw std::invalid_argument("COLMAP export: frame index " + std::to_string(f.index) + " out of range");
@@ -84,7 +85,7 @@ void ColmapExport::add_frame(const ColmapFrame& f) {
     throw std::invalid_argument("COLMAP export: frame " + std::to_string(f.index) + " has another size than frame " +
                                 std::to_string(frames_[0].index));
   write_rgb_png((fs::path(options_.dir) / "images" / image_name(f.index)).string(), f.rgb, f.height, f.width);
-  cloud_->add(f.world, f.rgb, {}, f.selected, uint32_t(f.index));
+  cloud_->add(f.world, f.rgb, f.conf, f.selected, uint32_t(f.index));
   frames_.push_back({f.index, f.height, f.width, f.w2c, f.K});
 }
 

@@ -43,6 +43,7 @@ struct ColmapFrame {
   std::span<const uint8_t> rgb;       // H*W*3
   std::span<const float> world;       // H*W*3 world points, one per pixel
   std::span<const uint8_t> selected;  // H*W, 1 = a point (select_points)
+  std::span<const float> conf;        // H*W or empty: as the merged cloud, NaN or < 0 drops
 };
 
 class ColmapExport {

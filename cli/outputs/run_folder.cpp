@@ -127,6 +127,8 @@ std::vector<float> RunFolder::depth(int64_t index, int& height, int& width) cons
   return std::vector<float>(a.values.begin(), a.values.end());
 }
 
+bool RunFolder::has_depth_confidence(int64_t index) const { return fs::exists(path("depth/dpt_conf", index, "npy")); }
+
 std::vector<float> RunFolder::depth_confidence(int64_t index, int height, int width) const {
   const std::string p = path("depth/dpt_conf", index, "npy");
   if (!fs::exists(p)) throw std::runtime_error(p + ": missing; the confidence filters need depth/dpt_conf/");

@@ -30,6 +30,7 @@ class RunFolder {
 
   // depth/dpt/frame_%06d.npy as H x W float32 (sets height/width from the file).
   std::vector<float> depth(int64_t index, int& height, int& width) const;
+  bool has_depth_confidence(int64_t index) const;
   // depth/dpt_conf/frame_%06d.npy, which must be H x W.
   std::vector<float> depth_confidence(int64_t index, int height, int width) const;
   // images/rgb/frame_%06d.png as H x W x 3 RGB8, which must be H x W.

@@ -179,7 +179,7 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
     if (options_.save_merged_points) dpt_unproj_->add(world, f.rgb, f.depth_conf, keep);
     if (colmap_) {
       if (f.rgb.empty()) throw std::invalid_argument("frame " + std::to_string(f.index) + ": COLMAP export needs rgb");
-      colmap_->add_frame({f.index, f.height, f.width, f.w2c, f.camera_intrinsics(), f.rgb, world, keep});
+      colmap_->add_frame({f.index, f.height, f.width, f.w2c, f.camera_intrinsics(), f.rgb, world, keep, f.depth_conf});
     }
   }
   ++frames_;
