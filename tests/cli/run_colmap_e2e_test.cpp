@@ -70,6 +70,7 @@ TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
                               "/calib.yaml --masks " + dir + "/masks --confidence-percentile 10",
                           dir);
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("[vulkan validation]"), std::string::npos) << r.err;  // ctest sets LONGSTREAM_VALIDATION=1
 
   const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
   EXPECT_EQ(summary["intrinsics"]["used"], "given");
