@@ -69,7 +69,8 @@ ColmapExport::ColmapExport(const ColmapExportOptions& options) : options_(option
   make_dirs(root / "sparse" / "0");
   write_json(root / kMarker, {{"complete", false}});
   // Seed 1, as the merged dpt_unproj cloud: the same points when the budget is the same.
-  cloud_ = std::make_unique<MergedPointCloud>(options.max_points, 0.0f, 1, (root / "points3D.spill").string(), true);
+  cloud_ = std::make_unique<MergedPointCloud>(options.max_points, 0.0f, 1, (root / "points3D.spill").string(),
+                                              MergedSelection::Official, true);
 }
 
 ColmapExport::~ColmapExport() = default;

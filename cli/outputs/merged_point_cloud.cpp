@@ -15,12 +15,31 @@ namespace longstream::cli {
 // Spill records: 3 x f32 + 3 x u8, as a PLY vertex [+ frame u32 + pixel u32].
 
 MergedPointCloud::MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path,
-                                   bool track_origins)
+                                   MergedSelection selection, bool track_origins)
     : budget_(budget),
       min_conf_(min_confidence),
       seed_(seed),
       spill_path_(std::move(spill_path)),
-      track_origins_(track_origins) {}
+      track_origins_(track_origins),
+      selection_(selection),
+      reservoir_rng_(seed) {}
+
+void MergedPointCloud::sample(const float* p, const uint8_t* c, Origin o) {
+  if (offered_ < budget_) {
+    xyz_.insert(xyz_.end(), p, p + 3);
+    rgb_.insert(rgb_.end(), c, c + 3);
+    if (track_origins_) origins_.push_back(o);
+    arrival_.push_back(offered_);
+    return;
+  }
+  // Algorithm R: the k-th point (0-based) replaces a kept one with probability budget / (k + 1).
+  const uint64_t j = std::uniform_int_distribution<uint64_t>(0, offered_)(reservoir_rng_);
+  if (j >= budget_) return;
+  std::memcpy(&xyz_[3 * j], p, 12);
+  std::memcpy(&rgb_[3 * j], c, 3);
+  if (track_origins_) origins_[j] = o;
+  arrival_[j] = offered_;
+}
 
 MergedPointCloud::~MergedPointCloud() {
   close_spill();
@@ -76,8 +95,12 @@ void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> 
     if (!conf.empty() && !(conf[i] >= min_conf_)) continue;
     const float* p = &xyz[3 * i];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
-    if (offered_ == budget_ && !spill_) spill_memory();
-    append(p, rgb.empty() ? black : &rgb[3 * i], Origin{frame, uint32_t(i)});
+    if (selection_ == MergedSelection::Reservoir) {
+      sample(p, rgb.empty() ? black : &rgb[3 * i], Origin{frame, uint32_t(i)});
+    } else {
+      if (offered_ == budget_ && !spill_) spill_memory();
+      append(p, rgb.empty() ? black : &rgb[3 * i], Origin{frame, uint32_t(i)});
+    }
     ++offered_;
   }
 }
@@ -85,6 +108,23 @@ void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> 
 void MergedPointCloud::select() {
   if (selected_) return;
   selected_ = true;
+  if (selection_ == MergedSelection::Reservoir && offered_ > budget_) {
+    // Back into the order the points came.
+    std::vector<size_t> order(arrival_.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return arrival_[a] < arrival_[b]; });
+    std::vector<float> xyz(xyz_.size());
+    std::vector<uint8_t> rgb(rgb_.size());
+    std::vector<Origin> origins(origins_.size());
+    for (size_t i = 0; i < order.size(); ++i) {
+      std::memcpy(&xyz[3 * i], &xyz_[3 * order[i]], 12);
+      std::memcpy(&rgb[3 * i], &rgb_[3 * order[i]], 3);
+      if (track_origins_) origins[i] = origins_[order[i]];
+    }
+    xyz_.swap(xyz);
+    rgb_.swap(rgb);
+    origins_.swap(origins);
+  }
   if (spill_) {
     const size_t record = record_size();
     // The official selection, read from the spill file in one sequential pass.

@@ -8,19 +8,27 @@
 // point, 23 with origins) instead of memory; select() picks the chosen ones from it and
 // removes it. With track_origins each point remembers the frame and pixel it came from
 // (the COLMAP export's tracks).
+//
+// Live streams have no end to wait for and must not fill the disk: with
+// MergedSelection::Reservoir the cloud keeps a uniform random sample of `budget` points
+// of everything offered (reservoir sampling, seeded), in memory only, written in the
+// order the points came. Up to `budget` points both selections keep all of them.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <random>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace longstream::cli {
 
+enum class MergedSelection { Official, Reservoir };
+
 class MergedPointCloud {
  public:
   MergedPointCloud(size_t budget, float min_confidence, uint64_t seed, std::string spill_path,
-                   bool track_origins = false);
+                   MergedSelection selection = MergedSelection::Official, bool track_origins = false);
   ~MergedPointCloud();
   MergedPointCloud(const MergedPointCloud&) = delete;
   MergedPointCloud& operator=(const MergedPointCloud&) = delete;
@@ -50,6 +58,7 @@ class MergedPointCloud {
 
  private:
   void append(const float* p, const uint8_t* c, Origin o);
+  void sample(const float* p, const uint8_t* c, Origin o);  // reservoir step for the offered_-th point
   size_t record_size() const { return track_origins_ ? 23 : 15; }
   void spill_memory();
   void close_spill();
@@ -66,6 +75,9 @@ class MergedPointCloud {
   std::vector<Origin> origins_;
   bool track_origins_ = false;
   bool selected_ = false;
+  MergedSelection selection_;
+  std::mt19937_64 reservoir_rng_;
+  std::vector<uint64_t> arrival_;  // reservoir: each kept point's position among those offered
 };
 
 }  // namespace longstream::cli

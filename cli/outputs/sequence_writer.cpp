@@ -71,18 +71,22 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
     make_dirs(root / "points" / "point_head");
     make_dirs(root / "points" / "dpt_unproj");
   }
-  if (options.save_videos && options.save_images)
+  // The previews do not need the PNG series (live runs write the videos only); each is
+  // created, with its folder, on its first frame.
+  if (options.save_videos) {
     rgb_video_ = std::make_unique<PreviewVideo>((root / "images" / "rgb.mp4").string());
-  if (options.save_videos && options.save_depth_previews)
     depth_video_ = std::make_unique<PreviewVideo>((root / "depth" / "dpt_plasma.mp4").string());
+  }
   if (options.save_merged_points) {
     make_dirs(root / "points");
     // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
     // The confidence rule is applied by select_points; 0 here drops NaN confidences only.
     point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, 0.0f, 0,
-                                                     (root / "points" / "point_head_full.spill").string());
+                                                     (root / "points" / "point_head_full.spill").string(),
+                                                     options.merged_selection);
     dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, 0.0f, 1,
-                                                     (root / "points" / "dpt_unproj_full.spill").string());
+                                                     (root / "points" / "dpt_unproj_full.spill").string(),
+                                                     options.merged_selection);
   }
   if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap);
   open_ = true;
@@ -144,7 +148,7 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
   }
 
   std::vector<float> depth_out;
-  if (!f.depth.empty() && (options_.save_depth || options_.save_depth_previews)) {
+  if (!f.depth.empty() && (options_.save_depth || options_.save_depth_previews || depth_video_)) {
     depth_out = f.depth;
     if (!f.sky_mask.empty())
       for (size_t p = 0; p < n; ++p)
@@ -154,14 +158,15 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
       if (!f.depth_conf.empty())
         write_npy_f32(frame_path("depth/dpt_conf", f.index, "npy"), {f.height, f.width}, f.depth_conf);
     }
-    if (options_.save_depth_previews) {
+    if (options_.save_depth_previews || depth_video_) {
       const auto preview = plasma_depth_preview(depth_out, f.height, f.width);
-      write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"), preview, f.height, f.width);
+      if (options_.save_depth_previews)
+        write_rgb_png(frame_path("depth/dpt_plasma", f.index, "png"), preview, f.height, f.width);
       if (depth_video_) depth_video_->add(preview, f.height, f.width);
     }
   }
-  if (options_.save_images && !f.rgb.empty()) {
-    write_rgb_png(frame_path("images/rgb", f.index, "png"), f.rgb, f.height, f.width);
+  if (!f.rgb.empty()) {
+    if (options_.save_images) write_rgb_png(frame_path("images/rgb", f.index, "png"), f.rgb, f.height, f.width);
     if (rgb_video_) rgb_video_->add(f.rgb, f.height, f.width);
   }
 
