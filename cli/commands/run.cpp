@@ -14,6 +14,7 @@
 #include "cli/command_registry.hpp"
 #include "cli/dataset/run_dataset_command.hpp"
 #include "cli/device_options.hpp"
+#include "cli/export_options.hpp"
 #include "cli/frame_source.hpp"
 #include "cli/latency_stats.hpp"
 #include "cli/live_source.hpp"
@@ -26,6 +27,7 @@
 #include "cli/progress.hpp"
 #include "cli/session_options.hpp"
 #include "cli/stop_signal.hpp"
+#include "cli/user_frame_inputs.hpp"
 #include "engine/stream/frame_session.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
@@ -42,6 +44,7 @@ struct PendingFrame {
   std::chrono::steady_clock::time_point captured_at;
   double capture_unix_s = 0;
   std::vector<uint8_t> rgb;
+  UserFrameInputs user;
 };
 
 // --frame-files auto|yes|no: per-frame PNG / NPY / PLY files; auto = yes for files, no for
@@ -69,6 +72,7 @@ pose::FrameResult to_result(const stream::StreamFrame& f, PendingFrame&& meta, c
   r.points_cam = f.points;
   r.points_conf = f.points_conf;
   r.rgb = std::move(meta.rgb);
+  meta.user.apply_to(r);
   return r;
 }
 
@@ -103,10 +107,12 @@ int run_run(int argc, char** argv) {
               "per-frame PNG, NPY and PLY files (auto: yes for files, no for live sources)", false, "auto")
       .flag("--no-frame-points", "do not write per-frame PLY files")
       .flag("--no-videos", "do not write the MP4 previews (images/rgb.mp4, depth/dpt_plasma.mp4)")
-      .option("--min-confidence", "C", "merged point clouds: drop points below this confidence", false, "0")
       .flag("--save-inputs", "also write each preprocessed frame as inputs/frame_%06d.png")
       .flag("--overwrite", "replace the outputs in a non-empty output folder (and an existing --results file)")
       .flag("--quiet", "no progress line");
+  add_point_filter_options(parser);
+  add_known_camera_options(parser);
+  add_colmap_options(parser, true);
   add_device_options(parser);
   parser.option("--dataset", "META_ROOT", "instead of --input: every sequence of a dataset (`longstream run --dataset X --help`)");
   ParsedArgs args = parser.parse(argc, argv);
@@ -125,6 +131,10 @@ int run_run(int argc, char** argv) {
   if (args.has("--results")) ResultsStream::check_target(args.get("--results"), args.has("--overwrite"));
   stream::SessionOptions o = session_options(args);
   o.kv_dtype = choice.kv_dtype;
+  const PointFilter filter = point_filter(args);
+  const auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
+  if (colmap && !o.dense_outputs) throw UsageError("--colmap needs the depth head (drop --poses-only)", parser.usage());
+  UserInputs user(args, quiet);
 
   // Cheap checks first: a bad model file or input fails before any device work.
   if (args.has("--model")) {
@@ -175,7 +185,8 @@ int run_run(int argc, char** argv) {
   oo.save_frame_points = o.dense_outputs && frame_files && !args.has("--no-frame-points");
   oo.save_merged_points = o.dense_outputs;
   oo.save_videos = !args.has("--no-videos");
-  oo.min_confidence = float(args.get_double("--min-confidence", 0));
+  oo.point_filter = filter;
+  oo.colmap = colmap;
   oo.merged_selection = live ? MergedSelection::Reservoir : MergedSelection::Official;
   // From here on a signal stops the run cleanly: everything below is written.
   StopSignal stop;
@@ -241,7 +252,8 @@ int run_run(int argc, char** argv) {
     }
     pending[int64_t(frame->index)] = {frame->name,        frame->timestamp,
                                       frame->source_index, frame->captured_at,
-                                      frame->capture_unix_s, rgb8_from_model_input(frame->chw, int(H), int(W))};
+                                      frame->capture_unix_s, rgb8_from_model_input(frame->chw, int(H), int(W)),
+                                      user.for_frame(*frame, int(W), int(H))};
     emit(session->push(frame->chw));
     if (stop.requested()) break;
     try {
@@ -297,6 +309,7 @@ int run_run(int argc, char** argv) {
                          {"stall_timeout_s", stall_timeout},
                          {"frame_files", frame_files},
                          {"model_input", {{"height", H}, {"width", W}}}};
+  user.describe(summary, filter);
   const double wall = progress.elapsed_s();
   summary["frames"] = done;
   summary["interrupted"] = stop.requested();
