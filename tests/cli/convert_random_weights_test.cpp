@@ -42,7 +42,9 @@ TEST(ConvertRandomWeights, FileGivesTheSameOutputsAsRandomWeights) {
   ASSERT_EQ(b.code, 0) << b.err;
   size_t compared = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir + "/from_file")) {
-    if (!e.is_regular_file() || e.path().filename() == "summary.json") continue;  // it names the model source
+    // summary.json names the model source; frame_times.txt holds wall-clock capture times.
+    if (!e.is_regular_file() || e.path().filename() == "summary.json" || e.path().filename() == "frame_times.txt")
+      continue;
     const fs::path other = fs::path(dir + "/random") / fs::relative(e.path(), dir + "/from_file");
     ASSERT_TRUE(fs::exists(other)) << other;
     EXPECT_EQ(bytes_of(e.path()), bytes_of(other)) << e.path();
