@@ -226,14 +226,16 @@ void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
   }
 }
 
+// "407q_37k_16h_64d_mask2_from1_lanes": a (case, variant) parameter's test name.
+const auto case_and_variant_name = [](const auto& info) {
+  const auto& c = std::get<0>(info.param);
+  return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) + "h_" +
+         std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
+         (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" + std::get<1>(info.param).name;
+};
+
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionTest, ::testing::Combine(::testing::ValuesIn(kCases), ::testing::ValuesIn(all_variants())),
-                         [](const auto& info) {
-                           const auto& c = std::get<0>(info.param);
-                           return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
-                                  "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
-                                  (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" +
-                                  std::get<1>(info.param).name;
-                         });
+                         case_and_variant_name);
 
 // f16 K/V on a subset of the cases: every mask kind, head dims 16 (the lanes kernel falls
 // back to the portable one), 32, 64 and 128, thousands of keys.
@@ -285,13 +287,7 @@ TEST_P(AttentionFlashTest, MatchesReference) {
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionFlashTest,
                          ::testing::Combine(::testing::ValuesIn(kFlashCases),
                                             ::testing::ValuesIn(kFlashVariants)),
-                         [](const auto& info) {
-                           const auto& c = std::get<0>(info.param);
-                           return std::to_string(c.queries) + "q_" + std::to_string(c.keys) + "k_" + std::to_string(c.heads) +
-                                  "h_" + std::to_string(c.head_dim) + "d_mask" + std::to_string(int(c.mask)) +
-                                  (c.q_frame_offset ? "_from" + std::to_string(c.q_frame_offset) : "") + "_" +
-                                  std::get<1>(info.param).name;
-                         });
+                         case_and_variant_name);
 
 // A KV ring: anchor frame at rows [0, P), a wrapped ring of recent frames read in two
 // pieces, with per-run (params) ranges that change between runs of one recording.
@@ -389,6 +385,8 @@ TEST(FlashTiling, RealFragmentsUseTheDevicesShape) {
   caps.subgroup_size = 32;
   caps.max_shared_memory = 48 * 1024;
   caps.max_workgroup_invocations = 1024;
+  EXPECT_THROW(ops::flash_tiling(caps, 64, false), std::invalid_argument);  // no extension
+  caps.nv_cooperative_matrix = true;
   EXPECT_THROW(ops::flash_tiling(caps, 64, false), std::invalid_argument);  // no shapes listed
   caps.cooperative_matrix_shapes.push_back({16, 8, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"});
   auto t = ops::flash_tiling(caps, 20, false);

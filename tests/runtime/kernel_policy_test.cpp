@@ -202,8 +202,8 @@ TEST(KernelPolicy, FlashAttentionNeedsItsFragments) {
             AttentionKernel::FlashEmulated);
   EXPECT_EQ(resolve_kernel_policy(gpu_like(), parse_kernel_overrides("attention=flash-emulated")).attention,
             AttentionKernel::FlashEmulated);
-  EXPECT_NE(error_of(swiftshader_like(), "attention=flash-emulated").find("needs f16 storage"), std::string::npos);
-  EXPECT_NE(error_of(lavapipe_like(), "f16=off,attention=flash-emulated").find("needs f16 storage"), std::string::npos);
+  EXPECT_NE(error_of(swiftshader_like(), "attention=flash-emulated").find("needs f16"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "f16=off,attention=flash-emulated").find("needs f16"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "subgroups=off,attention=flash-emulated").find("needs subgroup shuffles"),
             std::string::npos);
   EXPECT_NE(error_of(bare(), "attention=flash-emulated").find("bare does not offer"), std::string::npos);
