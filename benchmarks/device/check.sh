@@ -102,6 +102,10 @@ else
   B_HOST=10 B_DEVICES=20 B_TESTS=130 B_VERIFY=75 B_BENCH=130 B_OFFICIAL=100 B_OPPERF=0 B_SUMMARY=15
 fi
 has_step op-perf && B_OPPERF=60
+# verify's bound on every output's max |x - ref| / max|ref|, f16 paths included (they are
+# reported, not failed, without one). f16 weights, caches, cooperative-matrix GEMMs and flash
+# attention stay under 3.4e-3 on lavapipe (docs/numerics.md); broken fragment primitives give O(1).
+VERIFY_MAX_ERROR=1e-2
 [ "$B_OFFICIAL" -eq 0 ] && has_step official && B_OFFICIAL=100  # asked for with --quick
 scaled() { awk -v b="$1" -v s="$SCALE" 'BEGIN { printf "%d", b * s + 0.5 }'; }
 
@@ -300,7 +304,7 @@ if has_step verify; then
     say "verify: $label (${share}s)"
     log="$OUTPUT/verify/${label//[^A-Za-z0-9_.-]/_}.txt"
     run_timed "$share" "$log" "$BUNDLE/longstream" verify --weights "$BUNDLE/golden/tiny_weights.safetensors" \
-      --io "$BUNDLE/golden/tiny_io.safetensors" "${extra[@]}" "${DEVICE_ARGS[@]}"
+      --io "$BUNDLE/golden/tiny_io.safetensors" --max-error "$VERIFY_MAX_ERROR" "${extra[@]}" "${DEVICE_ARGS[@]}"
     rc=$?
     if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then status=timeout; notes+="$label: out of time; "
     elif [ $rc -ne 0 ]; then [ "$status" = pass ] && status=fail; notes+="$label: FAIL; "

@@ -30,13 +30,18 @@ int run_verify(int argc, char** argv) {
                    "stream_window/) with the settings it records, and compare each output with its reference\n"
                    "at |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|. Exit 0 only if everything passes (f32 weights).\n"
                    "With f16 weights, f16 K/V caches or a cooperative-matrix GEMM (f16 inputs) the errors are\n"
-                   "reported, not failed.");
+                   "reported, not failed, unless --max-error bounds them.");
   parser.option("--weights", "W.safetensors", "model weights with their config", true)
       .option("--io", "IO.safetensors", "inputs and reference outputs", true)
-      .option("--dump", "OUT.safetensors", "also write every computed output under the reference names");
+      .option("--dump", "OUT.safetensors", "also write every computed output under the reference names")
+      .option("--max-error", "E",
+              "also fail when an output's max |x - ref| / max|ref| exceeds E (makes f16 runs decisive, e.g. 1e-2)");
   add_device_options(parser);
   ParsedArgs args = parser.parse(argc, argv);
   DeviceChoice choice = device_choice(args);
+  const double max_error = args.has("--max-error") ? args.get_double("--max-error", 0) : 0;
+  if (args.has("--max-error") && !(max_error > 0 && max_error < 1))
+    throw UsageError("--max-error must be a number in (0, 1), got '" + args.get("--max-error") + "'", args.usage());
 
   auto wfile = weights::SafetensorsFile::open(args.get("--weights"));
   auto set = weights::WeightSet::bind(wfile);
@@ -74,7 +79,7 @@ int run_verify(int argc, char** argv) {
   const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm ||
                    f16_attention;
   weights::SafetensorsWriter dump;
-  bool all_ok = true, any = false;
+  bool all_ok = true, any = false, within_max = true;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
   for (const auto& proc : stream::procedure_names()) {
     if (!io.has(proc + "/rel_pose_enc")) continue;
@@ -96,8 +101,11 @@ int run_verify(int argc, char** argv) {
       auto e = eval::compare_within(got, io.to_f32(key));
       bool ok = e.ok();
       all_ok = all_ok && ok;
+      // NaN compares false, so it counts as over the bound.
+      const bool over_max = max_error > 0 && !(e.max_rel_err <= max_error);
+      within_max = within_max && !over_max;
       std::printf("%-40s %12.3g %12.3g  %s\n", key.c_str(), e.max_abs_err, e.max_rel_err,
-                  ok ? "ok" : (f16 ? "above" : "FAIL"));
+                  over_max ? "FAIL (over --max-error)" : ok ? "ok" : (f16 ? "above" : "FAIL"));
       if (args.has("--dump")) {
         std::vector<int64_t> dims = io.tensor(key).shape;
         dump.add(key, weights::DType::F32, dims, got.data(), got.size() * 4);
@@ -113,10 +121,15 @@ int run_verify(int argc, char** argv) {
     if (choice.kv_dtype == graph::DType::F16) add("K/V caches");
     if (f16_gemm) add("GEMM inputs (cooperative matrices)");
     if (f16_attention) add("flash attention");
-    std::printf("%s with f16 %s (errors reported against the f32 tolerance; not a failure)\n", all_ok ? "PASS" : "OUTSIDE",
-                what.c_str());
+    if (!within_max) {
+      std::printf("FAIL with f16 %s: an output is over --max-error %g\n", what.c_str(), max_error);
+      return 1;
+    }
+    std::printf("%s with f16 %s (errors reported against the f32 tolerance%s)\n", all_ok ? "PASS" : "OUTSIDE",
+                what.c_str(), max_error > 0 ? ", all within --max-error" : "; not a failure");
     return 0;
   }
+  all_ok = all_ok && within_max;
   std::printf("%s\n", all_ok ? "PASS" : "FAIL");
   return all_ok ? 0 : 1;
 }

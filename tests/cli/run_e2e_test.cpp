@@ -271,5 +271,25 @@ TEST(VerifyCommand, ReportsF16KvCaches) {
   EXPECT_NE(bad.err.find("--kv-dtype must be f32 or f16"), std::string::npos) << bad.err;
 }
 
+// --max-error makes an f16 run decisive: f16 caches cost ~1e-4 of max|ref| (docs/numerics.md),
+// so 1e-2 passes and 1e-7 fails (exit 1, the output named); a bound outside (0, 1) is a usage error.
+TEST(VerifyCommand, MaxErrorBoundsF16Runs) {
+  const std::string dir = temp_dir("verify_max_error");
+  const std::string files =
+      " --weights " + golden_path("tiny_weights.safetensors") + " --io " + golden_path("tiny_io.safetensors");
+  auto within = run_longstream("verify --kv-dtype f16 --max-error 1e-2" + files, dir);
+  EXPECT_EQ(within.code, 0) << within.out << within.err;
+  EXPECT_NE(within.out.find("all within --max-error"), std::string::npos) << within.out;
+  auto over = run_longstream("verify --kv-dtype f16 --max-error 1e-7" + files, dir);
+  EXPECT_EQ(over.code, 1) << over.out << over.err;
+  EXPECT_NE(over.out.find("FAIL (over --max-error)"), std::string::npos) << over.out;
+  EXPECT_NE(over.out.find("FAIL with f16 K/V caches"), std::string::npos) << over.out;
+  for (const char* bad_value : {"0", "1.5", "x"}) {
+    auto bad = run_longstream(std::string("verify --max-error ") + bad_value + files, dir);
+    EXPECT_EQ(bad.code, 2) << bad_value << ": " << bad.out << bad.err;
+    EXPECT_NE(bad.err.find("--max-error"), std::string::npos) << bad.err;
+  }
+}
+
 }  // namespace
 }  // namespace longstream::testing
