@@ -63,6 +63,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 
+include(GNUInstallDirs)
 include(cmake/EmbedShaders.cmake)
 
 # The command-line option parser, shared by the CLI and the benchmark harness.
@@ -75,6 +76,28 @@ add_subdirectory(shaders)
 add_subdirectory(runtime)
 add_subdirectory(graph)
 add_subdirectory(engine)
+# The engine libraries are linked into the shared library of the public API
+# (engine/api/), which exports only what include/longstream/ declares: position-independent
+# code and hidden symbols, in every build so that all builds compile them alike.
+foreach(lib longstream_shaders longstream_runtime longstream_graph longstream_host longstream_engine)
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+                        VISIBILITY_INLINES_HIDDEN ON)
+endforeach()
+# The shared library longstream_vk (public API, include/longstream/). Not with the static
+# libstdc++ of the device bundle's executables: a library shares the application's.
+if(LONGSTREAM_STATIC_LIBSTDCXX)
+  set(longstream_library_default OFF)
+else()
+  set(longstream_library_default ON)
+endif()
+option(LONGSTREAM_BUILD_LIBRARY "Build and install the shared library of the public C++ API"
+       ${longstream_library_default})
+if(LONGSTREAM_BUILD_LIBRARY AND LONGSTREAM_STATIC_LIBSTDCXX)
+  message(FATAL_ERROR "LONGSTREAM_BUILD_LIBRARY needs LONGSTREAM_STATIC_LIBSTDCXX=OFF")
+endif()
+if(LONGSTREAM_BUILD_LIBRARY)
+  add_subdirectory(engine/api)
+endif()
 
 # The device and session options, declared once for the CLI and the benchmark harness.
 add_library(longstream_cli_options STATIC cli/device_options.cpp cli/session_options.cpp)
@@ -90,3 +113,4 @@ if(LONGSTREAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+include(cmake/Install.cmake)

@@ -3,7 +3,7 @@
 file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS
      version.cpp weights/*.cpp convert/*.cpp preprocess/*.cpp pose/*.cpp eval/*.cpp tables/*.cpp random/*.cpp)
 add_library(longstream_host STATIC ${host_sources})
-target_include_directories(longstream_host PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(longstream_host PUBLIC "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include")
 target_link_libraries(longstream_host PUBLIC nlohmann_json::nlohmann_json glm::glm
                       PRIVATE longstream_float16 longstream_warnings)
 target_compile_definitions(longstream_host PUBLIC LONGSTREAM_VERSION="${PROJECT_VERSION}")

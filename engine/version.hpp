@@ -1,5 +1,4 @@
 #pragma once
-namespace longstream {
-// Project version, from CMake's project(VERSION).
-const char* version();
-}  // namespace longstream
+// Project version, from CMake's project(VERSION): the public API's longstream::version(),
+// defined in version.cpp (longstream_host) and exported by the shared library.
+#include "longstream/version.hpp"

@@ -52,6 +52,11 @@ target_sources(host_tests PRIVATE fuzz/safetensors_header_fuzzer.cpp fuzz/torch_
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference longstream_float16)
 longstream_test_suite(model_tests model longstream_test_support longstream_engine longstream_op_reference)
+# The public C++ API (engine/api/), its objects linked with the static engine so that the
+# tests compare with the engine's own sessions and count validation messages in one process.
+if(TARGET longstream_api_objects)
+  longstream_test_suite(api_tests api longstream_test_support longstream_api_objects longstream_engine)
+endif()
 if(LONGSTREAM_BUILD_CLI AND LONGSTREAM_WITH_OPENCV)  # the CLI tests read and write images
   # Without the benchmark harness (e.g. the fuzz preset) its end-to-end test has nothing to run.
   set(LONGSTREAM_TEST_EXCLUDE "")
@@ -79,6 +84,18 @@ if(NOT LONGSTREAM_WITH_OPENCV AND LONGSTREAM_BUILD_CLI AND LONGSTREAM_BUILD_BENC
            COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/device/bundle_test.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}"
                    "${LONGSTREAM_GOLDEN_DIR}")
   set_tests_properties(DeviceBundle.PackCheckAndQuickCheckOnLavapipe PROPERTIES LABELS device-bundle TIMEOUT 1200)
+endif()
+
+# The installed package (label install): `cmake --install` into a temporary prefix, examples/
+# built against it alone and checked against the installed CLI, and the README's C++
+# example through pkg-config (tests/install/install_test.py).
+if(TARGET longstream_vk AND TARGET longstream AND LONGSTREAM_WITH_OPENCV)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME Install.ExampleAgainstInstalledPackage
+           COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.py"
+                   --build "${PROJECT_BINARY_DIR}" --source "${PROJECT_SOURCE_DIR}" --cxx "${CMAKE_CXX_COMPILER}"
+                   --work "${PROJECT_BINARY_DIR}/test_tmp/install")
+  set_tests_properties(Install.ExampleAgainstInstalledPackage PROPERTIES LABELS install TIMEOUT 300)
 endif()
 
 # Every embedded SPIR-V module through spirv-val, the real cooperative-matrix variants named

@@ -21,6 +21,7 @@
 #include "cli/model_loading.hpp"
 #include "cli/outputs/frame_times_file.hpp"
 #include "cli/outputs/image_files.hpp"
+#include "engine/preprocess/model_input_rgb8.hpp"
 #include "cli/outputs/result_line.hpp"
 #include "cli/outputs/results_stream.hpp"
 #include "cli/outputs/sequence_writer.hpp"
@@ -252,7 +253,7 @@ int run_run(int argc, char** argv) {
     }
     pending[int64_t(frame->index)] = {frame->name,        frame->timestamp,
                                       frame->source_index, frame->captured_at,
-                                      frame->capture_unix_s, rgb8_from_model_input(frame->chw, int(H), int(W)),
+                                      frame->capture_unix_s, preprocess::rgb8_from_model_input(frame->chw, int(H), int(W)),
                                       user.for_frame(*frame, int(W), int(H))};
     emit(session->push(frame->chw));
     if (stop.requested()) break;

@@ -20,18 +20,6 @@ void check_size(size_t have, size_t want, const char* what) {
 
 }  // namespace
 
-std::vector<uint8_t> rgb8_from_model_input(std::span<const float> chw, int height, int width) {
-  const size_t plane = size_t(height) * size_t(width);
-  check_size(chw.size(), 3 * plane, "rgb8_from_model_input");
-  std::vector<uint8_t> out(3 * plane);
-  for (size_t p = 0; p < plane; ++p)
-    for (int c = 0; c < 3; ++c) {
-      const float v = std::clamp(chw[c * plane + p], 0.0f, 1.0f) * 255.0f;
-      out[3 * p + c] = static_cast<uint8_t>(v);  // truncation, as astype(uint8)
-    }
-  return out;
-}
-
 void write_rgb_png(const std::string& path, std::span<const uint8_t> rgb, int height, int width) {
   check_size(rgb.size(), size_t(height) * size_t(width) * 3, "write_rgb_png");
   cv::Mat img(height, width, CV_8UC3, const_cast<uint8_t*>(rgb.data()));

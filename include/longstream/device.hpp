@@ -36,13 +36,13 @@ struct DeviceInfo {
   bool cooperative_matrix = false;
 };
 
-class Device {
+class LONGSTREAM_API Device {
  public:
   // Throws DeviceError when no Vulkan device matches or the device cannot be created.
   static Device open(const DeviceOptions& options = {});
 
   DeviceInfo info() const;
-  // The kernel policy in effect, as `longstream devices` prints it ("gemm=..., ...").
+  // The kernel policy in effect, as `longstream devices` prints it ("gemm=regblock attention=lanes ...").
   std::string kernel_policy() const;
 
   struct State;  // internal
@@ -54,6 +54,6 @@ class Device {
 };
 
 // Every Vulkan device the loader reports; empty (not an error) when there is none.
-std::vector<DeviceInfo> list_devices();
+LONGSTREAM_API std::vector<DeviceInfo> list_devices();
 
 }  // namespace longstream

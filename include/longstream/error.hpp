@@ -5,21 +5,23 @@
 #include <stdexcept>
 #include <string>
 
+#include "longstream/export.hpp"
+
 namespace longstream {
 
-class Error : public std::runtime_error {
+class LONGSTREAM_API Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
 // A bad argument: an option out of range, a frame of the wrong size, a missing file.
-class InvalidArgument : public Error {
+class LONGSTREAM_API InvalidArgument : public Error {
  public:
   using Error::Error;
 };
 
 // The device cannot do what was asked (no Vulkan device, no f16 storage, out of memory).
-class DeviceError : public Error {
+class LONGSTREAM_API DeviceError : public Error {
  public:
   using Error::Error;
 };

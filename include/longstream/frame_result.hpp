@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "longstream/export.hpp"
+
 namespace longstream {
 
 struct FrameResult {
@@ -29,6 +31,6 @@ struct FrameResult {
 
 // The depth map unprojected through intrinsics and camera_to_world: [height, width, 3] world
 // points, as the CLI's points/dpt_unproj outputs. Throws InvalidArgument without depth.
-std::vector<float> depth_points(const FrameResult& frame);
+LONGSTREAM_API std::vector<float> depth_points(const FrameResult& frame);
 
 }  // namespace longstream

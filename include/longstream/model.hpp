@@ -24,7 +24,7 @@ struct ModelOptions {
   Precision weights = Precision::F32;  // F16 needs a device with DeviceInfo::f16
 };
 
-class Model {
+class LONGSTREAM_API Model {
  public:
   // Throws InvalidArgument for a missing or malformed file or config, DeviceError when the
   // weights do not fit or f16 is not supported.

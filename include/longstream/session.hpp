@@ -40,7 +40,7 @@ struct SessionOptions {
   int long_side = 518;        // push_rgb's preprocessing
 };
 
-class Session {
+class LONGSTREAM_API Session {
  public:
   // Throws InvalidArgument naming the first bad option (as the CLI's usage errors do).
   Session(const Model& model, const SessionOptions& options = {});

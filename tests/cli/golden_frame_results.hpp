@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "cli/outputs/image_files.hpp"
+#include "engine/preprocess/model_input_rgb8.hpp"
 #include "engine/pose/frame_result.hpp"
 #include "engine/pose/pose_chain.hpp"
 #include "tests/support/golden.hpp"
@@ -38,7 +39,7 @@ inline std::vector<pose::FrameResult> golden_frame_results() {
     f.depth_conf.assign(depth_conf.begin() + s * n, depth_conf.begin() + (s + 1) * n);
     f.points_cam.assign(pts.begin() + 3 * s * n, pts.begin() + 3 * (s + 1) * n);
     f.points_conf.assign(pts_conf.begin() + s * n, pts_conf.begin() + (s + 1) * n);
-    f.rgb = cli::rgb8_from_model_input(std::span<const float>(images).subspan(3 * s * n, 3 * n), H, W);
+    f.rgb = preprocess::rgb8_from_model_input(std::span<const float>(images).subspan(3 * s * n, 3 * n), H, W);
   }
   return frames;
 }

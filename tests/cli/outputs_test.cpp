@@ -16,6 +16,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "cli/outputs/image_files.hpp"
+#include "engine/preprocess/model_input_rgb8.hpp"
 #include "cli/outputs/merged_point_cloud.hpp"
 #include "engine/random/numpy_generator.hpp"
 #include "cli/outputs/npy_file.hpp"
@@ -430,7 +431,7 @@ TEST(Outputs, MergedCloudBudgetAndConfidence) {
 TEST(Outputs, ExportedRgbTruncatesAndPlyScalesUnitColours) {
   // Planar R = {0, 0.999}, G = {1.5, -1}, B = {0.5, 1} for a 1 x 2 image.
   const std::vector<float> chw{0.f, 0.999f, 1.5f, -1.f, 0.5f, 1.f};
-  const auto rgb = cli::rgb8_from_model_input(chw, 1, 2);
+  const auto rgb = preprocess::rgb8_from_model_input(chw, 1, 2);
   EXPECT_EQ(rgb, (std::vector<uint8_t>{0, 255, 127, 254, 0, 255}));
   const std::string dir = longstream::testing::temp_dir("outputs_ply");
   cli::write_ply(dir + "/c.ply", std::vector<float>{0, 0, 0, 1, 1, 1}, std::vector<uint8_t>{0, 1, 1, 1, 0, 0});
