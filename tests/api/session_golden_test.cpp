@@ -37,7 +37,9 @@ std::vector<FrameResult> run_api(const Case& c, const weights::ModelConfig& mc, 
   const size_t frame = size_t(3) * H * W;
   for (int64_t i = 0; i < shape[0]; ++i) {
     auto got = session.push_tensor(images.data() + size_t(i) * frame, H, W);
-    if (c.mode == Mode::Streaming) EXPECT_EQ(got.size(), 1u) << "frame " << i;
+    if (c.mode == Mode::Streaming) {
+      EXPECT_EQ(got.size(), 1u) << "frame " << i;
+    }
     for (auto& f : got) out.push_back(std::move(f));
     EXPECT_EQ(session.frames_pushed(), i + 1);
   }

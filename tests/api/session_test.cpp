@@ -102,7 +102,7 @@ TEST_F(ApiSession, BadOptionsNameTheSetting) {
 }
 
 TEST_F(ApiSession, BadFramesAreInvalidArgumentsAndLeaveTheSessionUsable) {
-  Session s(golden_model(), {.long_side = 70, .dense_outputs = false});
+  Session s(golden_model(), {.dense_outputs = false, .long_side = 70});
   const std::vector<float> tensor(size_t(3 * 28 * 42), 0.5f);
   EXPECT_NE(message_of<InvalidArgument>([&] { s.push_tensor(tensor.data(), 27, 42); }).find("27x42"), std::string::npos);
   EXPECT_THROW(s.push_tensor(nullptr, 28, 42), InvalidArgument);
