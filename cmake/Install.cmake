@@ -26,6 +26,7 @@ if(TARGET longstream_vk)
           DESTINATION "${package_dir}")
   # The prefix relative to the .pc file: right for any --prefix given at install time.
   file(RELATIVE_PATH pc_to_prefix "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+  string(REGEX REPLACE "/$" "" pc_to_prefix "${pc_to_prefix}")
   configure_file("${PROJECT_SOURCE_DIR}/cmake/longstream-vk.pc.in" "${PROJECT_BINARY_DIR}/longstream-vk.pc" @ONLY)
   install(FILES "${PROJECT_BINARY_DIR}/longstream-vk.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 endif()

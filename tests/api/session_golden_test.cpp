@@ -114,7 +114,9 @@ TEST_P(ApiSessionGolden, EqualsTheEngineAndMatchesGolden) {
   cmp = compare(depth, io.to_f32(p + "/depth"));
   EXPECT_TRUE(cmp.ok()) << cmp.describe(p + "/depth");
 
-  // Poses only: the same poses, no dense values.
+  // Poses only: the same poses, no dense values (window attention differs from causal
+  // only in the caches, which the causal case covers).
+  if (c.attention == Attention::Window) return;
   const auto poses = run_api(c, mc, false);
   ASSERT_EQ(poses.size(), frames.size());
   for (size_t i = 0; i < poses.size(); ++i) {

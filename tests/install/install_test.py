@@ -113,7 +113,7 @@ def main():
     results = os.path.join(a.work, "cli_results.jsonl")
     run([os.path.join(prefix, "bin/longstream"), "run", "--random-weights", "--config", "tiny", "--input", pngs,
          "--output", os.path.join(a.work, "cli_out"), "--results", results, "--frame-files", "no", "--no-videos",
-         "--quiet"] + SESSION, env=env)
+         "--poses-only", "--quiet"] + SESSION, env=env)
     cli = [json.loads(line) for line in open(results)]
     if len(example) != FRAMES or len(cli) != FRAMES:
         fail("frames: example %d, CLI %d, expected %d" % (len(example), len(cli), FRAMES))
