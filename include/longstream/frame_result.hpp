@@ -18,7 +18,9 @@ struct FrameResult {
 
   std::array<double, 16> camera_to_world{};  // 4x4
   std::array<double, 16> world_to_camera{};  // 4x4
-  std::array<double, 9> intrinsics{};        // 3x3 K at the model resolution, pixel centres at +0.5
+  // 3x3 K in model pixels: focal lengths from the predicted field of view, (cx, cy) =
+  // (width/2, height/2) as the official code; depth_points puts pixel u at coordinate u.
+  std::array<double, 9> intrinsics{};
   double scale = 0;                          // the scale head's metric scale
 
   // Empty when the session was started with dense_outputs = false.
