@@ -78,7 +78,10 @@ int main(int argc, char** argv) {
       for (const auto& f : session.push_rgb(image.rgb.data(), image.width, image.height)) print(f);
     }
     for (const auto& f : session.finish()) print(f);
-  } catch (const std::exception& e) {  // longstream::Error, or a PPM file that cannot be read
+  } catch (const longstream::Error& e) {  // the library's one-line message
+    std::fprintf(stderr, "poses_from_images: %s\n", e.what());
+    return 1;
+  } catch (const std::runtime_error& e) {  // a PPM file that cannot be read
     std::fprintf(stderr, "poses_from_images: %s\n", e.what());
     return 1;
   }

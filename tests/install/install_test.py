@@ -100,6 +100,14 @@ def main():
          "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF", "-DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF"])
     run(["cmake", "--build", example_build])
 
+    # A library error crosses the library boundary as longstream::Error: one line, exit 1.
+    missing = os.path.join(a.work, "missing.safetensors")
+    p = subprocess.run([os.path.join(example_build, "poses_from_images"), "--model", missing, "x.ppm"], env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    expected = "poses_from_images: model: %s: cannot open: No such file or directory\n" % missing
+    if p.returncode != 1 or p.stderr != expected:
+        fail("a missing model file: exit %d, stderr %r, expected exit 1 and %r" % (p.returncode, p.stderr, expected))
+
     pngs, ppms = os.path.join(a.work, "png"), []
     os.makedirs(pngs)
     for i in range(FRAMES):
