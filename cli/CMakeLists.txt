@@ -3,6 +3,7 @@
 # (commands self-register through static objects, which a static library would drop).
 if(LONGSTREAM_WITH_OPENCV)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+  find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: the .glb export (a shared library there)
   file(GLOB_RECURSE cli_sources CONFIGURE_DEPENDS *.cpp)
   # args and the device/session options are libraries of their own (the bench shares them).
   list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/args.cpp"
@@ -11,7 +12,7 @@ if(LONGSTREAM_WITH_OPENCV)
   add_library(longstream_cli_objects OBJECT ${cli_sources})
   target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}" ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS} Threads::Threads
-                        PRIVATE longstream_warnings)
+                        TinyGLTF::TinyGLTF PRIVATE longstream_warnings)
 else()
   # The commands that need no images, and run/eval/example as one clear error each.
   add_library(longstream_cli_objects OBJECT command_registry.cpp commands/convert.cpp commands/devices.cpp

@@ -1,6 +1,7 @@
 // longstream export: turns the outputs of `longstream run` into a COLMAP sparse model
-// (cameras, poses, depth-unprojected points with their tracks, images at model size),
-// optionally with known intrinsics, masks and confidence filters applied.
+// (cameras, poses, depth-unprojected points with their tracks, images at model size)
+// and/or a .glb (coloured points, camera frustums; cli/glb_export.hpp), optionally with
+// known intrinsics, masks and confidence filters applied.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "cli/command_registry.hpp"
 #include "cli/export_options.hpp"
 #include "cli/frame_masks.hpp"
+#include "cli/glb_export.hpp"
 #include "cli/outputs/colmap_export.hpp"
 #include "cli/outputs/focal_error.hpp"
 #include "cli/outputs/run_folder.hpp"
@@ -18,31 +20,10 @@ namespace longstream::cli {
 namespace {
 
 
-int run_export(int argc, char** argv) {
-  ArgParser parser("longstream export",
-                   "Export the outputs of `longstream run` (OUT) as a COLMAP model for Gaussian-splatting trainers:\n"
-                   "DIR/images/ (model resolution) and DIR/sparse/0/{cameras,images,points3D}.bin.");
-  parser.positional("OUT", "output folder of longstream run")
-      .option("--colmap", "DIR", "where to write the COLMAP model", true);
-  add_colmap_options(parser, false);
-  add_point_filter_options(parser);
-  add_known_camera_options(parser);
-  parser.flag("--overwrite", "replace an earlier export in DIR").flag("--quiet", "no summary line");
-  ParsedArgs args = parser.parse(argc, argv);
-  if (args.positional().size() != 1) throw UsageError("give one run output folder", parser.usage());
-  const bool quiet = args.has("--quiet");
-  const std::string out_dir = args.positional()[0];
-  const PointFilter filter = point_filter(args);
-  auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
-  auto known = KnownCamera::from_args(args, quiet);
-  std::optional<FrameMasks> masks;
-  if (args.has("--masks")) masks.emplace(args.get("--masks"));
-
-  const RunFolder run(out_dir);
-  if ((known || masks) && !run.has_frame_list())
-    throw std::runtime_error(out_dir + " has no poses/frames.txt (original image sizes and names), which --intrinsics, "
-                             "--calibration and --masks need; rerun it, or give them to run");
-  ColmapExport exporter(*colmap);
+void write_colmap(const RunFolder& run, const ColmapExportOptions& colmap, const PointFilter& filter,
+                  std::optional<KnownCamera>& known, const std::optional<FrameMasks>& masks, const std::string& masks_dir,
+                  bool quiet) {
+  ColmapExport exporter(colmap);
   FocalErrorStats focal_errors;
   int height = 0, width = 0;
   for (const auto& f : run.frames()) {
@@ -66,19 +47,57 @@ int run_export(int argc, char** argv) {
     const auto rgb = run.rgb(f.index, height, width);
     exporter.add_frame({f.index, height, width, f.w2c, K, rgb, world, selected, conf});
   }
-  nlohmann::json extra = {{"run", out_dir}};
+  nlohmann::json extra = {{"run", run.dir()}};
   extra["intrinsics"]["used"] = known ? "given" : run.frames()[0].known ? "given (the run's intri_known.txt)" : "predicted";
   if (known) extra["intrinsics"]["given"] = known->describe();
   if (!focal_errors.empty()) extra["intrinsics"]["focal_error_vs_given"] = focal_errors.report();
-  extra["point_filter"] = point_filter_json(filter, args.get("--masks"));
+  extra["point_filter"] = point_filter_json(filter, masks_dir);
   const auto report = exporter.finish(extra);
   if (!quiet)
     std::cerr << "wrote " << report["images"].get<size_t>() << " images and " << report["points3D"].get<size_t>()
-              << " points to " << colmap->dir << "\n";
+              << " points to " << colmap.dir << "\n";
+}
+
+int run_export(int argc, char** argv) {
+  ArgParser parser("longstream export",
+                   "Export the outputs of `longstream run` (OUT) as a COLMAP model for Gaussian-splatting trainers\n"
+                   "(--colmap DIR: DIR/images/ at model resolution and DIR/sparse/0/{cameras,images,points3D}.bin)\n"
+                   "and/or as a binary glTF (--glb FILE: coloured points, camera frustums with --cameras).");
+  parser.positional("OUT", "output folder of longstream run")
+      .option("--colmap", "DIR", "where to write the COLMAP model");
+  add_colmap_options(parser, false);
+  add_glb_options(parser);
+  add_point_filter_options(parser);
+  add_known_camera_options(parser);
+  parser.flag("--overwrite", "replace an earlier export in DIR, an existing FILE").flag("--quiet", "no summary line");
+  ParsedArgs args = parser.parse(argc, argv);
+  if (args.positional().size() != 1) throw UsageError("give one run output folder", parser.usage());
+  const bool quiet = args.has("--quiet");
+  const std::string out_dir = args.positional()[0];
+  const PointFilter filter = point_filter(args);
+  auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
+  auto glb = glb_options(args, args.has("--overwrite"));
+  if (!colmap && !glb) throw UsageError("give --colmap DIR and/or --glb FILE", parser.usage());
+  auto known = KnownCamera::from_args(args, quiet);
+  std::optional<FrameMasks> masks;
+  if (args.has("--masks")) masks.emplace(args.get("--masks"));
+
+  const RunFolder run(out_dir);
+  if ((known || masks) && !run.has_frame_list())
+    throw std::runtime_error(out_dir + " has no poses/frames.txt (original image sizes and names), which --intrinsics, "
+                             "--calibration and --masks need; rerun it, or give them to run");
+  if (colmap) write_colmap(run, *colmap, filter, known, masks, args.get("--masks"), quiet);
+  if (glb) {
+    GlbFilters filters{filter, masks.has_value(), masks ? &*masks : nullptr, known ? &*known : nullptr};
+    const auto report = export_glb(run, *glb, filters);
+    if (!quiet)
+      std::cerr << "wrote " << report["points"].get<size_t>() << " points and " << report["cameras"].get<size_t>()
+                << " cameras to " << glb->file << "\n";
+  }
   return 0;
 }
 
-CommandRegistration registration("export", "export a run's outputs as a COLMAP model (Gaussian splatting)", run_export);
+CommandRegistration registration("export", "export a run's outputs as a COLMAP model (Gaussian splatting) or a .glb", run_export);
 
 }  // namespace
 }  // namespace longstream::cli
