@@ -446,7 +446,7 @@ TEST_F(GlbExportTest, ThreeJsGltfLoaderInHeadlessChromiumSeesThePointsAndCameras
 var out = document.getElementById('result');
 new THREE.GLTFLoader().load('scene.glb', function (gltf) {
   gltf.scene.updateMatrixWorld(true);
-  var res = {points: 0, colors: 0, cameras: 0, triangles: 0, first: null, first_color: null};
+  var res = {points: 0, colors: 0, cameras: 0, triangles: 0, first: null, first_color: null, normalized: null};
   gltf.scene.traverse(function (o) {
     if (o.isPoints) {
       var pos = o.geometry.attributes.position, col = o.geometry.attributes.color;
@@ -454,7 +454,8 @@ new THREE.GLTFLoader().load('scene.glb', function (gltf) {
       res.colors += col.count;
       var p = new THREE.Vector3().fromBufferAttribute(pos, 0).applyMatrix4(o.matrixWorld);
       res.first = [p.x, p.y, p.z];
-      res.first_color = [col.getX(0), col.getY(0), col.getZ(0)];
+      res.first_color = [col.getX(0), col.getY(0), col.getZ(0)];  // r111: the raw bytes
+      res.normalized = col.normalized;
     } else if (o.isMesh && o.name.indexOf('camera_') === 0) {
       res.cameras += 1;
       res.triangles += o.geometry.index.count / 3;
@@ -474,11 +475,12 @@ new THREE.GLTFLoader().load('scene.glb', function (gltf) {
   EXPECT_EQ(res["colors"], 5000);
   EXPECT_EQ(res["cameras"], kFrames);
   EXPECT_EQ(res["triangles"], kFrames * int(cli::kFrustumTriangles));
+  EXPECT_EQ(res["normalized"], true);  // the bytes are shown as colours in 0..1
   // The first point through the root node: OpenCV (x, y, z) -> glTF (x, -y, -z).
   const auto g = read_glb(dir + "/scene.glb");
   for (size_t a = 0; a < 3; ++a) {
     EXPECT_NEAR(res["first"][a].get<double>(), (a == 0 ? 1 : -1) * double(g.xyz[a]), 1e-6 * (1 + std::fabs(g.xyz[a])));
-    EXPECT_NEAR(res["first_color"][a].get<double>(), g.rgb[a] / 255.0, 1e-6);
+    EXPECT_EQ(res["first_color"][a], g.rgb[a]);
   }
 }
 
