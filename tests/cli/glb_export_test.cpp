@@ -26,6 +26,7 @@
 #include "tests/cli/golden_frame_results.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/glb_reader.hpp"
 #include "tests/support/headless_chromium.hpp"
 
 namespace longstream::testing {
@@ -36,77 +37,6 @@ namespace fs = std::filesystem;
 constexpr int H = 56, W = 70, kFrames = 20;
 constexpr size_t kPixels = size_t(H) * W;
 constexpr int kMaskedFrame = 3;  // its left 20 columns are masked (depth 0, no points)
-
-// ---- the .glb, read back with tinygltf ----
-
-template <class T>
-std::vector<T> accessor_values(const tinygltf::Model& m, int index) {
-  const auto& a = m.accessors.at(size_t(index));
-  const auto& v = m.bufferViews.at(size_t(a.bufferView));
-  const auto& b = m.buffers.at(size_t(v.buffer));
-  const size_t comps = size_t(tinygltf::GetNumComponentsInType(uint32_t(a.type)));
-  const size_t stride = size_t(a.ByteStride(v));
-  std::vector<T> out(a.count * comps);
-  for (size_t i = 0; i < a.count; ++i)
-    std::memcpy(&out[i * comps], b.data.data() + v.byteOffset + a.byteOffset + i * stride, comps * sizeof(T));
-  return out;
-}
-
-struct Glb {
-  tinygltf::Model model;
-  std::vector<float> xyz;    // the points node's POSITION
-  std::vector<uint8_t> rgb;  // its COLOR_0 without alpha
-  std::vector<std::string> cameras;                    // camera node names, in order
-  std::vector<std::vector<float>> camera_positions;    // their POSITION
-  std::vector<size_t> camera_indices;                  // their index counts
-  nlohmann::json extras;                               // asset.extras.longstream
-};
-
-nlohmann::json to_json(const tinygltf::Value& v) {
-  if (v.IsObject()) {
-    nlohmann::json j = nlohmann::json::object();
-    for (const auto& k : v.Keys()) j[k] = to_json(v.Get(k));
-    return j;
-  }
-  if (v.IsArray()) {
-    nlohmann::json j = nlohmann::json::array();
-    for (size_t i = 0; i < v.ArrayLen(); ++i) j.push_back(to_json(v.Get(int(i))));
-    return j;
-  }
-  if (v.IsBool()) return v.Get<bool>();
-  if (v.IsInt()) return v.Get<int>();
-  if (v.IsNumber()) return v.GetNumberAsDouble();
-  if (v.IsString()) return v.Get<std::string>();
-  return nullptr;
-}
-
-Glb read_glb(const std::string& path) {
-  Glb g;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  EXPECT_TRUE(loader.LoadBinaryFromFile(&g.model, &err, &warn, path)) << err;
-  EXPECT_EQ(warn, "");
-  const auto& m = g.model;
-  g.extras = to_json(m.asset.extras)["longstream"];
-  if (m.nodes.empty()) return g;
-  for (int child : m.nodes[0].children) {
-    const auto& node = m.nodes.at(size_t(child));
-    const auto& prim = m.meshes.at(size_t(node.mesh)).primitives.at(0);
-    if (node.name == "points") {
-      g.xyz = accessor_values<float>(m, prim.attributes.at("POSITION"));
-      const auto rgba = accessor_values<uint8_t>(m, prim.attributes.at("COLOR_0"));
-      for (size_t i = 0; i < rgba.size(); i += 4) {
-        g.rgb.insert(g.rgb.end(), &rgba[i], &rgba[i] + 3);
-        EXPECT_EQ(rgba[i + 3], 255);
-      }
-    } else {
-      g.cameras.push_back(node.name);
-      g.camera_positions.push_back(accessor_values<float>(m, prim.attributes.at("POSITION")));
-      g.camera_indices.push_back(m.accessors.at(size_t(prim.indices)).count);
-    }
-  }
-  return g;
-}
 
 // The parts of the file every export must have right: GLB header, asset, the root
 // node's axis change, the points primitive's layout and bounds.
@@ -175,30 +105,30 @@ std::vector<uint8_t> unmasked(int f) {
 
 class GlbExportTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new std::string(temp_dir("glb_export"));
+  static void SetUpTestSuite() { root_ = new std::string(temp_dir("glb_export")); }
+  static void TearDownTestSuite() { delete root_; }
+  // Each folder is written on first use (ctest runs every test in a process of its own).
+  static std::string run_dir() {
+    static const std::string dir = write_run("run", true);
+    return dir;
+  }
+  // As `run --frame-files no` writes it (live sources): poses, merged clouds, summary.
+  static std::string live_dir() {
+    static const std::string dir = write_run("live", false);
+    return dir;
+  }
+  static std::string write_run(const std::string& name, bool frame_files) {
     auto frames = golden_frame_results();
-    auto& masked = frames[kMaskedFrame];
-    masked.sky_mask = unmasked(kMaskedFrame);
-    const nlohmann::json summary = {{"device", "test"}, {"settings", {{"model_input", {{"height", H}, {"width", W}}}}}};
+    frames[kMaskedFrame].sky_mask = unmasked(kMaskedFrame);
     cli::OutputOptions o;
     o.save_videos = false;
-    {
-      cli::SequenceWriter w;
-      w.open(run_dir(), o);
-      for (const auto& f : frames) w.add_frame(f);
-      w.finish(summary);
-    }
-    // As `run --frame-files no` writes it (live sources): poses, merged clouds, summary.
-    o.save_depth = o.save_depth_previews = o.save_images = o.save_frame_points = false;
+    o.save_depth = o.save_depth_previews = o.save_images = o.save_frame_points = frame_files;
     cli::SequenceWriter w;
-    w.open(live_dir(), o);
+    w.open(*root_ + "/" + name, o);
     for (const auto& f : frames) w.add_frame(f);
-    w.finish(summary);
+    w.finish({{"device", "test"}, {"settings", {{"model_input", {{"height", H}, {"width", W}}}}}});
+    return *root_ + "/" + name;
   }
-  static void TearDownTestSuite() { delete root_; }
-  static std::string run_dir() { return *root_ + "/run"; }
-  static std::string live_dir() { return *root_ + "/live"; }
   // `longstream export RUN --glb <root>/<name> args`; the file's path.
   static std::string glb(const std::string& name) { return *root_ + "/" + name; }
   static CliResult export_glb(const std::string& run, const std::string& name, const std::string& args) {

@@ -2,7 +2,7 @@
 // sky_masks/ naming, a confidence percentile and --colmap, on the tiny golden model:
 // the given intrinsics reach the unprojection and the COLMAP cameras, masked pixels
 // leave every point output, COLMAP reads the model, and `longstream export` of the run
-// folder rebuilds the same model byte for byte.
+// folder rebuilds the same model byte for byte (and, in the same call, a .glb of the run's cloud).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +17,7 @@
 #include "cli/outputs/ply_file.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/device_fixture.hpp"
+#include "tests/support/glb_reader.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::testing {
@@ -111,10 +112,19 @@ TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
 
   // export of the run folder: the same model, byte for byte (intri_known.txt, depth 0
   // where masked, the percentile over the same candidates).
-  r = run_longstream("export " + dir + "/out --colmap " + dir + "/col2 --confidence-percentile 10 --quiet", dir);
+  // With --glb in the same call: the points of the run's merged dpt_unproj cloud, a
+  // frustum per frame (docs/outputs.md, "GLB export").
+  r = run_longstream("export " + dir + "/out --colmap " + dir + "/col2 --confidence-percentile 10 --quiet --glb " + dir +
+                         "/run.glb --cameras",
+                     dir);
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"cameras.bin", "images.bin", "points3D.bin"})
     EXPECT_EQ(bytes_of(dir + "/col2/sparse/0/" + f), bytes_of(dir + "/col/sparse/0/" + f)) << f;
+  const auto glb = read_glb(dir + "/run.glb");
+  const auto merged = cli::read_ply(dir + "/out/points/dpt_unproj_full.ply");
+  EXPECT_EQ(glb.xyz, merged.xyz);
+  EXPECT_EQ(glb.rgb, merged.rgb);
+  EXPECT_EQ(glb.cameras, (std::vector<std::string>{"camera_000000", "camera_000001", "camera_000002", "camera_000003"}));
 
   // A frame without a mask stops the run with one line naming it.
   fs::remove(dir + "/masks/frames__img_002.png");
