@@ -1,7 +1,8 @@
 // `longstream export OUT --glb FILE` on run folders written by the run's own writer from
 // the 20 golden stream_causal frames: the .glb read back with tinygltf (points, colours,
 // positions equal to the run's PLY files, the count select_points chose, one frustum per
-// frame, the header and asset), and loaded by three.js's GLTFLoader in headless chromium.
+// frame, the header and asset), loaded by three.js's GLTFLoader in headless chromium and
+// imported by Blender.
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
@@ -412,6 +413,55 @@ new THREE.GLTFLoader().load('scene.glb', function (gltf) {
     EXPECT_NEAR(res["first"][a].get<double>(), (a == 0 ? 1 : -1) * double(g.xyz[a]), 1e-6 * (1 + std::fabs(g.xyz[a])));
     EXPECT_EQ(res["first_color"][a], g.rgb[a]);
   }
+}
+
+// Blender's own glTF importer (Debian 12's blender 3.4.1, headless): the points, the
+// cameras and their parent, the axes through the root node and Blender's Y-up -> Z-up.
+TEST_F(GlbExportTest, BlenderImportsThePointsAndCameras) {
+  if (std::system("command -v blender > /dev/null 2>&1") != 0) {
+    const char* ci = std::getenv("CI");
+    if (ci && std::string(ci) == "true") FAIL() << "blender is not installed (apt-get install blender)";
+    GTEST_SKIP() << "blender is not installed (apt-get install blender)";
+  }
+  const std::string dir = *root_ + "/blender";
+  fs::create_directories(dir);
+  auto r = run_longstream("export " + run_dir() + " --glb " + dir + "/scene.glb --cameras --max-points 5000", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string log = dir + "/blender.log";
+  ASSERT_EQ(std::system(("timeout 120 blender -b --factory-startup --python " + std::string(LONGSTREAM_SOURCE_DIR) +
+                         "/tests/cli/blender_gltf_import.py -- " + dir + "/scene.glb " + dir + "/blender.json > " + log +
+                         " 2>&1")
+                            .c_str()),
+            0)
+      << read_text(log);
+  const auto objects = nlohmann::json::parse(read_text(dir + "/blender.json"));
+  EXPECT_EQ(objects["world"]["type"], "EMPTY");
+  const auto& points = objects["points"];
+  EXPECT_EQ(points["type"], "MESH");
+  EXPECT_EQ(points["parent"], "world");
+  EXPECT_EQ(points["vertices"], 5000);
+  EXPECT_EQ(points["polygons"], 0);
+  EXPECT_EQ(points["colour_attributes"], nlohmann::json::array({"Col"}));
+  // OpenCV (x, y, z) -> glTF (x, -y, -z) -> Blender's Z-up (x, z, -y).
+  const auto g = read_glb(dir + "/scene.glb");
+  const double expected[3] = {g.xyz[0], g.xyz[2], -double(g.xyz[1])};
+  for (size_t a = 0; a < 3; ++a)
+    EXPECT_NEAR(points["first_vertex_world"][a].get<double>(), expected[a], 1e-6 * (1 + std::fabs(expected[a])));
+  size_t cameras = 0;
+  for (const auto& [name, o] : objects.items()) {
+    if (name.rfind("camera_", 0) != 0) continue;
+    ++cameras;
+    EXPECT_EQ(o["parent"], "world") << name;
+    EXPECT_EQ(o["vertices"], cli::kFrustumVertices) << name;
+    EXPECT_EQ(o["polygons"], cli::kFrustumTriangles) << name;
+    EXPECT_EQ(o["colour_values"], 3 * cli::kFrustumTriangles) << name;
+  }
+  EXPECT_EQ(cameras, size_t(kFrames));
+  // The first camera's colour, (40, 60, 255) / 255, through Blender's 8-bit colour storage.
+  const auto& first = objects["camera_000000"]["first_colour"];
+  EXPECT_NEAR(first[0].get<double>(), 40 / 255.0, 2e-3);
+  EXPECT_NEAR(first[1].get<double>(), 60 / 255.0, 2e-3);
+  EXPECT_NEAR(first[2].get<double>(), 1.0, 2e-3);
 }
 
 }  // namespace
