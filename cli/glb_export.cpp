@@ -28,20 +28,26 @@ std::string frame_file(const RunFolder& run, const std::string& sub, int64_t ind
   return (fs::path(run.dir()) / sub / name).string();
 }
 
-// The model input size (H, W): summary.json's settings.model_input, else the frame's depth map.
-std::pair<int, int> model_size(const RunFolder& run, int64_t index) {
+// The model input size (H, W) from summary.json's settings.model_input, if it has one.
+std::optional<std::pair<int, int>> summary_model_size(const RunFolder& run) {
   const fs::path summary = fs::path(run.dir()) / "summary.json";
-  if (fs::exists(summary)) {
-    try {
-      std::ifstream in(summary);
-      const auto j = nlohmann::json::parse(in);
-      const auto& mi = j.at("settings").at("model_input");
-      const int h = mi.at("height").get<int>(), w = mi.at("width").get<int>();
-      if (h > 0 && w > 0) return {h, w};
-    } catch (const std::exception&) {
-      // An interrupted or foreign summary: fall back to the depth map.
-    }
+  if (!fs::exists(summary)) return std::nullopt;
+  try {
+    std::ifstream in(summary);
+    const auto j = nlohmann::json::parse(in);
+    const auto& mi = j.at("settings").at("model_input");
+    const int h = mi.at("height").get<int>(), w = mi.at("width").get<int>();
+    if (h > 0 && w > 0) return std::make_pair(h, w);
+  } catch (const std::exception&) {
+    // An interrupted or foreign summary: the depth maps say it too.
   }
+  return std::nullopt;
+}
+
+// The frame's model input size: the summary's, else its depth map's.
+std::pair<int, int> model_size(const RunFolder& run, const std::optional<std::pair<int, int>>& from_summary,
+                               int64_t index) {
+  if (from_summary) return *from_summary;
   if (fs::exists(frame_file(run, "depth/dpt", index, "npy"))) {
     int h = 0, w = 0;
     run.depth(index, h, w);
@@ -280,9 +286,10 @@ nlohmann::json export_glb(const RunFolder& run, const GlbExportOptions& o, const
   double size = 0;
   if (o.cameras) {
     size = o.camera_size.value_or(kCameraSizeFraction * scene_extent(cloud, frames));
+    const auto from_summary = summary_model_size(run);
     for (size_t i = 0; i < frames.size(); ++i) {
       const auto& f = frames[i];
-      const auto [h, w] = model_size(run, f.index);
+      const auto [h, w] = model_size(run, from_summary, f.index);
       char name[32];
       std::snprintf(name, sizeof name, "camera_%06lld", static_cast<long long>(f.index));
       content.cameras.push_back(

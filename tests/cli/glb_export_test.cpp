@@ -256,6 +256,15 @@ TEST_F(GlbExportTest, CamerasAreOneFrustumPerFrameAtTheirPoses) {
     const auto& w2c = frames[size_t(f)].w2c;
     const auto c = pose::camera_center(w2c);
     for (size_t a = 0; a < 3; ++a) EXPECT_NEAR((double(v[a]) + v[3 + a] + v[6 + a]) / 3, c[a], 2e-6 * (1 + std::fabs(c[a]))) << f;
+    // Edge k runs from the apex to image corner k + 1 (the pixel rectangle through the
+    // frame's intrinsics): its far ring of 3 vertices is centred on that corner.
+    const auto corners = cli::frustum_corners(w2c, frames[size_t(f)].intrinsics, W, H, size);
+    for (size_t k = 0; k < 4; ++k)
+      for (size_t a = 0; a < 3; ++a) {
+        const size_t far = 3 * (6 * k + 3);
+        const double mean = (double(v[far + a]) + v[far + 3 + a] + v[far + 6 + a]) / 3;
+        EXPECT_NEAR(mean, corners[k + 1][a], 2e-6 * (1 + std::fabs(corners[k + 1][a]))) << f << " corner " << k;
+      }
     for (size_t k = 0; k < cli::kFrustumVertices; ++k) {
       double z = w2c.t[2];
       for (size_t a = 0; a < 3; ++a) z += double(w2c.R[6 + a]) * v[3 * k + a];

@@ -13,8 +13,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "cli/outputs/camera_frustum.hpp"
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
+#include "cli/outputs/run_folder.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/glb_reader.hpp"
@@ -125,6 +127,16 @@ TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
   EXPECT_EQ(glb.xyz, merged.xyz);
   EXPECT_EQ(glb.rgb, merged.rgb);
   EXPECT_EQ(glb.cameras, (std::vector<std::string>{"camera_000000", "camera_000001", "camera_000002", "camera_000003"}));
+  // The frustums are drawn with the known intrinsics (intri_known.txt) at the model size:
+  // edge 0's far ring is centred on image corner (-0.5, -0.5).
+  const cli::RunFolder run(dir + "/out");
+  ASSERT_TRUE(run.frames()[1].known.has_value());
+  EXPECT_EQ(run.frames()[1].known->fx, 50.0f);
+  const auto corners = cli::frustum_corners(run.frames()[1].w2c, *run.frames()[1].known, 70, 56,
+                                            glb.extras["camera_size"].get<double>());
+  const auto& v = glb.camera_positions[1];
+  for (size_t a = 0; a < 3; ++a)
+    EXPECT_NEAR((double(v[9 + a]) + v[12 + a] + v[15 + a]) / 3, corners[1][a], 2e-6 * (1 + std::fabs(corners[1][a])));
 
   // A frame without a mask stops the run with one line naming it.
   fs::remove(dir + "/masks/frames__img_002.png");
