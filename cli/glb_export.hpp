@@ -8,8 +8,9 @@
 //    select_points, so masks, confidence filters and known intrinsics apply; all frames
 //    are merged as the run merges them (NumPy's choice with seed 1 past --max-points,
 //    default 2,000,000), one frame as the run's per-frame PLY (seed = the frame index, past
-//    --max-points, default 200,000). Without filters these are the points of the run's
-//    points/dpt_unproj_full.ply or points/dpt_unproj/frame_N.ply, in the same order.
+//    --max-points, default 200,000). The export's filters apply, not the run's: with the
+//    run's options these are the points of its points/dpt_unproj_full.ply or
+//    points/dpt_unproj/frame_N.ply, in the same order.
 //  - otherwise (point_head, whose per-pixel points and confidences the run does not
 //    keep; or a run without per-frame files): the run's PLY, points/<branch>_full.ply or
 //    points/<branch>/frame_N.ply, as it is, or NumPy's choice of --max-points of its
