@@ -2,7 +2,7 @@
 // sky_masks/ naming, a confidence percentile and --colmap, on the tiny golden model:
 // the given intrinsics reach the unprojection and the COLMAP cameras, masked pixels
 // leave every point output, COLMAP reads the model, and `longstream export` of the run
-// folder rebuilds the same model byte for byte.
+// folder rebuilds the same model byte for byte (and, in the same call, a .glb of the run's cloud).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,10 +13,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "cli/outputs/camera_frustum.hpp"
 #include "cli/outputs/npy_file.hpp"
 #include "cli/outputs/ply_file.hpp"
+#include "cli/outputs/run_folder.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/device_fixture.hpp"
+#include "tests/support/glb_reader.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::testing {
@@ -111,10 +114,29 @@ TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
 
   // export of the run folder: the same model, byte for byte (intri_known.txt, depth 0
   // where masked, the percentile over the same candidates).
-  r = run_longstream("export " + dir + "/out --colmap " + dir + "/col2 --confidence-percentile 10 --quiet", dir);
+  // With --glb in the same call: the points of the run's merged dpt_unproj cloud, a
+  // frustum per frame (docs/outputs.md, "GLB export").
+  r = run_longstream("export " + dir + "/out --colmap " + dir + "/col2 --confidence-percentile 10 --quiet --glb " + dir +
+                         "/run.glb --cameras",
+                     dir);
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"cameras.bin", "images.bin", "points3D.bin"})
     EXPECT_EQ(bytes_of(dir + "/col2/sparse/0/" + f), bytes_of(dir + "/col/sparse/0/" + f)) << f;
+  const auto glb = read_glb(dir + "/run.glb");
+  const auto merged = cli::read_ply(dir + "/out/points/dpt_unproj_full.ply");
+  EXPECT_EQ(glb.xyz, merged.xyz);
+  EXPECT_EQ(glb.rgb, merged.rgb);
+  EXPECT_EQ(glb.cameras, (std::vector<std::string>{"camera_000000", "camera_000001", "camera_000002", "camera_000003"}));
+  // The frustums are drawn with the known intrinsics (intri_known.txt) at the model size:
+  // edge 0's far ring is centred on image corner (-0.5, -0.5).
+  const cli::RunFolder run(dir + "/out");
+  ASSERT_TRUE(run.frames()[1].known.has_value());
+  EXPECT_EQ(run.frames()[1].known->fx, 50.0f);
+  const auto corners = cli::frustum_corners(run.frames()[1].w2c, *run.frames()[1].known, 70, 56,
+                                            glb.extras["camera_size"].get<double>());
+  const auto& v = glb.camera_positions[1];
+  for (size_t a = 0; a < 3; ++a)
+    EXPECT_NEAR((double(v[9 + a]) + v[12 + a] + v[15 + a]) / 3, corners[1][a], 2e-6 * (1 + std::fabs(corners[1][a])));
 
   // A frame without a mask stops the run with one line naming it.
   fs::remove(dir + "/masks/frames__img_002.png");
