@@ -17,12 +17,19 @@ target_include_directories(longstream_python PRIVATE "${PROJECT_SOURCE_DIR}" "${
 target_link_libraries(longstream_python PRIVATE longstream_vk longstream_host ${OpenCV_LIBS} Threads::Threads
                       longstream_warnings)
 
-# Installed into the interpreter's site-packages, finding the installed liblongstream_vk.so
-# through its RPATH.
-include(GNUInstallDirs)
+# `cmake --install`: into the interpreter's site-packages (or LONGSTREAM_PYTHON_INSTALL_DIR;
+# a relative one is under the install prefix), with an RPATH that finds the installed
+# liblongstream_vk.so: relative to the module when both lie under the prefix (any --prefix
+# works), else the configured prefix's library folder.
 set(LONGSTREAM_PYTHON_INSTALL_DIR "${Python3_SITEARCH}" CACHE PATH
     "Where `cmake --install` puts the longstream Python module (default: the interpreter's site-packages)")
-set_target_properties(longstream_python PROPERTIES INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+if(IS_ABSOLUTE "${LONGSTREAM_PYTHON_INSTALL_DIR}")
+  set(longstream_python_rpath "${CMAKE_INSTALL_FULL_LIBDIR}")
+else()
+  file(RELATIVE_PATH longstream_python_to_lib "/p/${LONGSTREAM_PYTHON_INSTALL_DIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
+  set(longstream_python_rpath "$ORIGIN/${longstream_python_to_lib}")
+endif()
+set_target_properties(longstream_python PROPERTIES INSTALL_RPATH "${longstream_python_rpath}")
 install(TARGETS longstream_python LIBRARY DESTINATION "${LONGSTREAM_PYTHON_INSTALL_DIR}" COMPONENT python)
 
 if(LONGSTREAM_BUILD_TESTS AND LONGSTREAM_BUILD_CLI)
