@@ -17,12 +17,20 @@ target_include_directories(longstream_python PRIVATE "${PROJECT_SOURCE_DIR}" "${
 target_link_libraries(longstream_python PRIVATE longstream_vk longstream_host ${OpenCV_LIBS} Threads::Threads
                       longstream_warnings)
 
-# `cmake --install`: into the interpreter's site-packages (or LONGSTREAM_PYTHON_INSTALL_DIR;
-# a relative one is under the install prefix), with an RPATH that finds the installed
-# liblongstream_vk.so: relative to the module when both lie under the prefix (any --prefix
-# works), else the configured prefix's library folder.
-set(LONGSTREAM_PYTHON_INSTALL_DIR "${Python3_SITEARCH}" CACHE PATH
-    "Where `cmake --install` puts the longstream Python module (default: the interpreter's site-packages)")
+# `cmake --install`: into the interpreter's site-packages, or LONGSTREAM_PYTHON_INSTALL_DIR.
+# Where site-packages lies under the install prefix (Debian: /usr/local/lib/python3.11/
+# dist-packages, prefix /usr/local) the default is that path relative to the prefix, so that
+# `--prefix P` puts the module into P/lib/python3.11/dist-packages beside P/lib's library,
+# which its RPATH ($ORIGIN-relative) finds; an absolute folder gets the configured prefix's
+# library folder as RPATH.
+cmake_path(IS_PREFIX CMAKE_INSTALL_PREFIX "${Python3_SITEARCH}" NORMALIZE longstream_site_under_prefix)
+if(longstream_site_under_prefix)
+  cmake_path(RELATIVE_PATH Python3_SITEARCH BASE_DIRECTORY "${CMAKE_INSTALL_PREFIX}" OUTPUT_VARIABLE longstream_site)
+else()
+  set(longstream_site "${Python3_SITEARCH}")
+endif()
+set(LONGSTREAM_PYTHON_INSTALL_DIR "${longstream_site}" CACHE PATH
+    "Where `cmake --install` puts the longstream Python module (relative: under the prefix)")
 if(IS_ABSOLUTE "${LONGSTREAM_PYTHON_INSTALL_DIR}")
   set(longstream_python_rpath "${CMAKE_INSTALL_FULL_LIBDIR}")
 else()
@@ -38,7 +46,7 @@ if(LONGSTREAM_BUILD_TESTS AND LONGSTREAM_BUILD_CLI)
   add_test(NAME Python.Pytest
            COMMAND "${Python3_EXECUTABLE}" -m pytest -q -s -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/tests")
   set_tests_properties(Python.Pytest PROPERTIES
-    ENVIRONMENT "LONGSTREAM_VALIDATION=1;PYTHONPATH=${LONGSTREAM_PYTHON_MODULE_DIR};PYTHONDONTWRITEBYTECODE=1;LONGSTREAM_GOLDEN_DIR=${LONGSTREAM_GOLDEN_DIR};LONGSTREAM_CLI=$<TARGET_FILE:longstream>;LONGSTREAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    ENVIRONMENT "LONGSTREAM_VALIDATION=1;PYTHONPATH=${LONGSTREAM_PYTHON_MODULE_DIR};PYTHONDONTWRITEBYTECODE=1;LONGSTREAM_GOLDEN_DIR=${LONGSTREAM_GOLDEN_DIR};LONGSTREAM_CLI=$<TARGET_FILE:longstream>;LONGSTREAM_SOURCE_DIR=${PROJECT_SOURCE_DIR};LONGSTREAM_BUILD_DIR=${PROJECT_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND};LONGSTREAM_PYTHON_INSTALL_DIR=${LONGSTREAM_PYTHON_INSTALL_DIR}"
     FAIL_REGULAR_EXPRESSION "\\[vulkan validation\\]"
     TIMEOUT 300)
 endif()
