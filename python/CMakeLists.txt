@@ -17,20 +17,18 @@ target_include_directories(longstream_python PRIVATE "${PROJECT_SOURCE_DIR}" "${
 target_link_libraries(longstream_python PRIVATE longstream_vk longstream_host ${OpenCV_LIBS} Threads::Threads
                       longstream_warnings)
 
-# `cmake --install`: into the interpreter's site-packages, or LONGSTREAM_PYTHON_INSTALL_DIR.
-# Where site-packages lies under the install prefix (Debian: /usr/local/lib/python3.11/
-# dist-packages, prefix /usr/local) the default is that path relative to the prefix, so that
-# `--prefix P` puts the module into P/lib/python3.11/dist-packages beside P/lib's library,
-# which its RPATH ($ORIGIN-relative) finds; an absolute folder gets the configured prefix's
-# library folder as RPATH.
-cmake_path(IS_PREFIX CMAKE_INSTALL_PREFIX "${Python3_SITEARCH}" NORMALIZE longstream_site_under_prefix)
-if(longstream_site_under_prefix)
-  cmake_path(RELATIVE_PATH Python3_SITEARCH BASE_DIRECTORY "${CMAKE_INSTALL_PREFIX}" OUTPUT_VARIABLE longstream_site)
-else()
-  set(longstream_site "${Python3_SITEARCH}")
+# `cmake --install`: into the interpreter's site-packages folder under the install prefix
+# (site_packages_dir.py; Debian, prefix /usr/local: lib/python3.11/dist-packages), or
+# LONGSTREAM_PYTHON_INSTALL_DIR (relative: under the prefix). A relative folder gets an
+# $ORIGIN-relative RPATH to the prefix's library folder, so any --prefix works; an absolute
+# one the configured prefix's library folder.
+execute_process(COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/site_packages_dir.py" "${CMAKE_INSTALL_PREFIX}"
+                OUTPUT_VARIABLE longstream_site OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE longstream_site_failed)
+if(longstream_site_failed)
+  message(FATAL_ERROR "LONGSTREAM_PYTHON: ${Python3_EXECUTABLE} python/site_packages_dir.py failed")
 endif()
 set(LONGSTREAM_PYTHON_INSTALL_DIR "${longstream_site}" CACHE PATH
-    "Where `cmake --install` puts the longstream Python module (relative: under the prefix)")
+    "Where `cmake --install` puts the longstream Python module (relative: under the install prefix)")
 if(IS_ABSOLUTE "${LONGSTREAM_PYTHON_INSTALL_DIR}")
   set(longstream_python_rpath "${CMAKE_INSTALL_FULL_LIBDIR}")
 else()
