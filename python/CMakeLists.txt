@@ -3,7 +3,8 @@
 # C++ library itself links none). docs/api.md, "Python".
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
-pybind11_add_module(longstream_python MODULE
+# NO_EXTRAS: no LTO (it would only lengthen the build; the engine is a separate library).
+pybind11_add_module(longstream_python MODULE NO_EXTRAS
   src/module.cpp src/errors.cpp src/arguments.cpp src/device.cpp src/model.cpp src/session.cpp src/results.cpp src/frames.cpp
   # The CLI's folder/video reading and decoding, so frames() gives what `run --input` feeds.
   "${PROJECT_SOURCE_DIR}/cli/frame_source.cpp" "${PROJECT_SOURCE_DIR}/cli/image_decode.cpp")

@@ -9,11 +9,11 @@ def poses(results):
     return [(r.index, r.world_to_camera.tobytes(), r.intrinsics.tobytes()) for r in results]
 
 
-def run(tiny, images, **options):
+def run(tiny, images, tensors=False, **options):
     session = longstream.Session(tiny, long_side=70, keyframe_stride=2, refresh=3, **options)
     results = []
     for image in images:
-        results += session.push(image)
+        results += session.push_tensor(image) if tensors else session.push(image)
     return results + session.finish()
 
 
@@ -71,7 +71,7 @@ def test_push_tensor_equals_push(tiny, frames_dir):
     # The official loader's float conversion, in float32 and in this order.
     x = np.float32
     tensors = [((image.transpose(2, 0, 1).astype(x) / x(255) - x(0.5)) / x(0.5) + x(1)) / x(2) for image in images]
-    by_tensor = run(tiny, tensors)
+    by_tensor = run(tiny, tensors, tensors=True)
     assert poses(by_tensor) == poses(by_rgb)
     for a, b in zip(by_tensor, by_rgb):
         np.testing.assert_array_equal(a.depth, b.depth)

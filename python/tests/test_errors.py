@@ -66,7 +66,7 @@ def test_bad_session_options(tiny, options, words):
 
 
 def test_session_needs_a_model(device):
-    with pytest.raises(longstream.InvalidArgument, match="model must be a longstream.Model, got Device"):
+    with pytest.raises(longstream.InvalidArgument, match="model must be a longstream.Model, got longstream.Device"):
         longstream.Session(device)
 
 

@@ -9,8 +9,8 @@ import longstream
 
 
 def test_another_thread_runs_while_a_push_works(tiny, frames_dir):
-    image = next(iter(longstream.frames(frames_dir)))  # 518x406: a push takes a while
-    session = longstream.Session(tiny, dense_outputs=False)
+    image = next(iter(longstream.frames(frames_dir, 140)))  # 140x112: a push takes ~0.1 s
+    session = longstream.Session(tiny, dense_outputs=False, long_side=140)
     session.push(image)  # the session starts (pipelines, caches) outside the measurement
     ticks = []
     stop = threading.Event()
