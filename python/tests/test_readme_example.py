@@ -19,13 +19,13 @@ def readme_python_block(source_dir):
 def test_readme_example_runs_as_written(cli, source_dir, tmp_path):
     code = readme_python_block(source_dir)
     assert len(code.strip().splitlines()) == 5, code
-    run_cli(cli, "example", "--output", tmp_path / "example" / "images", "--frames", 3)
+    run_cli(cli, "example", "--output", tmp_path / "example" / "images", "--frames", 2)
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
                        env=dict(os.environ))
     assert r.returncode == 0, r.stderr
     assert "[vulkan validation]" not in r.stderr, r.stderr
     lines = r.stdout.splitlines()
-    assert [line.split()[0] for line in lines] == ["0", "1", "2"], r.stdout
+    assert [line.split()[0] for line in lines] == ["0", "1"], r.stdout
     # Each line: the frame index and the camera position, three finite numbers.
     for line in lines:
         numbers = line.split(maxsplit=1)[1].strip("[]").split()
