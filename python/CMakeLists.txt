@@ -3,11 +3,15 @@
 # C++ library itself links none). docs/api.md, "Python".
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
+set(binding_sources src/module.cpp src/errors.cpp src/arguments.cpp src/device.cpp src/model.cpp src/session.cpp
+    src/results.cpp src/frames.cpp)
 # NO_EXTRAS: no LTO (it would only lengthen the build; the engine is a separate library).
-pybind11_add_module(longstream_python MODULE NO_EXTRAS
-  src/module.cpp src/errors.cpp src/arguments.cpp src/device.cpp src/model.cpp src/session.cpp src/results.cpp src/frames.cpp
+pybind11_add_module(longstream_python MODULE NO_EXTRAS ${binding_sources}
   # The CLI's folder/video reading and decoding, so frames() gives what `run --input` feeds.
   "${PROJECT_SOURCE_DIR}/cli/frame_source.cpp" "${PROJECT_SOURCE_DIR}/cli/image_decode.cpp")
+# The bindings only convert arguments: -Os compiles them a quarter faster than -O3 (as
+# pybind11's OPT_SIZE); the frame decoding keeps the build type's flags.
+set_source_files_properties(${binding_sources} PROPERTIES COMPILE_OPTIONS -Os)
 # `import longstream` finds longstream.cpython-*.so in build/python/module/ (PYTHONPATH).
 set(LONGSTREAM_PYTHON_MODULE_DIR "${CMAKE_CURRENT_BINARY_DIR}/module" CACHE INTERNAL "")
 set_target_properties(longstream_python PROPERTIES
