@@ -45,9 +45,11 @@ install(TARGETS longstream_python LIBRARY DESTINATION "${LONGSTREAM_PYTHON_INSTA
 
 if(LONGSTREAM_BUILD_TESTS AND LONGSTREAM_BUILD_CLI)
   # The pytest suite, against the golden weights and the CLI built beside it; -s so that
-  # a validation-layer message reaches ctest's FAIL_REGULAR_EXPRESSION.
+  # a validation-layer message reaches ctest's FAIL_REGULAR_EXPRESSION; temporary files in
+  # the build tree (emptied by each run), nothing written into the sources.
   add_test(NAME Python.Pytest
-           COMMAND "${Python3_EXECUTABLE}" -m pytest -q -s -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/tests")
+           COMMAND "${Python3_EXECUTABLE}" -m pytest -q -s -p no:cacheprovider
+                   "--basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-tmp" "${CMAKE_CURRENT_SOURCE_DIR}/tests")
   set_tests_properties(Python.Pytest PROPERTIES
     ENVIRONMENT "LONGSTREAM_VALIDATION=1;PYTHONPATH=${LONGSTREAM_PYTHON_MODULE_DIR};PYTHONDONTWRITEBYTECODE=1;LONGSTREAM_GOLDEN_DIR=${LONGSTREAM_GOLDEN_DIR};LONGSTREAM_CLI=$<TARGET_FILE:longstream>;LONGSTREAM_SOURCE_DIR=${PROJECT_SOURCE_DIR};LONGSTREAM_BUILD_DIR=${PROJECT_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND};LONGSTREAM_PYTHON_INSTALL_DIR=${LONGSTREAM_PYTHON_INSTALL_DIR}"
     FAIL_REGULAR_EXPRESSION "\\[vulkan validation\\]"
