@@ -101,7 +101,7 @@ void bind_results(py::module_& m) {
       .def_readonly("camera_to_world", &PyFrameResult::camera_to_world, "4x4 float64.")
       .def_readonly("world_to_camera", &PyFrameResult::world_to_camera, "4x4 float64 (the CLI's abs_pose.txt).")
       .def_readonly("intrinsics", &PyFrameResult::intrinsics,
-                    "3x3 float64 K at the model resolution, pixel centres at +0.5.")
+                    "3x3 float64 K in model pixels, (cx, cy) = (W/2, H/2).")
       .def_readonly("depth", &PyFrameResult::depth, "HxW float32 metric depth; None without dense outputs.")
       .def_readonly("depth_confidence", &PyFrameResult::depth_confidence, "HxW float32; None without dense outputs.")
       .def_readonly("points", &PyFrameResult::points,
