@@ -70,5 +70,5 @@ def no_validation_messages(capfd):
     yield
     out, err = capfd.readouterr()
     print(out, end="")
-    print(err, end="", file=sys.stderr)
+    print(err, end="", file=sys.stderr)  # for ctest's FAIL_REGULAR_EXPRESSION too
     assert "[vulkan validation]" not in err, err
