@@ -12,10 +12,24 @@ if(LONGSTREAM_WITH_OPENCV)
   target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}" ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS} Threads::Threads
                         PRIVATE longstream_warnings)
+  # The viewer (longstream view, run --view): HTTP through Debian's cpp-httplib, its page
+  # (cli/viewer/page/) embedded in the binary; three.js is read from libjs-three at run time.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  file(GLOB viewer_page_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/viewer/page/*")
+  set(viewer_page_cpp "${CMAKE_CURRENT_BINARY_DIR}/viewer_page_assets.cpp")
+  add_custom_command(OUTPUT "${viewer_page_cpp}"
+                     COMMAND "${CMAKE_COMMAND}" "-DOUTPUT=${viewer_page_cpp}" "-DNAMESPACE=longstream::cli::viewer"
+                             "-DDIR=${CMAKE_CURRENT_SOURCE_DIR}/viewer/page" -P "${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake"
+                     DEPENDS ${viewer_page_files} "${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake"
+                     COMMENT "Embedding the viewer page" VERBATIM)
+  target_sources(longstream_cli_objects PRIVATE "${viewer_page_cpp}")
+  target_link_libraries(longstream_cli_objects PUBLIC PkgConfig::CPP_HTTPLIB)
 else()
   # The commands that need no images, and run/eval/example as one clear error each.
   add_library(longstream_cli_objects OBJECT command_registry.cpp commands/convert.cpp commands/devices.cpp
               commands/verify.cpp without_opencv/image_commands.cpp)
+  # (no viewer either: `view` answers with the same one-line error)
   target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}")
   target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options Threads::Threads
                         PRIVATE longstream_warnings)

@@ -28,6 +28,9 @@
 #include "cli/session_options.hpp"
 #include "cli/stop_signal.hpp"
 #include "cli/user_frame_inputs.hpp"
+#include "cli/viewer/live_scene.hpp"
+#include "cli/viewer/view_options.hpp"
+#include "cli/viewer/viewer_server.hpp"
 #include "engine/stream/frame_session.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "runtime/context.hpp"
@@ -109,13 +112,20 @@ int run_run(int argc, char** argv) {
       .flag("--no-videos", "do not write the MP4 previews (images/rgb.mp4, depth/dpt_plasma.mp4)")
       .flag("--save-inputs", "also write each preprocessed frame as inputs/frame_%06d.png")
       .flag("--overwrite", "replace the outputs in a non-empty output folder (and an existing --results file)")
-      .flag("--quiet", "no progress line");
+      .flag("--quiet", "no progress line")
+      .option("--view", "[PORT]", "serve the live viewer page while the run goes (default port " +
+              std::to_string(viewer::kDefaultPort) + ", 0 = any free port;\n      the URL is printed)")
+      .option("--view-host", "H", "address the --view page listens on (not loopback: a warning)", false, "127.0.0.1");
   add_point_filter_options(parser);
   add_known_camera_options(parser);
   add_colmap_options(parser, true);
   add_device_options(parser);
   parser.option("--dataset", "META_ROOT", "instead of --input: every sequence of a dataset (`longstream run --dataset X --help`)");
-  ParsedArgs args = parser.parse(argc, argv);
+  // --view's port is optional (viewer::with_view_port).
+  std::vector<std::string> arg_text = viewer::with_view_port(argc, argv);
+  std::vector<char*> arg_ptrs;
+  for (auto& a : arg_text) arg_ptrs.push_back(a.data());
+  ParsedArgs args = parser.parse(int(arg_ptrs.size()), arg_ptrs.data());
   DeviceChoice choice = device_choice(args);
   const bool quiet = args.has("--quiet");
   if (args.has("--model") == args.has("--random-weights"))
@@ -159,6 +169,22 @@ int run_run(int argc, char** argv) {
     source = open_live_source(input, lo);
   } else {
     source = prefetching(open_frame_source(input, so));
+  }
+
+  // The live viewer listens before the model loads: a port in use fails first, and a page
+  // opened now shows the frames from the first one on.
+  std::shared_ptr<viewer::LiveScene> view_scene;
+  std::unique_ptr<viewer::ViewerServer> view_server;
+  if (args.has("--view")) {
+    viewer::ServerOptions vo;
+    try {
+      vo = viewer::server_options("longstream run", args.get("--view-host", "127.0.0.1"), args.get("--view"));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what(), parser.usage());
+    }
+    view_scene = std::make_shared<viewer::LiveScene>(fs::path(out_dir).filename().string(), filter);
+    view_server = std::make_unique<viewer::ViewerServer>(view_scene, viewer::load_three_js(), vo);
+    std::cerr << "longstream run: live viewer at " << view_server->url() << std::endl;
   }
 
   vk::Context ctx(device_options(choice));
@@ -227,7 +253,13 @@ int run_run(int argc, char** argv) {
         line.scale = f.scale;
         results.write(result_line(line));
       }
-      writer.add_frame(to_result(f, std::move(meta), geo));
+      const pose::FrameResult result = to_result(f, std::move(meta), geo);
+      if (view_scene) {
+        const double s = progress.elapsed_s();
+        const auto captured = source->capture_stats();
+        view_scene->add_frame(result, {s > 0 ? double(done + 1) / s : 0.0, ms, captured ? captured->dropped : 0});
+      }
+      writer.add_frame(result);
       pending.erase(it);
       gpu_ms += f.gpu_ms;
       if (auto stats = source->capture_stats()) progress.set_dropped(stats->dropped);
@@ -322,6 +354,10 @@ int run_run(int argc, char** argv) {
   if (results.lines() || !results.ok())
     summary["results"] = {{"lines", results.lines()}, {"error", results.error()}};
   writer.finish(summary);
+  if (view_scene) {
+    view_scene->finish(summary);
+    view_server->stop();  // the pages got the end event
+  }
   if (!quiet) {
     std::cerr << "wrote " << done << " frames to " << out_dir;
     if (stats) std::cerr << " (" << stats->dropped << " dropped)";

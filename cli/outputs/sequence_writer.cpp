@@ -70,6 +70,8 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
   if (options.save_frame_points) {
     make_dirs(root / "points" / "point_head");
     make_dirs(root / "points" / "dpt_unproj");
+    make_dirs(root / "points" / "point_head_conf");
+    make_dirs(root / "points" / "dpt_unproj_conf");
   }
   // The previews do not need the PNG series (live runs write the videos only); each is
   // created, with its folder, on its first frame.
@@ -99,30 +101,37 @@ std::string SequenceWriter::frame_path(const std::string& sub, int64_t index, co
 }
 
 void SequenceWriter::write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
-                                        std::span<const uint8_t> rgb, std::span<const uint8_t> keep) {
-  std::vector<float> pts;
+                                        std::span<const uint8_t> rgb, std::span<const float> conf,
+                                        std::span<const uint8_t> keep) {
+  std::vector<float> pts, confs;
   std::vector<uint8_t> cols;
   const size_t n = xyz.size() / 3;
   for (size_t i = 0; i < n; ++i) {
     if (!keep.empty() && keep[i] == 0) continue;
     pts.insert(pts.end(), &xyz[3 * i], &xyz[3 * i] + 3);
     if (!rgb.empty()) cols.insert(cols.end(), &rgb[3 * i], &rgb[3 * i] + 3);
+    if (!conf.empty()) confs.push_back(conf[i]);
   }
   const size_t m = pts.size() / 3;
   if (m > options_.max_frame_points) {
     // The official reduction: default_rng(frame index).choice(m, budget, replace=False).
     const auto idx = random::NumpyGenerator(uint64_t(index)).choice_without_replacement(int64_t(m),
                                                                                        int64_t(options_.max_frame_points));
-    std::vector<float> p2;
+    std::vector<float> p2, f2;
     std::vector<uint8_t> c2;
     for (int64_t i : idx) {
       p2.insert(p2.end(), &pts[3 * i], &pts[3 * i] + 3);
       if (!cols.empty()) c2.insert(c2.end(), &cols[3 * i], &cols[3 * i] + 3);
+      if (!confs.empty()) f2.push_back(confs[size_t(i)]);
     }
     pts.swap(p2);
     cols.swap(c2);
+    confs.swap(f2);
   }
   write_ply(frame_path(sub, index, "ply"), pts, cols);
+  // The PLY layout stays the official one; each point's confidence goes beside it, in the
+  // PLY's order (the viewer's confidence threshold reads it).
+  if (!conf.empty()) write_npy_f32(frame_path(sub + "_conf", index, "npy"), {int64_t(confs.size())}, confs);
 }
 
 void SequenceWriter::add_frame(const pose::FrameResult& f) {
@@ -174,13 +183,13 @@ void SequenceWriter::add_frame(const pose::FrameResult& f) {
   if (want_points && !f.points_cam.empty()) {
     const auto world = pose::camera_points_to_world(f.points_cam, f.w2c);
     const auto keep = select_points(options_.point_filter, f.points_conf, f.sky_mask, n);
-    if (options_.save_frame_points) write_frame_points("points/point_head", f.index, world, f.rgb, keep);
+    if (options_.save_frame_points) write_frame_points("points/point_head", f.index, world, f.rgb, f.points_conf, keep);
     if (options_.save_merged_points) point_head_->add(world, f.rgb, f.points_conf, keep);
   }
   if ((want_points || colmap_) && !f.depth.empty()) {
     const auto world = pose::unproject_depth_to_world(f.depth, f.height, f.width, f.camera_intrinsics(), f.w2c);
     const auto keep = select_points(options_.point_filter, f.depth_conf, f.sky_mask, n);
-    if (options_.save_frame_points) write_frame_points("points/dpt_unproj", f.index, world, f.rgb, keep);
+    if (options_.save_frame_points) write_frame_points("points/dpt_unproj", f.index, world, f.rgb, f.depth_conf, keep);
     if (options_.save_merged_points) dpt_unproj_->add(world, f.rgb, f.depth_conf, keep);
     if (colmap_) {
       if (f.rgb.empty()) throw std::invalid_argument("frame " + std::to_string(f.index) + ": COLMAP export needs rgb");

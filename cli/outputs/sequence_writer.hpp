@@ -15,6 +15,8 @@
 //   depth/dpt_plasma/frame_%06d.png   preview
 //   images/rgb/frame_%06d.png         the exported model input
 //   points/point_head/frame_%06d.ply, points/dpt_unproj/frame_%06d.ply   (optional)
+//   points/point_head_conf/frame_%06d.npy, points/dpt_unproj_conf/...  float32 N: the
+//                                     confidence of each point of the PLY, in its order
 //   points/point_head_full.{ply,npy}, points/dpt_unproj_full.{ply,npy}
 //   summary.json
 //   images/rgb.mp4, depth/dpt_plasma.mp4   H.264 previews, 30 fps
@@ -86,7 +88,7 @@ class SequenceWriter {
  private:
   std::string frame_path(const std::string& sub, int64_t index, const char* ext) const;
   void write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
-                          std::span<const uint8_t> rgb, std::span<const uint8_t> keep);
+                          std::span<const uint8_t> rgb, std::span<const float> conf, std::span<const uint8_t> keep);
   FocalErrorStats focal_errors_;
   std::unique_ptr<ColmapExport> colmap_;
 

@@ -1,4 +1,4 @@
-// run, eval, export and example in a build without OpenCV (-DLONGSTREAM_WITH_OPENCV=OFF): each is
+// run, eval, export, example and view in a build without OpenCV (-DLONGSTREAM_WITH_OPENCV=OFF): each is
 // listed and answers with one clear error, so a user of such a build (the device bundle,
 // benchmarks/device/bundle.sh) learns why the command is missing instead of "unknown".
 #include <iostream>
@@ -23,6 +23,8 @@ const CommandRegistration kEval("eval", "(not in this build: needs OpenCV for th
                                 unavailable("eval", "the trajectory plot"));
 const CommandRegistration kExport("export", "(not in this build: needs OpenCV for images)",
                                   unavailable("export", "reading and writing the images"));
+const CommandRegistration kView("view", "(not in this build: needs OpenCV for the viewer's previews)",
+                                unavailable("view", "the viewer (its image previews)"));
 const CommandRegistration kExample("example", "(not in this build: needs OpenCV to write images)",
                                    unavailable("example", "writing the example images"));
 
