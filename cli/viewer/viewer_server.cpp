@@ -181,17 +181,23 @@ void ViewerServer::routes() {
   });
   auto clients = event_clients_;
   auto stopping = stopping_;
-  s.Get("/api/events", [scene, clients, stopping](const httplib::Request&, httplib::Response& res) {
+  s.Get("/api/events", [scene, clients, stopping](const httplib::Request& req, httplib::Response& res) {
     if (!scene->live()) return refuse(res, 404, "a finished run sends no events");
+    // ?max=N: end the stream after N frame events (scripted captures: a headless browser
+    // waits for open connections to finish).
+    size_t max_events = 0;
+    if (req.has_param("max") && (!parse_number(req.get_param_value("max"), max_events) || max_events < 1))
+      return refuse(res, 400, "max must be a number of events >= 1");
     if (clients->fetch_add(1) >= kMaxEventClients) {
       clients->fetch_sub(1);
       return refuse(res, 503, "too many viewers at once");
     }
     auto seen = std::make_shared<uint64_t>(~uint64_t(0));
+    auto sent = std::make_shared<size_t>(0);
     res.set_header("X-Accel-Buffering", "no");
     res.set_chunked_content_provider(
         "text/event-stream",
-        [scene, seen, stopping](size_t, httplib::DataSink& sink) {
+        [scene, seen, sent, max_events, stopping](size_t, httplib::DataSink& sink) {
           // One call per change (or a keep-alive comment each second, which also notices
           // a client that went away); the newest state only, so a slow client skips frames.
           // A change is always sent, even while stopping, so the end event gets out.
@@ -204,9 +210,10 @@ void ViewerServer::routes() {
           if (v != *seen) {
             *seen = v;
             message = "event: frame\ndata: " + scene->latest_event().dump() + "\n\n";
+            ++*sent;
           }
           if (!sink.write(message.data(), message.size())) return false;
-          if (scene->ended()) {
+          if (scene->ended() || (max_events && *sent >= max_events)) {
             const std::string end = "event: end\ndata: {}\n\n";
             sink.write(end.data(), end.size());
             sink.done();

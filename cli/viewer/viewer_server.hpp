@@ -6,12 +6,14 @@
 //   GET /api/points?branch=point_head|dpt_unproj&frame=all|N&budget=N&min_conf=C
 //                                           binary (encode_points in scene.hpp)
 //   GET /api/frame/N/rgb.png, /api/frame/N/depth.png
-//   GET /api/events                         server-sent events (live scenes only)
+//   GET /api/events[?max=N]                 server-sent events (live scenes only; N: end
+//                                           the stream after N frame events)
 // Any other path is 404; a path with "..", "//", a backslash or characters outside
 // [A-Za-z0-9/._-] (after percent-decoding) is 400; other methods 405; on a loopback address a
 // Host header naming another host is 403 (DNS rebinding). Each events client has its own
 // thread that sends the newest state when it changes, so a slow client misses events and
 // never holds up the run; at most kMaxEventClients at once (503 beyond).
+#include <atomic>
 #include <memory>
 #include <string>
 #include <thread>

@@ -303,11 +303,14 @@
   resize();
   refresh(true).then(() => {
     if (!state.scene || state.scene.mode !== 'live') return;
-    const source = new EventSource('/api/events');
+    // ?events=N follows N frames and stops (a headless capture waits for open streams).
+    const maxEvents = Math.max(0, Math.floor(+new URLSearchParams(location.search).get('events') || 0));
+    const source = new EventSource('/api/events' + (maxEvents ? '?max=' + maxEvents : ''));
     source.addEventListener('frame', (e) => {
       const ev = JSON.parse(e.data);
       state.events += 1;
       body.dataset.events = String(state.events);
+      if (!('firstFrame' in body.dataset)) body.dataset.firstFrame = String(ev.frame);
       body.dataset.latestFrame = String(ev.frame);
       body.dataset.liveFrames = String(ev.frames);
       setStatus('frame ' + ev.frame + ' · ' + ev.fps.toFixed(2) + ' FPS · latency ' + ev.latency_ms.toFixed(0) +
@@ -315,10 +318,15 @@
       refresh(true);
     });
     source.addEventListener('end', () => {
-      state.ended = true;
-      body.dataset.ended = '1';
       source.close();
-      setStatus('the run has ended; `longstream view OUT` shows its outputs', false);
+      body.dataset.ended = '1';
+      if (maxEvents && state.events >= maxEvents) {
+        setStatus('stopped following after ' + state.events + ' frames (?events=' + maxEvents + ')', false);
+      } else {
+        state.ended = true;
+        setStatus('the run has ended; `longstream view OUT` shows its outputs', false);
+      }
+      refresh(true);
     });
   });
 })();
