@@ -15,7 +15,7 @@ if(LONGSTREAM_WITH_OPENCV)
   # The viewer (longstream view, run --view): HTTP through Debian's cpp-httplib, its page
   # (cli/viewer/page/) embedded in the binary; three.js is read from libjs-three at run time.
   find_package(PkgConfig REQUIRED)
-  pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  pkg_check_modules(CPP_HTTPLIB REQUIRED cpp-httplib)
   file(GLOB viewer_page_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/viewer/page/*")
   set(viewer_page_cpp "${CMAKE_CURRENT_BINARY_DIR}/viewer_page_assets.cpp")
   add_custom_command(OUTPUT "${viewer_page_cpp}"
@@ -24,7 +24,9 @@ if(LONGSTREAM_WITH_OPENCV)
                      DEPENDS ${viewer_page_files} "${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake"
                      COMMENT "Embedding the viewer page" VERBATIM)
   target_sources(longstream_cli_objects PRIVATE "${viewer_page_cpp}")
-  target_link_libraries(longstream_cli_objects PUBLIC PkgConfig::CPP_HTTPLIB)
+  # httplib's flags (its TLS/compression defines) only where httplib.h is included.
+  set_source_files_properties(viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "${CPP_HTTPLIB_CFLAGS}")
+  target_link_libraries(longstream_cli_objects PRIVATE ${CPP_HTTPLIB_LINK_LIBRARIES})
 else()
   # The commands that need no images, and run/eval/example as one clear error each.
   add_library(longstream_cli_objects OBJECT command_registry.cpp commands/convert.cpp commands/devices.cpp

@@ -103,6 +103,8 @@ ViewerServer::ViewerServer(std::shared_ptr<const Scene> scene, ThreeJs three, co
     throw std::runtime_error("cannot listen on " + host_ + ":" + std::to_string(options.port) +
                              " (in use, or not an address of this machine)");
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // httplib's stop() does nothing before the accept loop runs, so wait for it here.
+  for (int i = 0; i < 5000 && !server_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 ViewerServer::~ViewerServer() { stop(); }

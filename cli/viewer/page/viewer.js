@@ -200,7 +200,7 @@
 
   function drawCameras(pick) {
     const frames = state.scene.frames;
-    const s = 0.04 * sceneRadius() * +$('frustum-size').value;
+    const s = 0.1 * sceneRadius() * +$('frustum-size').value;
     const all = [], one = [];
     for (const f of frames) frustumLines(f, s, all);
     if (pick) frustumLines(pick, s * 1.05, one);
