@@ -29,6 +29,7 @@
 #include "cli/stop_signal.hpp"
 #include "cli/user_frame_inputs.hpp"
 #include "cli/viewer/live_scene.hpp"
+#include "cli/viewer/scene_json.hpp"
 #include "cli/viewer/view_options.hpp"
 #include "cli/viewer/viewer_server.hpp"
 #include "engine/stream/frame_session.hpp"
@@ -175,6 +176,7 @@ int run_run(int argc, char** argv) {
   // opened now shows the frames from the first one on.
   std::shared_ptr<viewer::LiveScene> view_scene;
   std::unique_ptr<viewer::ViewerServer> view_server;
+  if (args.has("--view-host") && !args.has("--view")) throw UsageError("--view-host needs --view", parser.usage());
   if (args.has("--view")) {
     viewer::ServerOptions vo;
     try {
@@ -182,7 +184,7 @@ int run_run(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what(), parser.usage());
     }
-    view_scene = std::make_shared<viewer::LiveScene>(fs::path(out_dir).filename().string(), filter);
+    view_scene = std::make_shared<viewer::LiveScene>(viewer::folder_name(out_dir), filter);
     view_server = std::make_unique<viewer::ViewerServer>(view_scene, viewer::load_three_js(), vo);
     std::cerr << "longstream run: live viewer at " << view_server->url() << std::endl;
   }

@@ -79,7 +79,7 @@ std::string RunFolderScene::frame_file(const char* sub, int64_t index, const cha
 nlohmann::json RunFolderScene::describe() const {
   nlohmann::json d;
   d["mode"] = "run";
-  d["name"] = fs::path(dir_).lexically_normal().filename().string();
+  d["name"] = folder_name(dir_);
   d["width"] = width_;
   d["height"] = height_;
   nlohmann::json frames = nlohmann::json::array();

@@ -1,5 +1,7 @@
 #include "cli/viewer/scene_json.hpp"
 
+#include <filesystem>
+
 namespace longstream::cli::viewer {
 
 nlohmann::json camera_json(int64_t index, const pose::CameraW2C& w2c, const pose::Intrinsics& K) {
@@ -34,6 +36,12 @@ nlohmann::json summary_figures(const nlohmann::json& s) {
     for (const char* key : {"point_head_full_points", "dpt_unproj_full_points"})
       if (s["outputs"].contains(key)) f[key] = s["outputs"][key];
   return f;
+}
+
+std::string folder_name(const std::string& dir) {
+  std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
 }
 
 }  // namespace longstream::cli::viewer

@@ -1,6 +1,7 @@
 #include "cli/viewer/viewer_server.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <charconv>
@@ -94,6 +95,12 @@ ViewerServer::ViewerServer(std::shared_ptr<const Scene> scene, ThreeJs three, co
   server_->set_write_timeout(5, 0);
   server_->set_keep_alive_timeout(1);
   server_->set_payload_max_length(64 * 1024);
+  // httplib's default sets SO_REUSEPORT, with which a second viewer would silently share the
+  // port; SO_REUSEADDR alone lets a restarted viewer rebind while refusing a port in use.
+  server_->set_socket_options([](int sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   routes();
   if (options.port == 0)
     port_ = server_->bind_to_any_port(host_);

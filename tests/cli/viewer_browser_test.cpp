@@ -56,7 +56,7 @@ std::string body_attribute(const std::string& dom, const std::string& name) {
   const std::regex body_tag(R"(<body[^>]*>)");
   if (!std::regex_search(dom, m, body_tag)) return "";
   const std::string tag = m.str();
-  const std::regex attr(name + R"(="([^"]*)")");
+  const std::regex attr(name + R"re(="([^"]*)")re");
   return std::regex_search(tag, m, attr) ? m[1].str() : "";
 }
 

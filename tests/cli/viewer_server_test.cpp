@@ -24,6 +24,7 @@ namespace longstream::testing {
 namespace {
 
 namespace fs = std::filesystem;
+namespace viewer = cli::viewer;
 using namespace std::chrono_literals;
 
 struct DecodedPoints {
@@ -87,13 +88,13 @@ TEST(ViewerServer, ServesTheRunFolderSceneAndItsPoints) {
   EXPECT_EQ(one.xyz, ply.xyz);
   EXPECT_EQ(one.rgb, ply.rgb);
   // All frames, then a budget, then the confidence threshold (depth confidence (p mod 10)/2
-  // >= 3 keeps p mod 10 in {6..9}: 4 + 4 + 4 + 4 + 3 = 19 of 48 pixels per frame).
+  // >= 3 keeps p mod 10 in {6..9}: 4 + 4 + 4 + 4 + 2 = 18 of the 48 pixels per frame).
   EXPECT_EQ(decode(http_get(port, "/api/points?branch=point_head&frame=all&budget=1000").body).count, 144u);
   const auto budget = decode(http_get(port, "/api/points?branch=point_head&budget=50").body);
   EXPECT_EQ(budget.count, 50u);
   EXPECT_EQ(budget.matched, 144u);
   const auto conf = decode(http_get(port, "/api/points?branch=dpt_unproj&min_conf=3&budget=1000").body);
-  EXPECT_EQ(conf.count, 3u * 19u);
+  EXPECT_EQ(conf.count, 3u * 18u);
   const auto conf_file = cli::read_npy(dir + "/points/dpt_unproj_conf/frame_000000.npy");
   ASSERT_EQ(conf_file.values.size(), 48u);
   EXPECT_EQ(conf_file.values[7], 3.5);

@@ -300,11 +300,14 @@
     $(id).addEventListener('input', () => { showPreviews(query().pick); render(); });
   $('fit').addEventListener('click', fit);
 
+  // ?branch=dpt_unproj starts on the depth unprojection (links, captures).
+  const params = new URLSearchParams(location.search);
+  if (params.get('branch') === 'dpt_unproj') $('branch').value = 'dpt_unproj';
   resize();
   refresh(true).then(() => {
     if (!state.scene || state.scene.mode !== 'live') return;
     // ?events=N follows N frames and stops (a headless capture waits for open streams).
-    const maxEvents = Math.max(0, Math.floor(+new URLSearchParams(location.search).get('events') || 0));
+    const maxEvents = Math.max(0, Math.floor(+params.get('events') || 0));
     const source = new EventSource('/api/events' + (maxEvents ? '?max=' + maxEvents : ''));
     source.addEventListener('frame', (e) => {
       const ev = JSON.parse(e.data);
