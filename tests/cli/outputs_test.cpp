@@ -370,6 +370,7 @@ TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
   f.intrinsics = {2, 2, 1.5f, 1};
   f.depth = {1, 2, 3, 4, 5, 6};
   for (int i = 0; i < 18; ++i) f.points_cam.push_back(float(i));
+  f.points_conf = {0.5f, 1.5f, 2.5f, 3.5f, 4.5f, 5.5f};
   f.rgb = std::vector<uint8_t>(18, 100);
   auto write = [&](const std::string& dir, size_t budget) {
     cli::OutputOptions o;
@@ -387,6 +388,13 @@ TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
   const auto idx = random::NumpyGenerator(5).choice_without_replacement(6, 4);
   for (size_t s = 0; s < 4; ++s)
     for (int c = 0; c < 3; ++c) EXPECT_EQ(reduced.xyz[3 * s + c], full.xyz[3 * size_t(idx[s]) + c]) << s;
+  // Beside each PLY, its points' confidences in the PLY's order (the viewer's threshold).
+  const auto conf = cli::read_npy(base + "/reduced/points/point_head_conf/frame_000005.npy");
+  ASSERT_EQ(conf.shape, std::vector<int64_t>{4});
+  for (size_t s = 0; s < 4; ++s) EXPECT_EQ(conf.values[s], f.points_conf[size_t(idx[s])]) << s;
+  EXPECT_EQ(cli::read_npy(base + "/full/points/point_head_conf/frame_000005.npy").values.size(), 6u);
+  // No depth confidence given: no file for that branch.
+  EXPECT_FALSE(std::filesystem::exists(base + "/full/points/dpt_unproj_conf/frame_000005.npy"));
 }
 
 // Above the budget the merged cloud is the official selection: NumPy's
