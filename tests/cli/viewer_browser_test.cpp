@@ -76,6 +76,7 @@ TEST(ViewerBrowser, ShowsAFinishedRunsPointsFramesAndCameras) {
                                       " --refresh 3 --quiet",
                                   dir);
   ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(run.err.find("[vulkan validation]"), std::string::npos) << run.err;
   size_t points = 0;
   for (int k = 0; k < 6; ++k) {
     char name[64];
