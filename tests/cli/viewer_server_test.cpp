@@ -6,6 +6,7 @@
 // client that never reads holding nothing up, and bounded memory.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -16,6 +17,7 @@
 #include "cli/viewer/run_folder_scene.hpp"
 #include "cli/viewer/viewer_server.hpp"
 #include "tests/cli/viewer_test_run.hpp"
+#include "tests/support/cli_process.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 #include "tests/support/raw_http.hpp"
@@ -254,6 +256,20 @@ TEST(ViewCommand, BadInputIsOneErrorLine) {
   auto busy = run_longstream("view " + dir + "/out --port " + std::to_string(taken->port()), dir);
   EXPECT_EQ(busy.code, 1);
   EXPECT_NE(busy.err.find("cannot listen on 127.0.0.1:" + std::to_string(taken->port())), std::string::npos) << busy.err;
+  // Another address than loopback is allowed, with a warning; Ctrl-C ends the viewer with 0.
+  fs::create_directories(dir + "/any");
+  CliProcess any("cli/longstream", {"view", dir + "/out", "--host", "0.0.0.0", "--port", "0"}, dir + "/any");
+  for (int i = 0; i < 200 && any.err().find("serving") == std::string::npos; ++i) std::this_thread::sleep_for(50ms);
+  EXPECT_NE(any.err().find("warning: the viewer listens on 0.0.0.0"), std::string::npos) << any.err();
+  any.signal(SIGINT);
+  EXPECT_EQ(any.wait(30s), 0) << any.err();
+  // run --view: a bad port or --view-host alone are usage errors before any device work.
+  ASSERT_EQ(run_longstream("example --output " + dir + "/frames --frames 2 --width 70 --height 56", dir).code, 0);
+  const std::string run = "run --random-weights --config tiny --input " + dir + "/frames --size 70 --output " + dir;
+  auto bad_view = run_longstream(run + "/r1 --view 99999", dir);
+  EXPECT_EQ(bad_view.code, 2);
+  EXPECT_NE(bad_view.err.find("viewer port"), std::string::npos) << bad_view.err;
+  EXPECT_EQ(run_longstream(run + "/r2 --view-host 127.0.0.1", dir).code, 2);
 }
 
 }  // namespace
