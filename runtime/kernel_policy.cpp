@@ -127,7 +127,8 @@ std::vector<std::pair<std::string, std::string>> KernelPolicy::fields() const {
           {"subgroups", subgroups ? "on" : "off"},
           {"f16", fp16 ? "on" : "off"},
           {"int64", int64 ? "on" : "off"},
-          {"coopmat", cooperative_matrix ? "on" : "off"}};
+          {"coopmat", cooperative_matrix ? "on" : "off"},
+          {"fuse-qkv", fuse_qkv ? "on" : "off"}};
 }
 
 std::string KernelPolicy::describe() const {
@@ -145,6 +146,7 @@ KernelOverrides KernelOverrides::then(const KernelOverrides& later) const {
   if (later.fp16) o.fp16 = later.fp16;
   if (later.int64) o.int64 = later.int64;
   if (later.cooperative_matrix) o.cooperative_matrix = later.cooperative_matrix;
+  if (later.fuse_qkv) o.fuse_qkv = later.fuse_qkv;
   o.sources.insert(o.sources.end(), later.sources.begin(), later.sources.end());
   return o;
 }
@@ -157,7 +159,7 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     const std::string item = text.substr(at, end - at);
     const size_t eq = item.find('=');
     if (eq == std::string::npos)
-      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, int64, coopmat)");
+      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv)");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
     const std::string where = source + " " + key;
     if (key == "gemm") o.gemm = lookup(kGemm, value, where);
@@ -167,7 +169,8 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     else if (key == "f16") o.fp16 = lookup(kSwitch, value, where);
     else if (key == "int64") o.int64 = lookup(kSwitch, value, where);
     else if (key == "coopmat") o.cooperative_matrix = lookup(kSwitch, value, where);
-    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, int64, coopmat)");
+    else if (key == "fuse-qkv") o.fuse_qkv = lookup(kSwitch, value, where);
+    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv)");
     at = end + 1;
   }
   if (!text.empty()) o.sources.push_back(source + " " + text);
@@ -189,6 +192,7 @@ KernelOverrides environment_kernel_overrides() {
   if (const char* v = env("LONGSTREAM_NO_INT64"); v && lookup(kFlag, v, "LONGSTREAM_NO_INT64")) o.int64 = false;
   if (const char* v = env("LONGSTREAM_NO_COOPMAT"); v && lookup(kFlag, v, "LONGSTREAM_NO_COOPMAT"))
     o.cooperative_matrix = false;
+  if (const char* v = env("LONGSTREAM_NO_FUSE_QKV"); v && lookup(kFlag, v, "LONGSTREAM_NO_FUSE_QKV")) o.fuse_qkv = false;
   return o;
 }
 
@@ -221,6 +225,7 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (o.gemm) p.gemm = *o.gemm;
   if (o.attention) p.attention = *o.attention;
   if (o.norm) p.norm = *o.norm;
+  p.fuse_qkv = o.fuse_qkv.value_or(true);  // any device: the fused kernel needs nothing the separate ones do not
   if (p.gemm == GemmKernel::CooperativeMatrix)
     if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (gemm=coopmat): " + e);
   if (p.attention == AttentionKernel::Flash)
@@ -255,12 +260,12 @@ std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_va
   };
   return {{"gemm", names(kGemm)},           {"attention", names(kAttention)}, {"norm", names(kNorm)},
           {"subgroups", names(kSwitch)},    {"f16", names(kSwitch)},          {"int64", names(kSwitch)},
-          {"coopmat", names(kSwitch)}};
+          {"coopmat", names(kSwitch)},      {"fuse-qkv", names(kSwitch)}};
 }
 
 std::string kernel_override_help() {
   return "gemm=" + allowed(kGemm) + "; attention=" + allowed(kAttention) + "; norm=" + allowed(kNorm) +
-         "; subgroups, f16, int64, coopmat=on|off";
+         "; subgroups, f16, int64, coopmat, fuse-qkv=on|off";
 }
 
 }  // namespace longstream::vk

@@ -13,6 +13,7 @@
 //   f16        LONGSTREAM_FORCE_FP32   on | off   (f16 storage for weights / K/V; 1 = off)
 //   int64      LONGSTREAM_NO_INT64     on | off   (64-bit integer loads in the CPU kernels; 1 = off)
 //   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (the real cooperative-matrix kernels; 1 = off)
+//   fuse-qkv   LONGSTREAM_NO_FUSE_QKV  on | off   (QK-norm + RoPE + K/V cache append in one kernel; 1 = off)
 // gemm=coopmat (tensor cores, VK_NV_cooperative_matrix) is allowed, and the default, only
 // where the device lists a usable f16 shape and passed the start-up fragment self-test
 // (runtime/cooperative_matrix.hpp), with coopmat and f16 on. gemm=coopmat-emulated is the
@@ -47,8 +48,12 @@ struct KernelPolicy {
   // need it (they are uvec2 in every kernel). Default: the device's shaderInt64.
   bool int64 = false;
   bool cooperative_matrix = false;  // the real tensor-core kernels may be used (default: where they passed the self-test)
+  // Streaming blocks append their keys and values to the cache in the QK-norm + RoPE kernel
+  // instead of a separate ring_write pass (one dispatch and one read of k, v fewer). On
+  // everywhere by default; off keeps the two-pass path testable.
+  bool fuse_qkv = true;
 
-  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off"
+  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on"
   std::string describe() const;
   // The same as (key, value) pairs, for JSON reports.
   std::vector<std::pair<std::string, std::string>> fields() const;
@@ -59,7 +64,7 @@ struct KernelOverrides {
   std::optional<GemmKernel> gemm;
   std::optional<AttentionKernel> attention;
   std::optional<NormKernel> norm;
-  std::optional<bool> subgroups, fp16, int64, cooperative_matrix;
+  std::optional<bool> subgroups, fp16, int64, cooperative_matrix, fuse_qkv;
   std::vector<std::string> sources;  // where each override came from, for messages
 
   // Later overrides win: environment.then(command_line).
@@ -74,7 +79,7 @@ class KernelPolicyError : public std::runtime_error {
 // "gemm=tiled,attention=lanes" (the --kernels value); `source` names it in errors.
 KernelOverrides parse_kernel_overrides(const std::string& text, const std::string& source = "--kernels");
 // LONGSTREAM_GEMM, LONGSTREAM_ATTENTION, LONGSTREAM_NORM, LONGSTREAM_NO_SUBGROUPS,
-// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_INT64, LONGSTREAM_NO_COOPMAT.
+// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_INT64, LONGSTREAM_NO_COOPMAT, LONGSTREAM_NO_FUSE_QKV.
 KernelOverrides environment_kernel_overrides();
 
 // The device's best policy with the overrides applied; throws KernelPolicyError naming

@@ -1,11 +1,18 @@
 #version 460
-// In place on the q and k parts of a fused qkv buffer ([T, 3C] rows, head h at channels
-// h*D of each part): optional per-head LayerNorm (affine [D] shared by all heads, one
-// module for q and one for k), then optional 2D RoPE. One invocation per (token, head,
-// q|k).
+// On the q and k parts of a fused qkv buffer ([T, 3C] rows, head h at channels h*D of each
+// part): optional per-head LayerNorm (affine [D] shared by all heads, one module for q and
+// one for k), then optional 2D RoPE. One invocation per (token, head, part).
 // RoPE (spec 4.2): channels [0, D/2) rotate with the row position, [D/2, D) with the
 // column; within a half of m channels, pair (j, j + m/2) rotates by angle pos * theta_j,
 // with cos/sin read from host tables [max_pos + 1, m/2].
+// Without RING: q and k are rewritten in place (parts q, k). With RING (the streaming
+// caches; ring_write.comp's layout): q is rewritten in place, and the finished k and the
+// v of each token go straight into the cache row [k | v] (parts q, k, v), so no separate
+// ring_write pass re-reads them; qkv's k and v are left as the GEMM wrote them. The row
+// is the anchor row `token` for the first frame of a segment (slot mode 0), else ring row
+// anchor_rows + (tail + token) % ring_rows; an f16 cache (RING_F16) takes the values
+// rounded to nearest.
+// variants: f16ring=RING_F16
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -13,23 +20,27 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint D = 64;
 layout(constant_id = 2) const bool NORM = true;
 layout(constant_id = 3) const bool ROPE = true;
+layout(constant_id = 4) const bool RING = false;
 
 layout(push_constant) uniform Params {
   uvec2 qkv, q_gamma, q_beta, k_gamma, k_beta, positions, cos_table, sin_table;
+  uvec2 ring, slot;                     // RING: the cache ([rows, ring_ld]) and its per-run [mode, tail]
   uint tokens, heads, ld, part_stride;  // part_stride: channels from q to k (= C)
   uint pos_period;                      // positions repeat every pos_period tokens (one frame)
   float eps;
+  uint ring_ld, anchor_rows, ring_rows;
 } p;
 
 void main() {
+  const uint parts = RING ? 3 : 2;
   uint i = flat_invocation();
-  if (i >= p.tokens * p.heads * 2) return;
-  uint part = i % 2, head = (i / 2) % p.heads, token = i / (2 * p.heads);
+  if (i >= p.tokens * p.heads * parts) return;
+  uint part = i % parts, head = (i / parts) % p.heads, token = i / (parts * p.heads);
   Floats buf = Floats(p.qkv);
   uint base = token * p.ld + part * p.part_stride + head * D;
   float v[D];
   for (uint c = 0; c < D; ++c) v[c] = buf.v[base + c];
-  if (NORM) {
+  if (NORM && part < 2) {
     float mean = 0.0;
     for (uint c = 0; c < D; ++c) mean += v[c];
     mean /= float(D);
@@ -39,7 +50,7 @@ void main() {
     Floats g = Floats(part == 0 ? p.q_gamma : p.k_gamma), b = Floats(part == 0 ? p.q_beta : p.k_beta);
     for (uint c = 0; c < D; ++c) v[c] = (v[c] - mean) * rstd * g.v[c] + b.v[c];
   }
-  if (ROPE) {
+  if (ROPE && part < 2) {
     const uint half_dim = D / 2, quarter = D / 4;
     Ints pos = Ints(p.positions);
     uint t = token % p.pos_period;
@@ -55,5 +66,16 @@ void main() {
       }
     }
   }
-  for (uint c = 0; c < D; ++c) buf.v[base + c] = v[c];
+  if (!RING || part == 0) {
+    for (uint c = 0; c < D; ++c) buf.v[base + c] = v[c];
+    return;
+  }
+  Uints slot = Uints(p.slot);
+  uint row = slot.v[0] == 0 ? token : p.anchor_rows + (slot.v[1] + token) % p.ring_rows;
+  uint at = row * p.ring_ld + (part - 1) * p.part_stride + head * D;
+#ifdef RING_F16
+  for (uint c = 0; c < D; ++c) Halfs(p.ring).v[at + c] = float16_t(v[c]);
+#else
+  for (uint c = 0; c < D; ++c) Floats(p.ring).v[at + c] = v[c];
+#endif
 }

@@ -4,6 +4,7 @@
 
 #include "graph/ops/linear.hpp"
 #include "graph/ops/norm.hpp"
+#include "graph/ops/ring_write.hpp"
 #include "graph/ops/rope.hpp"
 
 namespace longstream::model {
@@ -20,7 +21,12 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
 
   Tensor h = ops::layer_norm(g, x, C, b.w(p("norm1.weight")), b.w(p("norm1.bias")), d.norm_eps);
   Tensor qkv = ops::linear(g, h, b.w(p("attn.qkv.weight")), b.w(p("attn.qkv.bias")));
-  if (d.qk_norm || rope) {
+  KvSource kv;
+  const bool cached = !plan.within_frame && plan.kv_source;
+  if (cached) kv = plan.kv_source(qkv);
+  const bool rotate = d.qk_norm || rope;
+  const bool fused_append = kv.append && rotate && g.policy().fuse_qkv;
+  if (rotate) {
     ops::QkNormRopeArgs a;
     a.qkv = qkv;
     a.tokens = T;
@@ -41,7 +47,21 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
       a.sin_table = rope->sin_table;
       a.position_period = rope->period;
     }
+    if (fused_append) {
+      a.ring = kv.append->ring;
+      a.slot = kv.append->slot;
+      a.ring_ld = kv.append->ring_ld;
+      a.anchor_rows = kv.append->anchor_rows;
+      a.ring_rows = kv.append->ring_rows;
+    }
     ops::qk_norm_rope(g, a);
+  }
+  if (kv.append && !fused_append) {
+    Tensor k = qkv;
+    k.offset += uint64_t(C) * 4;
+    ops::ring_write(g, {.src = k, .rows = T, .cols = 2 * C, .src_ld = 3 * C, .ring = kv.append->ring,
+                        .ring_ld = kv.append->ring_ld, .anchor_rows = kv.append->anchor_rows,
+                        .ring_rows = kv.append->ring_rows, .slot = kv.append->slot});
   }
 
   auto q_of = [&](const Tensor& rows) { return rows; };
@@ -69,8 +89,7 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
     a.q = q_of(qkv);
     a.queries = T;
     a.out = attn;
-    if (plan.kv_source) {
-      KvSource kv = plan.kv_source(qkv);
+    if (cached) {
       a.k = kv.k;
       a.v = kv.v;
       a.kv_ld = kv.ld;

@@ -5,6 +5,7 @@
 // with optional per-head QK-norm and 2D RoPE, and attention either within each frame or
 // over all frames of the call (with a frame mask) or against a KV cache.
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "engine/model/graph_builder.hpp"
@@ -25,12 +26,22 @@ struct RopeInputs {
   int64_t period = 0;       // tokens per frame
 };
 
+// A KV cache the block appends this call's keys and values to (graph/ops/ring_write.hpp's
+// layout: rows of k | v, anchor rows then a ring, the place read per run from `slot`).
+struct KvAppend {
+  graph::Tensor ring, slot;
+  int64_t ring_ld = 0, anchor_rows = 0, ring_rows = 0;
+};
+
 // Where a block's keys and values come from.
 struct KvSource {
   graph::Tensor k, v;        // rows of keys / values, head h at columns [h*D, (h+1)*D)
   int64_t ld = 0;            // row stride in elements
   int64_t rows = 0;          // rows the key table may address
   graph::Tensor key_table;   // per-run ranges (invalid: rows [0, rows))
+  // Written by the block before attention: in the QK-norm + RoPE kernel where the policy
+  // fuses them (fuse-qkv), else by a ring_write pass after it.
+  std::optional<KvAppend> append;
 };
 
 struct AttentionPlan {
@@ -40,8 +51,8 @@ struct AttentionPlan {
   int64_t window = 0;
   graph::Tensor visible;      // FrameTable
   int64_t visible_cols = 0;
-  // Streaming: given the block's fused qkv ([tokens, 3C]), store this call's keys and
-  // values (e.g. append to a cache) and return where attention reads them from.
+  // Streaming: given the block's fused qkv ([tokens, 3C]), say where attention reads keys
+  // and values from and which cache this call's keys and values are appended to.
   std::function<KvSource(const graph::Tensor& qkv)> kv_source;
 };
 

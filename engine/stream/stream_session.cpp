@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "engine/model/aggregator.hpp"
 #include "engine/model/dense_heads.hpp"
 #include "engine/model/heads.hpp"
 #include "graph/ops/attention.hpp"
-#include "graph/ops/ring_write.hpp"
 
 namespace longstream::stream {
 
@@ -77,13 +77,11 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
     plan.keep_layers.push_back(cfg.depth - 1);
     plan.kv_source = [&](int layer, const Tensor& qkv) {
       Tensor ring = g.external(*agg_rings_[size_t(layer)]);
-      Tensor kv = qkv;
-      kv.offset += uint64_t(C) * 4;
-      ops::ring_write(g, {.src = kv, .rows = P, .cols = 2 * C, .src_ld = 3 * C, .ring = ring, .ring_ld = 2 * C,
-                          .anchor_rows = P, .ring_rows = frames * P, .slot = rec->agg_slot});
+      if (qkv.numel() != P * 3 * C) throw std::logic_error("stream session: a global block's qkv is not one frame");
       Tensor v = ring;
       v.offset += uint64_t(C) * kv_bytes;
-      return model::KvSource{ring, v, 2 * C, P + frames * P, rec->agg_keys};
+      return model::KvSource{ring, v, 2 * C, P + frames * P, rec->agg_keys,
+                             model::KvAppend{ring, rec->agg_slot, 2 * C, P, frames * P}};
     };
     model::AggregatorOutput agg = model::build_aggregator(b, geo_, tables, rec->images, plan);
     const Tensor& z = agg.layers.at(cfg.depth - 1);
@@ -92,13 +90,11 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
     const int64_t Dp = z.shape.last();
     pose_plan.kv_source = [&](int it, int blk, const Tensor& qkv) {
       Tensor ring = g.external(*pose_rings_[size_t(it * cfg.rel_pose_trunk_depth + blk)]);
-      Tensor kv = qkv;
-      kv.offset += uint64_t(Dp) * 4;
-      ops::ring_write(g, {.src = kv, .rows = 1, .cols = 2 * Dp, .src_ld = 3 * Dp, .ring = ring, .ring_ld = 2 * Dp,
-                          .anchor_rows = 1, .ring_rows = frames, .slot = rec->pose_slot});
+      if (qkv.numel() != 3 * Dp) throw std::logic_error("stream session: a pose block's qkv is not one token");
       Tensor v = ring;
       v.offset += uint64_t(Dp) * kv_bytes;
-      return model::KvSource{ring, v, 2 * Dp, 1 + frames, rec->pose_keys};
+      return model::KvSource{ring, v, 2 * Dp, 1 + frames, rec->pose_keys,
+                             model::KvAppend{ring, rec->pose_slot, 2 * Dp, 1, frames}};
     };
     Tensor pose = model::build_pose_head(b, z, P, scale, pose_plan);
     if (heads) {

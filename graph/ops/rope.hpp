@@ -1,5 +1,6 @@
 #pragma once
-// In-place per-head QK LayerNorm and 2D RoPE on the q and k parts of a fused qkv tensor.
+// In-place per-head QK LayerNorm and 2D RoPE on the q and k parts of a fused qkv tensor,
+// optionally fused with the K/V cache append (shaders/qk_norm_rope.comp).
 #include "graph/graph.hpp"
 
 namespace longstream::graph::ops {
@@ -14,6 +15,11 @@ struct QkNormRopeArgs {
   Tensor positions;           // Ints [period, 2] (row, col) per token of a frame
   int64_t position_period = 0;  // tokens per frame (positions repeat per frame)
   Tensor cos_table, sin_table;  // [max_pos + 1, head_dim / 4]
+  // Fused cache append (kernel policy fuse-qkv): the finished k and the v of every token
+  // go to `ring` ([anchor_rows + ring_rows, ring_ld], f32 or f16, row = k | v) at the row
+  // ops::ring_write would use for `slot`; qkv's k and v are then left unchanged.
+  Tensor ring, slot;
+  int64_t ring_ld = 0, anchor_rows = 0, ring_rows = 0;
 };
 
 void qk_norm_rope(Graph& g, const QkNormRopeArgs& args);
