@@ -68,6 +68,19 @@ TEST_P(F16KvProcedureTest, ErrorReport) {
   EXPECT_GT(worst, 3e-5);
 }
 
+// The separate QK-norm + RoPE and ring_write passes (fuse-qkv=off; the fused kernel is the
+// default every other case runs), held to the same tolerance.
+class UnfusedQkvProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(UnfusedQkvProcedureTest, MatchesGolden) {
+  vk::ScopedKernelPolicy kernels(ctx().device(), "fuse-qkv=off");
+  ASSERT_FALSE(ctx().device().kernel_policy().fuse_qkv);
+  run_golden(GetParam(), graph::DType::F32, true, nullptr);
+}
+
+// stream_window: anchor rows, the ring and its wrap, the aggregator's and the pose head's caches.
+INSTANTIATE_TEST_SUITE_P(Tiny, UnfusedQkvProcedureTest, ::testing::Values("stream_window"), StringParamName());
+
 // (procedure, kernels): the emulated fragments, and the real ones where the device has them.
 class CoopmatGemmProcedureTest : public DeviceTest,
                                  public ::testing::WithParamInterface<std::tuple<const char*, const char*>> {};
