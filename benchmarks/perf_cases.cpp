@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "graph/ops/conv.hpp"
+#include "graph/ops/layer_norm_linear.hpp"
 #include "graph/ops/linear.hpp"
 
 namespace longstream::bench {
@@ -109,6 +110,44 @@ void gemm_cases(PerfRunner& runner) {
       }
     }
   }
+}
+
+void layer_norm_linear_cases(PerfRunner& runner) {
+  std::printf("LayerNorm then linear (a block's norm1 -> qkv, norm2 -> fc1), separate passes vs fused (fuse-ln):\n");
+  struct Case {
+    int64_t M, N, K;
+    const char* what;
+  };
+  const Case cases[] = {{413, 3072, 1024, "norm1 -> qkv at 518x154"}, {413, 4096, 1024, "norm2 -> fc1 at 518x154"}};
+  const std::pair<const char*, const char*> strategies[] = {
+      {"regblock", "gemm=regblock"}, {"tiled", "gemm=tiled"}, {"coopmat", "gemm=coopmat"}};
+  for (const auto& [strategy, family] : strategies)
+    for (const char* fuse : {"off", "on"}) {
+      std::optional<vk::ScopedKernelPolicy> kernels;
+      try {
+        kernels.emplace(runner.ctx().device(), std::string(family) + ",fuse-ln=" + fuse);
+      } catch (const vk::KernelPolicyError& e) {
+        std::printf("  %s: skipped (%s)\n", strategy, e.what());
+        break;
+      }
+      for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
+        if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) continue;
+        for (const auto& c : cases) {
+          Weights w;
+          auto& wt = w.make(runner.ctx(), graph::Shape{c.N, c.K}, dtype);
+          auto& bt = w.make(runner.ctx(), graph::Shape{c.N}, graph::DType::F32);
+          auto& gt = w.make(runner.ctx(), graph::Shape{c.K}, graph::DType::F32);
+          auto& btn = w.make(runner.ctx(), graph::Shape{c.K}, graph::DType::F32);
+          char label[160];
+          std::snprintf(label, sizeof label, "%s fuse-ln=%s %s %ldx%ldx%ld (%s)", strategy, fuse,
+                        graph::dtype_name(dtype), long(c.M), long(c.N), long(c.K), c.what);
+          runner.measure(label, [&](graph::Graph& g) {
+            auto x = g.input("x", graph::Shape{c.M, c.K});
+            graph::ops::layer_norm_linear(g, x, {g.external(gt), g.external(btn), 1e-6f}, g.external(wt), g.external(bt));
+          });
+        }
+      }
+    }
 }
 
 void conv_cases(PerfRunner& runner) {

@@ -128,7 +128,8 @@ std::vector<std::pair<std::string, std::string>> KernelPolicy::fields() const {
           {"f16", fp16 ? "on" : "off"},
           {"int64", int64 ? "on" : "off"},
           {"coopmat", cooperative_matrix ? "on" : "off"},
-          {"fuse-qkv", fuse_qkv ? "on" : "off"}};
+          {"fuse-qkv", fuse_qkv ? "on" : "off"},
+          {"fuse-ln", fuse_ln ? "on" : "off"}};
 }
 
 std::string KernelPolicy::describe() const {
@@ -147,6 +148,7 @@ KernelOverrides KernelOverrides::then(const KernelOverrides& later) const {
   if (later.int64) o.int64 = later.int64;
   if (later.cooperative_matrix) o.cooperative_matrix = later.cooperative_matrix;
   if (later.fuse_qkv) o.fuse_qkv = later.fuse_qkv;
+  if (later.fuse_ln) o.fuse_ln = later.fuse_ln;
   o.sources.insert(o.sources.end(), later.sources.begin(), later.sources.end());
   return o;
 }
@@ -159,7 +161,7 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     const std::string item = text.substr(at, end - at);
     const size_t eq = item.find('=');
     if (eq == std::string::npos)
-      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv)");
+      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv, fuse-ln)");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
     const std::string where = source + " " + key;
     if (key == "gemm") o.gemm = lookup(kGemm, value, where);
@@ -170,7 +172,8 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     else if (key == "int64") o.int64 = lookup(kSwitch, value, where);
     else if (key == "coopmat") o.cooperative_matrix = lookup(kSwitch, value, where);
     else if (key == "fuse-qkv") o.fuse_qkv = lookup(kSwitch, value, where);
-    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv)");
+    else if (key == "fuse-ln") o.fuse_ln = lookup(kSwitch, value, where);
+    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv, fuse-ln)");
     at = end + 1;
   }
   if (!text.empty()) o.sources.push_back(source + " " + text);
@@ -193,6 +196,7 @@ KernelOverrides environment_kernel_overrides() {
   if (const char* v = env("LONGSTREAM_NO_COOPMAT"); v && lookup(kFlag, v, "LONGSTREAM_NO_COOPMAT"))
     o.cooperative_matrix = false;
   if (const char* v = env("LONGSTREAM_NO_FUSE_QKV"); v && lookup(kFlag, v, "LONGSTREAM_NO_FUSE_QKV")) o.fuse_qkv = false;
+  if (const char* v = env("LONGSTREAM_FUSE_LN")) o.fuse_ln = lookup(kSwitch, v, "LONGSTREAM_FUSE_LN");
   return o;
 }
 
@@ -226,6 +230,7 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (o.attention) p.attention = *o.attention;
   if (o.norm) p.norm = *o.norm;
   p.fuse_qkv = o.fuse_qkv.value_or(true);  // any device: the fused kernel needs nothing the separate ones do not
+  p.fuse_ln = o.fuse_ln.value_or(!cpu);     // measured slower on lavapipe (docs/performance.md)
   if (p.gemm == GemmKernel::CooperativeMatrix)
     if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (gemm=coopmat): " + e);
   if (p.attention == AttentionKernel::Flash)
@@ -260,12 +265,12 @@ std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_va
   };
   return {{"gemm", names(kGemm)},           {"attention", names(kAttention)}, {"norm", names(kNorm)},
           {"subgroups", names(kSwitch)},    {"f16", names(kSwitch)},          {"int64", names(kSwitch)},
-          {"coopmat", names(kSwitch)},      {"fuse-qkv", names(kSwitch)}};
+          {"coopmat", names(kSwitch)},      {"fuse-qkv", names(kSwitch)},     {"fuse-ln", names(kSwitch)}};
 }
 
 std::string kernel_override_help() {
   return "gemm=" + allowed(kGemm) + "; attention=" + allowed(kAttention) + "; norm=" + allowed(kNorm) +
-         "; subgroups, f16, int64, coopmat, fuse-qkv=on|off";
+         "; subgroups, f16, int64, coopmat, fuse-qkv, fuse-ln=on|off";
 }
 
 }  // namespace longstream::vk

@@ -14,6 +14,7 @@
 //   int64      LONGSTREAM_NO_INT64     on | off   (64-bit integer loads in the CPU kernels; 1 = off)
 //   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (the real cooperative-matrix kernels; 1 = off)
 //   fuse-qkv   LONGSTREAM_NO_FUSE_QKV  on | off   (QK-norm + RoPE + K/V cache append in one kernel; 1 = off)
+//   fuse-ln    LONGSTREAM_FUSE_LN      on | off   (LayerNorm fused into the next GEMM's x loads)
 // gemm=coopmat (tensor cores, VK_NV_cooperative_matrix) is allowed, and the default, only
 // where the device lists a usable f16 shape and passed the start-up fragment self-test
 // (runtime/cooperative_matrix.hpp), with coopmat and f16 on. gemm=coopmat-emulated is the
@@ -52,8 +53,13 @@ struct KernelPolicy {
   // instead of a separate ring_write pass (one dispatch and one read of k, v fewer). On
   // everywhere by default; off keeps the two-pass path testable.
   bool fuse_qkv = true;
+  // A transformer block's LayerNorms are applied as the next GEMM loads x (a statistics pass
+  // instead of the LayerNorm pass; graph/ops/layer_norm_linear.hpp). Default: GPUs, where
+  // the GEMMs stage x through shared memory; off on CPU devices, where it measured slower
+  // (docs/performance.md, "Fusions").
+  bool fuse_ln = false;
 
-  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on"
+  // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=off"
   std::string describe() const;
   // The same as (key, value) pairs, for JSON reports.
   std::vector<std::pair<std::string, std::string>> fields() const;
@@ -64,7 +70,7 @@ struct KernelOverrides {
   std::optional<GemmKernel> gemm;
   std::optional<AttentionKernel> attention;
   std::optional<NormKernel> norm;
-  std::optional<bool> subgroups, fp16, int64, cooperative_matrix, fuse_qkv;
+  std::optional<bool> subgroups, fp16, int64, cooperative_matrix, fuse_qkv, fuse_ln;
   std::vector<std::string> sources;  // where each override came from, for messages
 
   // Later overrides win: environment.then(command_line).
@@ -79,7 +85,7 @@ class KernelPolicyError : public std::runtime_error {
 // "gemm=tiled,attention=lanes" (the --kernels value); `source` names it in errors.
 KernelOverrides parse_kernel_overrides(const std::string& text, const std::string& source = "--kernels");
 // LONGSTREAM_GEMM, LONGSTREAM_ATTENTION, LONGSTREAM_NORM, LONGSTREAM_NO_SUBGROUPS,
-// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_INT64, LONGSTREAM_NO_COOPMAT, LONGSTREAM_NO_FUSE_QKV.
+// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_INT64, LONGSTREAM_NO_COOPMAT, LONGSTREAM_NO_FUSE_QKV, LONGSTREAM_FUSE_LN.
 KernelOverrides environment_kernel_overrides();
 
 // The device's best policy with the overrides applied; throws KernelPolicyError naming

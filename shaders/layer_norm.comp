@@ -3,6 +3,8 @@
 //   MODE 0: y = (x - mean) * rstd [* gamma + beta]
 //   MODE 1: AdaLN modulation, y = gate * (LN0(x) * (1 + scale) + shift) + x, with
 //           (shift | scale | gate) the row of `mod` ([rows, 3C]) and LN0 without affine.
+//   MODE 2: statistics only, y[row] = (mean, rstd) ([rows, 2]), for a GEMM that normalises
+//           x as it loads it (linear_common.glsl, X_MODE 2): the same values as MODE 0 uses.
 // variants: subgroup=USE_SUBGROUP
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -56,6 +58,13 @@ void main() {
     q += d * d;
   }
   float rstd = 1.0 / sqrt(workgroup_sum(q) / float(p.C) + p.eps);
+  if (MODE == 2) {
+    if (lid == 0) {
+      y.v[2 * row] = mean;
+      y.v[2 * row + 1] = rstd;
+    }
+    return;
+  }
   for (uint c = lid; c < p.C; c += n) {
     float v = x.v[base + c];
     float normed = (v - mean) * rstd;

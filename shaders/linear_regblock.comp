@@ -13,7 +13,9 @@
 //     groups of LK lanes; for a chunk of KC = LK*KV k, lane l loads KV consecutive k of
 //     each row of its row group;
 //   - with WIDE every load is 64 bits: two f32 of x or W, or four f16 of W (uint64_t
-//     loads, or uvec2 ones in the noint64 variant: wide_loads.glsl).
+//     loads, or uvec2 ones in the noint64 variant: wide_loads.glsl);
+//   - X_MODE 2 (LayerNorm fused): a lane keeps its rows' (mean, rstd) in registers and
+//     loads the affine of its KV k once per chunk for all its rows.
 // Measured on lavapipe, see docs/performance.md.
 // variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS noint64=NO_INT64
 #extension GL_GOOGLE_include_directive : require
@@ -64,6 +66,20 @@ void load_x_run(uint at, bool pad, out float v[KV]) {
   [[unroll]] for (uint c = 0; c < KV; ++c) {
     if (pad) v[c] = 0.0;
     if (X_RELU) v[c] = max(v[c], 0.0);
+  }
+}
+
+// The LayerNorm affine (X_MODE 2) at KV consecutive k from k (a multiple of KV).
+void load_affine_run(uint k, out float lw[KV], out float lb[KV]) {
+  if (WIDE) {
+    uvec2 a = load64(p.ln_w, k >> 1), b = load64(p.ln_b, k >> 1);
+    lw[0] = uintBitsToFloat(a.x);
+    lw[KV - 1] = uintBitsToFloat(a.y);
+    lb[0] = uintBitsToFloat(b.x);
+    lb[KV - 1] = uintBitsToFloat(b.y);
+  } else {
+    lw[0] = Floats(p.ln_w).v[k];
+    lb[0] = Floats(p.ln_b).v[k];
   }
 }
 
@@ -120,9 +136,14 @@ void main() {
   const uint kw = p.kernel >> 16, stride = p.stride_pad & 0xffffu, pad = p.stride_pad >> 16;
   uint row_at[RB];
   int row_y[RB], row_x[RB];
+  float row_mean[RB], row_rstd[RB];
   [[unroll]] for (uint i = 0; i < RB; ++i) {
     uint m = min(m0 + row_group * RB + i, p.M - 1);
     row_at[i] = m * p.ldx;
+    if (X_MODE == 2) {
+      row_mean[i] = Floats(p.stats).v[2 * m];
+      row_rstd[i] = Floats(p.stats).v[2 * m + 1];
+    }
     if (X_MODE == 1) {
       uint oy = m / p.out_w, ox = m - oy * p.out_w;
       row_y[i] = int(oy * stride) - int(pad);
@@ -143,10 +164,17 @@ void main() {
       tap_y = int(tap / kw);
       tap_x = int(tap) - tap_y * int(kw);
     }
-    float xv[RB][KV];
+    float xv[RB][KV], lw[KV], lb[KV];
+    if (X_MODE == 2) load_affine_run(kl, lw, lb);
     [[unroll]] for (uint i = 0; i < RB; ++i) {
       if (X_MODE == 0) {
         load_x_run(row_at[i] + kl, !kin, xv[i]);
+      } else if (X_MODE == 2) {  // as linear_common.glsl's layer_normed; zero past K
+        load_x_run(row_at[i] + kl, false, xv[i]);
+        [[unroll]] for (uint c = 0; c < KV; ++c) {
+          float normed = (xv[i][c] - row_mean[i]) * row_rstd[i];
+          xv[i][c] = kin ? normed * lw[c] + lb[c] : 0.0;
+        }
       } else {
         int iy = row_y[i] + tap_y, ix = row_x[i] + tap_x;
         bool inside = iy >= 0 && ix >= 0 && iy < int(p.in_h) && ix < int(p.in_w);

@@ -9,7 +9,8 @@
 #   devices   longstream devices (text and --json: driver, subgroups, f16, cooperative matrices)
 #   tests     the op tests (quick), and the runtime and golden model tests, validation layer on
 #   verify    longstream verify on the golden files, default kernels, then every other kernel
-#             family the device can run, forced in turn (quick: the default only)
+#             family the device can run and each fusion switched (fuse-qkv, fuse-ln), forced in
+#             turn (quick: the default only)
 #   bench     longstream-bench --random-weights at each size, mode and dtype, with the per-op
 #             breakdown (quick: the first size, stream-causal, f32)
 #   official  the official PyTorch code on the same weights, frames and settings
@@ -235,7 +236,7 @@ j = json.load(open(sys.argv[1]))
 d = next(d for d in j["devices"] if d["index"] == j["selected"])
 what = sys.argv[2]
 if what == "alternatives":  # every kernel choice the device can run that is not its default
-    for key in ("gemm", "attention", "norm", "subgroups"):
+    for key in ("gemm", "attention", "norm", "subgroups", "fuse-qkv", "fuse-ln"):
         for value, state in d["kernel_choices"].get(key, {}).items():
             if state == "ok" and (d["kernels"] or {}).get(key) != value:
                 print(f"{key}={value}")

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
+#include "graph/ops/layer_norm_linear.hpp"
 #include "graph/ops/linear.hpp"
-#include "graph/ops/norm.hpp"
 #include "graph/ops/ring_write.hpp"
 #include "graph/ops/rope.hpp"
 
@@ -19,8 +19,8 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
   const int64_t C = d.dim, T = x.numel() / C;
   auto p = [&](const std::string& s) { return prefix + "." + s; };
 
-  Tensor h = ops::layer_norm(g, x, C, b.w(p("norm1.weight")), b.w(p("norm1.bias")), d.norm_eps);
-  Tensor qkv = ops::linear(g, h, b.w(p("attn.qkv.weight")), b.w(p("attn.qkv.bias")));
+  Tensor qkv = ops::layer_norm_linear(g, x, {b.w(p("norm1.weight")), b.w(p("norm1.bias")), d.norm_eps},
+                                      b.w(p("attn.qkv.weight")), b.w(p("attn.qkv.bias")));
   KvSource kv;
   const bool cached = !plan.within_frame && plan.kv_source;
   if (cached) kv = plan.kv_source(qkv);
@@ -111,8 +111,8 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
 
   Tensor x1 = ops::linear(g, attn, b.w(p("attn.proj.weight")), b.w(p("attn.proj.bias")),
                           {.epilogue = ops::Epilogue::ResidualScale, .residual = x, .gamma = b.w(p("ls1.gamma"))});
-  Tensor h2 = ops::layer_norm(g, x1, C, b.w(p("norm2.weight")), b.w(p("norm2.bias")), d.norm_eps);
-  Tensor m = ops::linear(g, h2, b.w(p("mlp.fc1.weight")), b.w(p("mlp.fc1.bias")), {.epilogue = ops::Epilogue::Gelu});
+  Tensor m = ops::layer_norm_linear(g, x1, {b.w(p("norm2.weight")), b.w(p("norm2.bias")), d.norm_eps},
+                                    b.w(p("mlp.fc1.weight")), b.w(p("mlp.fc1.bias")), {.epilogue = ops::Epilogue::Gelu});
   return ops::linear(g, m, b.w(p("mlp.fc2.weight")), b.w(p("mlp.fc2.bias")),
                      {.epilogue = ops::Epilogue::ResidualScale, .residual = x1, .gamma = b.w(p("ls2.gamma"))});
 }

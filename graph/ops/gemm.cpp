@@ -36,10 +36,14 @@ void gemm(Graph& g, const GemmArgs& a) {
   const int64_t y_ld = a.y_ld ? a.y_ld : a.N;
   const uint32_t epilogue = static_cast<uint32_t>(a.epilogue);
   const bool f16 = a.w.dtype == DType::F16;
+  const bool ln = a.ln_stats.valid();
+  if (ln && (a.conv || a.relu_x || !a.ln_gamma.valid() || !a.ln_beta.valid() || a.ln_gamma.numel() != a.K ||
+             a.ln_beta.numel() != a.K || a.ln_stats.numel() < 2 * a.M))
+    throw std::invalid_argument(a.label + ": a fused LayerNorm needs dense x, [M, 2] statistics and a [K] affine");
 
   Node node;
-  node.label = a.label;
-  const uint32_t x_mode = a.conv ? 1 : 0, relu = a.relu_x ? 1 : 0, out_mode = a.shuffle ? 1 : 0;
+  node.label = ln ? a.label + "+ln" : a.label;
+  const uint32_t x_mode = a.conv ? 1 : ln ? 2 : 0, relu = a.relu_x ? 1 : 0, out_mode = a.shuffle ? 1 : 0;
   const vk::GemmKernel kernel = g.policy().gemm;
   if (kernel == vk::GemmKernel::CooperativeMatrix || kernel == vk::GemmKernel::CooperativeMatrixEmulated) {
     // Tensor cores (or their emulation): the device's fragment shape, a 2 x 2 grid of
@@ -75,7 +79,8 @@ void gemm(Graph& g, const GemmArgs& a) {
     // 64-bit loads: pairs of consecutive k of x (rows, or conv pixels' channels) and of W
     // (quads for f16 W), so K, the x row stride (or Cin) and both base offsets must allow them.
     const int64_t run = a.conv ? a.cin : x_ld;
-    const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0;
+    const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0 &&
+                      (!ln || (a.ln_gamma.offset % 8 == 0 && a.ln_beta.offset % 8 == 0));
     node.pipeline = vk::pipeline_key<shaders::linear_regblock>(
         {.f16w = f16, .nosg = lanes == 1, .noint64 = !g.policy().int64},
         {.workgroup_size = wg, .BM = bm, .TN = tn, .EPILOGUE = epilogue, .WIDE = wide ? 1u : 0u, .SG = lanes,
@@ -99,6 +104,9 @@ void gemm(Graph& g, const GemmArgs& a) {
                                           .y = node.address(a.y),
                                           .res = node.address(a.residual.valid() ? a.residual : none),
                                           .gamma = node.address(a.gamma.valid() ? a.gamma : none),
+                                          .stats = node.address(ln ? a.ln_stats : none),
+                                          .ln_w = node.address(ln ? a.ln_gamma : none),
+                                          .ln_b = node.address(ln ? a.ln_beta : none),
                                           .M = u(a.M),
                                           .N = u(a.N),
                                           .K = u(a.K),
@@ -120,6 +128,7 @@ void gemm(Graph& g, const GemmArgs& a) {
   if (a.b.valid()) node.reads.push_back(a.b);
   if (a.residual.valid()) node.reads.push_back(a.shuffle ? a.residual : [&] { Tensor r = a.residual; r.shape = y_span.shape; return r; }());
   if (a.gamma.valid()) node.reads.push_back(a.gamma);
+  if (ln) node.reads.insert(node.reads.end(), {a.ln_stats, a.ln_gamma, a.ln_beta});
   node.writes = {y_span};
   node.flops = 2.0 * double(a.M) * double(a.N) * double(a.K);
   node.bytes_moved = double(a.x.bytes() + a.w.bytes() + a.y.bytes());

@@ -21,6 +21,9 @@ struct GemmArgs {
   int64_t x_ld = 0, y_ld = 0;
   Epilogue epilogue = Epilogue::None;
   bool relu_x = false;
+  // LayerNorm fused into the x loads (dense x only): x -> (x - mean) * rstd * ln_gamma + ln_beta
+  // with ln_stats [M, 2] (mean, rstd) from ops::layer_norm_stats and ln_gamma, ln_beta [K].
+  Tensor ln_stats, ln_gamma, ln_beta;
   // Implicit im2col (conv): input map in_h x in_w x cin, kernel kh x kw, stride, pad.
   bool conv = false;
   int64_t in_h = 0, in_w = 0, cin = 0, out_w = 0, kh = 1, kw = 1, stride = 1, pad = 0;

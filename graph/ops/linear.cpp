@@ -24,6 +24,9 @@ Tensor linear(Graph& g, const Tensor& x, const Tensor& w, const Tensor& b, const
   a.residual = o.residual;
   a.gamma = o.gamma;
   a.epilogue = o.epilogue;
+  a.ln_stats = o.ln_stats;
+  a.ln_gamma = o.ln_gamma;
+  a.ln_beta = o.ln_beta;
   a.label = o.epilogue == Epilogue::None ? "linear" : o.epilogue == Epilogue::Gelu ? "linear+gelu" : "linear+residual";
   gemm(g, a);
   return a.y;

@@ -11,6 +11,8 @@ struct LinearOptions {
   Tensor out;          // write here instead of a new tensor (M x N block)
   int64_t out_ld = 0;  // row stride of `out` / `residual` in elements (0: N)
   int64_t x_ld = 0;    // row stride of x in elements (0: K); x then has shape [M, ...]
+  // LayerNorm fused into the x loads (GemmArgs::ln_*; usually through layer_norm_linear).
+  Tensor ln_stats, ln_gamma, ln_beta;
 };
 
 // x: [M, K] (leading dims are flattened into M), b: [N] or an invalid Tensor for none.

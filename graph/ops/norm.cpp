@@ -12,7 +12,7 @@ Node layer_norm_node(const Graph& g, const Tensor& x, const Tensor& y, const Ten
                      const Tensor& beta, const Tensor& mod, int64_t rows, int64_t C, int64_t x_ld, int64_t y_ld,
                      float eps, uint32_t mode) {
   Node node;
-  node.label = mode == 0 ? "layer_norm" : "adaln";
+  node.label = mode == 0 ? "layer_norm" : mode == 1 ? "adaln" : "layer_norm_stats";
   const bool affine = gamma.valid();
   // A row per subgroup where the policy says the device can pin the subgroup size; else
   // a 64-wide workgroup with a shared-memory reduction.
@@ -33,12 +33,12 @@ Node layer_norm_node(const Graph& g, const Tensor& x, const Tensor& y, const Ten
                         .eps = eps});
   Tensor xs = x, ys = y;
   xs.shape = Shape{(rows - 1) * x_ld + C};
-  ys.shape = Shape{(rows - 1) * y_ld + C};
+  ys.shape = mode == 2 ? Shape{rows * 2} : Shape{(rows - 1) * y_ld + C};
   node.reads = {xs};
   if (affine) node.reads.insert(node.reads.end(), {gamma, beta});
   if (mod.valid()) node.reads.push_back(mod);
   node.writes = {ys};
-  node.bytes_moved = double(rows * C * 8);
+  node.bytes_moved = double(rows * C * (mode == 2 ? 4 : 8));
   split_groups(static_cast<uint64_t>(rows) * wg, wg, node.groups);  // one workgroup per row
   return node;
 }
@@ -54,6 +54,15 @@ Tensor layer_norm(Graph& g, const Tensor& x, int64_t C, const Tensor& gamma, con
   Tensor y = o.out.valid() ? o.out : g.transient(Shape{rows, C});
   const int64_t y_ld = o.out_ld ? o.out_ld : C;
   g.add(layer_norm_node(g, x, y, gamma, beta, Tensor{}, rows, C, x_ld, y_ld, eps, 0));
+  return y;
+}
+
+Tensor layer_norm_stats(Graph& g, const Tensor& x, int64_t C, float eps, const LayerNormOptions& o) {
+  if (o.out.valid() || o.out_ld) throw std::invalid_argument("layer_norm_stats: writes a new [rows, 2] tensor");
+  const int64_t x_ld = o.x_ld ? o.x_ld : C;
+  const int64_t rows = o.rows ? o.rows : x.numel() / C;
+  Tensor y = g.transient(Shape{rows, 2});
+  g.add(layer_norm_node(g, x, y, Tensor{}, Tensor{}, Tensor{}, rows, C, x_ld, 2, eps, 2));
   return y;
 }
 

@@ -13,6 +13,9 @@ struct LayerNormOptions {
 // gamma/beta: [C], or both invalid for no affine.
 Tensor layer_norm(Graph& g, const Tensor& x, int64_t C, const Tensor& gamma, const Tensor& beta, float eps,
                   const LayerNormOptions& options = {});
+// The per-row (mean, rstd) of that LayerNorm, [rows, 2], for a GEMM that normalises x as
+// it loads it (GemmArgs::ln_stats; see layer_norm_linear.hpp).
+Tensor layer_norm_stats(Graph& g, const Tensor& x, int64_t C, float eps, const LayerNormOptions& options = {});
 // y = gate * (LN0(x) * (1 + scale) + shift) + x, LN0 without affine; mod: [rows, 3C]
 // holding (shift | scale | gate) per row.
 Tensor adaln_modulate(Graph& g, const Tensor& x, const Tensor& mod, float eps, Tensor out = {});

@@ -4,6 +4,9 @@
 //   X_MODE 0: x is a dense [M, K] matrix (row stride ldx)                 - nn.Linear, 1x1 conv
 //   X_MODE 1: x is an HWC feature map read as implicit im2col rows        - k x k conv, stride s, pad p
 //             (W reordered on the host to [Cout, kh, kw, Cin], so k = (ky*kw + kx)*Cin + ci)
+//   X_MODE 2: x is a dense matrix LayerNorm'd as it is loaded             - LayerNorm fused into the GEMM
+//             (x - mean[m]) * rstd[m] * ln_w[k] + ln_b[k], with (mean, rstd) per row from
+//             layer_norm.comp's statistics mode: the expression and values of the LayerNorm kernel
 //   OUT_MODE 1: pixel shuffle for a transposed conv with kernel = stride s:
 //             n = (a*s + b)*Cout + o of input pixel m = (i, j) -> out pixel (s*i + a, s*j + b), channel o
 layout(constant_id = 3) const uint EPILOGUE = 0;  // see store_output
@@ -13,6 +16,7 @@ layout(constant_id = 10) const uint OUT_MODE = 0;
 
 layout(push_constant) uniform LinearParams {
   uvec2 x, w, b, y, res, gamma;
+  uvec2 stats, ln_w, ln_b;  // X_MODE 2: [M, 2] (mean, rstd) and the LayerNorm's affine [K]
   uint M, N, K;
   uint ldx, ldy;  // row strides of x and of y / res, in elements
   uint has_bias;
@@ -37,10 +41,18 @@ int conv_source(uint m, uint k) {
   return (iy * int(p.in_w) + ix) * int(p.cin) + int(ci);
 }
 
+// LayerNorm of one x value (X_MODE 2), in the LayerNorm kernel's order of operations.
+float layer_normed(float v, float mean, float rstd, uint k) {
+  float normed = (v - mean) * rstd;
+  return normed * Floats(p.ln_w).v[k] + Floats(p.ln_b).v[k];
+}
+
 float load_x(uint m, uint k) {
   float v;
   if (X_MODE == 0) {
     v = Floats(p.x).v[m * p.ldx + k];
+  } else if (X_MODE == 2) {
+    v = layer_normed(Floats(p.x).v[m * p.ldx + k], Floats(p.stats).v[2 * m], Floats(p.stats).v[2 * m + 1], k);
   } else {
     int at = conv_source(m, k);
     v = at < 0 ? 0.0 : Floats(p.x).v[at];

@@ -26,7 +26,7 @@ TEST(DevicesCommand, JsonListsCapabilitiesPolicyAndKernelChoices) {
   EXPECT_TRUE(d["cooperative_matrix"]["shapes"].is_array());
   EXPECT_GT(int(d["subgroup"]["size"]), 0);
   // Every key of the kernel policy, its default among the choices the device can run.
-  for (const char* key : {"gemm", "attention", "norm", "subgroups", "f16", "coopmat"}) {
+  for (const char* key : {"gemm", "attention", "norm", "subgroups", "f16", "coopmat", "fuse-qkv", "fuse-ln"}) {
     ASSERT_TRUE(d["kernels"].contains(key)) << key;
     const std::string chosen = d["kernels"][key];
     ASSERT_TRUE(d["kernel_choices"][key].contains(chosen)) << key << "=" << chosen;

@@ -73,13 +73,13 @@ std::string error_of(const DeviceCaps& caps, const std::string& overrides) {
 
 TEST(KernelPolicy, DefaultsFollowTheDevice) {
   EXPECT_EQ(resolve_kernel_policy(lavapipe_like()).describe(),
-            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on");
+            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=off");
   EXPECT_EQ(resolve_kernel_policy(gpu_like()).describe(),
-            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on");
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=on");
   EXPECT_EQ(resolve_kernel_policy(swiftshader_like()).describe(),
-            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=off int64=off coopmat=off fuse-qkv=on");
+            "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=off int64=off coopmat=off fuse-qkv=on fuse-ln=off");
   EXPECT_EQ(resolve_kernel_policy(bare()).describe(),
-            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=off int64=off coopmat=off fuse-qkv=on");
+            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=off int64=off coopmat=off fuse-qkv=on fuse-ln=off");
   DeviceCaps no_control = gpu_like();
   no_control.subgroup_size_control = false;  // reductions need a pinned size
   EXPECT_EQ(resolve_kernel_policy(no_control).norm, NormKernel::Shared);
@@ -88,16 +88,16 @@ TEST(KernelPolicy, DefaultsFollowTheDevice) {
 TEST(KernelPolicy, SwitchingSubgroupsOffChangesEveryDefault) {
   auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("subgroups=off"));
   EXPECT_EQ(p.describe(),
-            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=on int64=on coopmat=off fuse-qkv=on");
+            "gemm=regblock-nosubgroups attention=simple norm=shared subgroups=off f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=off");
   auto g = resolve_kernel_policy(gpu_like(), parse_kernel_overrides("subgroups=off,f16=off"));
   EXPECT_EQ(g.describe(),
-            "gemm=tiled attention=tiled-nosubgroups norm=shared subgroups=off f16=off int64=on coopmat=off fuse-qkv=on");
+            "gemm=tiled attention=tiled-nosubgroups norm=shared subgroups=off f16=off int64=on coopmat=off fuse-qkv=on fuse-ln=on");
 }
 
 // int64=off keeps every kernel family and selects the no-int64 variants of the CPU kernels.
 TEST(KernelPolicy, Int64IsASwitchOfItsOwn) {
   auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("int64=off"));
-  EXPECT_EQ(p.describe(), "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=off coopmat=off fuse-qkv=on");
+  EXPECT_EQ(p.describe(), "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=off coopmat=off fuse-qkv=on fuse-ln=off");
   EXPECT_NE(error_of(swiftshader_like(), "int64=on").find("int64=on needs shaderInt64"), std::string::npos);
   KernelPolicy q = resolve_kernel_policy(swiftshader_like());
   EXPECT_NO_THROW(check_kernel_policy(swiftshader_like(), q));
@@ -114,6 +114,18 @@ TEST(KernelPolicy, TheQkvFusionIsOnEverywhereAndASwitch) {
   setenv("LONGSTREAM_NO_FUSE_QKV", "1", 1);
   EXPECT_EQ(environment_kernel_overrides().fuse_qkv, false);
   unsetenv("LONGSTREAM_NO_FUSE_QKV");
+}
+
+TEST(KernelPolicy, TheLayerNormFusionIsTheGpuDefaultAndASwitch) {
+  EXPECT_FALSE(resolve_kernel_policy(lavapipe_like()).fuse_ln);
+  EXPECT_TRUE(resolve_kernel_policy(gpu_like()).fuse_ln);
+  EXPECT_TRUE(resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("fuse-ln=on")).fuse_ln);
+  EXPECT_FALSE(resolve_kernel_policy(gpu_like(), parse_kernel_overrides("fuse-ln=off")).fuse_ln);
+  setenv("LONGSTREAM_FUSE_LN", "on", 1);
+  EXPECT_EQ(environment_kernel_overrides().fuse_ln, true);
+  setenv("LONGSTREAM_FUSE_LN", "sometimes", 1);
+  EXPECT_THROW(environment_kernel_overrides(), KernelPolicyError);
+  unsetenv("LONGSTREAM_FUSE_LN");
 }
 
 TEST(KernelPolicy, OverridesChooseAKernel) {
@@ -152,10 +164,10 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
 TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) {
   const DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
   EXPECT_EQ(resolve_kernel_policy(passed).describe(),
-            "gemm=coopmat attention=flash norm=subgroup subgroups=on f16=on int64=on coopmat=on fuse-qkv=on");
+            "gemm=coopmat attention=flash norm=subgroup subgroups=on f16=on int64=on coopmat=on fuse-qkv=on fuse-ln=on");
   // Switched off: by the key, by forcing f32, by the environment.
   EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).describe(),
-            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on");
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=on");
   EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("f16=off")).gemm, GemmKernel::SharedTiled);
   setenv("LONGSTREAM_NO_COOPMAT", "1", 1);
   const KernelOverrides env = environment_kernel_overrides();
@@ -172,7 +184,7 @@ TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) 
   // A failed or missing self-test: never the default, and refused when asked for, saying why.
   const DeviceCaps failed = tensor_core_gpu(FragmentSelfTestState::Failed);
   EXPECT_EQ(resolve_kernel_policy(failed).describe(),
-            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on");
+            "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=on");
   EXPECT_EQ(error_of(failed, "gemm=coopmat"),
             "--kernels gemm=coopmat (gemm=coopmat): NVIDIA H100 failed the cooperative-matrix self-test (16x16x16 NV, "
             "subgroup 32: FAILED)");
@@ -191,7 +203,7 @@ TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) 
 
 TEST(KernelPolicy, EmulatedCooperativeMatrixGemmRunsWhereF16AndPinnedShufflesAre) {
   auto p = resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("gemm=coopmat-emulated"));
-  EXPECT_EQ(p.describe(), "gemm=coopmat-emulated attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on");
+  EXPECT_EQ(p.describe(), "gemm=coopmat-emulated attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=off");
   // Never a default, not even on a device whose real fragments passed.
   EXPECT_NE(resolve_kernel_policy(lavapipe_like()).gemm, GemmKernel::CooperativeMatrixEmulated);
   EXPECT_EQ(resolve_kernel_policy(tensor_core_gpu(FragmentSelfTestState::Passed), parse_kernel_overrides("gemm=coopmat-emulated")).gemm,
@@ -265,7 +277,7 @@ TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
     unsetenv(v);
   auto none = environment_kernel_overrides();
   EXPECT_FALSE(none.gemm || none.attention || none.norm || none.subgroups || none.fp16 || none.int64 ||
-               none.cooperative_matrix || none.fuse_qkv);
+               none.cooperative_matrix || none.fuse_qkv || none.fuse_ln);
 }
 
 }  // namespace
