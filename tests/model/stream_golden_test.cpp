@@ -68,18 +68,29 @@ TEST_P(F16KvProcedureTest, ErrorReport) {
   EXPECT_GT(worst, 3e-5);
 }
 
-// The separate QK-norm + RoPE and ring_write passes (fuse-qkv=off; the fused kernel is the
-// default every other case runs), held to the same tolerance.
-class UnfusedQkvProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
+// The fusions switched against the device's default (lavapipe: fuse-qkv on, fuse-ln off),
+// held to the same tolerance: the separate QK-norm + RoPE and ring_write passes, and the
+// LayerNorm fused into the qkv and fc1 GEMMs.
+class FusionProcedureTest : public DeviceTest,
+                            public ::testing::WithParamInterface<std::tuple<const char*, const char*>> {};
 
-TEST_P(UnfusedQkvProcedureTest, MatchesGolden) {
-  vk::ScopedKernelPolicy kernels(ctx().device(), "fuse-qkv=off");
-  ASSERT_FALSE(ctx().device().kernel_policy().fuse_qkv);
-  run_golden(GetParam(), graph::DType::F32, true, nullptr);
+TEST_P(FusionProcedureTest, MatchesGolden) {
+  const auto [proc, kernels_value] = GetParam();
+  vk::ScopedKernelPolicy kernels(ctx().device(), kernels_value);
+  run_golden(proc, graph::DType::F32, true, nullptr);
 }
 
-// stream_window: anchor rows, the ring and its wrap, the aggregator's and the pose head's caches.
-INSTANTIATE_TEST_SUITE_P(Tiny, UnfusedQkvProcedureTest, ::testing::Values("stream_window"), StringParamName());
+// stream_window: anchor rows, the ring and its wrap, the aggregator's and the pose head's
+// caches; full: every block in batch form.
+INSTANTIATE_TEST_SUITE_P(Tiny, FusionProcedureTest,
+                         ::testing::Values(std::tuple{"stream_window", "fuse-qkv=off"},
+                                           std::tuple{"stream_window", "fuse-ln=on"}, std::tuple{"full", "fuse-ln=on"}),
+                         [](const auto& info) {
+                           std::string name = std::string(std::get<0>(info.param)) + "_" + std::get<1>(info.param);
+                           for (char& ch : name)
+                             if (ch == '-' || ch == '=') ch = '_';
+                           return name;
+                         });
 
 // (procedure, kernels): the emulated fragments, and the real ones where the device has them.
 class CoopmatGemmProcedureTest : public DeviceTest,

@@ -20,8 +20,10 @@ namespace ops = graph::ops;
 struct LnCase {
   int64_t M, N, K;
 };
-// M below one register tile, one row, rows past 24 and 64; K odd, 2 mod 4, 0 mod 4 and over a k chunk.
-const LnCase kLnCases[] = {{1, 7, 3}, {5, 1, 9}, {25, 33, 31}, {30, 40, 64}, {61, 70, 130}};
+// M below one register tile, rows past 24 and 64 (tile tails), one column; K odd (scalar
+// loads), K = 2 mod 4 over several k chunks (64-bit loads, f16 W in pairs). (Each shape is
+// its own register-blocked pipeline: few shapes keep the test's CI time down.)
+const LnCase kLnCases[] = {{5, 1, 9}, {25, 33, 31}, {61, 70, 130}};
 
 // f16_inputs: the kernel rounds the normalised x (and f32 W) to f16 as it stages them.
 struct LnStrategy {
@@ -95,15 +97,20 @@ TEST_P(LayerNormLinearTest, MatchesLayerNormThenLinear) {
     }
 }
 
+auto ln_case_name = [](const auto& info) {
+  const auto& c = std::get<0>(info.param);
+  return std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) + "_" + std::get<1>(info.param).name +
+         (std::get<2>(info.param) == DType::F16 ? "_f16w" : "_f32w") + (std::get<3>(info.param) ? "_fused" : "_separate");
+};
 INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormLinearTest,
                          ::testing::Combine(::testing::ValuesIn(kLnCases), ::testing::ValuesIn(kLnStrategies),
-                                            ::testing::Values(DType::F32, DType::F16), ::testing::Values(true, false)),
-                         [](const auto& info) {
-                           const auto& c = std::get<0>(info.param);
-                           return std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) + "_" +
-                                  std::get<1>(info.param).name + (std::get<2>(info.param) == DType::F16 ? "_f16w" : "_f32w") +
-                                  (std::get<3>(info.param) ? "_fused" : "_separate");
-                         });
+                                            ::testing::Values(DType::F32, DType::F16), ::testing::Values(true)),
+                         ln_case_name);
+// fuse-ln=off: the same op as a LayerNorm pass and the GEMM (both tested on their own elsewhere).
+INSTANTIATE_TEST_SUITE_P(Separate, LayerNormLinearTest,
+                         ::testing::Combine(::testing::Values(LnCase{61, 70, 130}), ::testing::Values(kLnStrategies[0]),
+                                            ::testing::Values(DType::F32), ::testing::Values(false)),
+                         ln_case_name);
 
 TEST(LayerNormLinearArgs, RefusesStridedX) {
   vk::Context& c = shared_context();

@@ -115,8 +115,11 @@ TEST_P(QkvRingTest, FusedAppendMatchesTheReferenceAndTheSeparatePasses) {
   const std::vector<std::pair<uint32_t, uint32_t>> slots = {{0, 0}, {1, 0}, {1, uint32_t(T + 1)}};
 
   // Reference: q and k per head normalised and rotated; the ring holds k | v at each slot's rows.
-  std::vector<int32_t> py(size_t(T)), px(size_t(T));
-  for (int64_t i = 0; i < T; ++i) py[size_t(i)] = pos[size_t(2 * i)], px[size_t(i)] = pos[size_t(2 * i + 1)];
+  std::vector<int32_t> py, px;
+  for (int64_t i = 0; i < T; ++i) {
+    py.push_back(pos[size_t(2 * i)]);
+    px.push_back(pos[size_t(2 * i + 1)]);
+  }
   std::vector<float> part_ref[3];
   for (int part = 0; part < 3; ++part) {
     std::vector<float> x(size_t(T * C));
