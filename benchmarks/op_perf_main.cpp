@@ -1,6 +1,6 @@
 // Op perf mode: GFLOP/s (or GB/s) per op and shape on the chosen device, timed with GPU
 // timestamps over repeated runs of a one-op graph.
-//   op_perf [--device D] [--op gemm|conv|attention|ln-linear|all] [--reps N] [--filter S1,S2,...]
+//   op_perf [--device D] [--op gemm|conv|attention|ln-linear|qkv-ring|all] [--reps N] [--filter S1,S2,...]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -30,10 +30,10 @@ int main(int argc, char** argv) {
     else if (a == "--reps") reps = std::atoi(value().c_str());
     else if (a == "--filter") filter = value();
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: op_perf [--device D] [--op gemm|conv|attention|ln-linear|all] [--reps N] [--filter S1,S2,...]\n");
+      std::printf("usage: op_perf [--device D] [--op gemm|conv|attention|ln-linear|qkv-ring|all] [--reps N] [--filter S1,S2,...]\n");
       return 0;
     } else {
-      std::fprintf(stderr, "op_perf: unknown option '%s'\nusage: op_perf [--device D] [--op gemm|conv|attention|ln-linear|all] [--reps N] [--filter S1,S2,...]\n", a.c_str());
+      std::fprintf(stderr, "op_perf: unknown option '%s'\nusage: op_perf [--device D] [--op gemm|conv|attention|ln-linear|qkv-ring|all] [--reps N] [--filter S1,S2,...]\n", a.c_str());
       return 2;
     }
   }
@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
     if (op == "gemm" || op == "all") bench::gemm_cases(runner);
     if (op == "conv" || op == "all") bench::conv_cases(runner);
     if (op == "ln-linear" || op == "all") bench::layer_norm_linear_cases(runner);
+    if (op == "qkv-ring" || op == "all") bench::qkv_ring_cases(runner);
     if (op == "attention" || op == "all") bench::attention_cases(runner);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "op_perf: error: %s\n", e.what());

@@ -12,6 +12,8 @@
 #include "graph/ops/conv.hpp"
 #include "graph/ops/layer_norm_linear.hpp"
 #include "graph/ops/linear.hpp"
+#include "graph/ops/ring_write.hpp"
+#include "graph/ops/rope.hpp"
 
 namespace longstream::bench {
 
@@ -121,23 +123,30 @@ void layer_norm_linear_cases(PerfRunner& runner) {
   const Case cases[] = {{413, 3072, 1024, "norm1 -> qkv at 518x154"}, {413, 4096, 1024, "norm2 -> fc1 at 518x154"}};
   const std::pair<const char*, const char*> strategies[] = {
       {"regblock", "gemm=regblock"}, {"tiled", "gemm=tiled"}, {"coopmat", "gemm=coopmat"}};
-  for (const auto& [strategy, family] : strategies)
-    for (const char* fuse : {"off", "on"}) {
-      std::optional<vk::ScopedKernelPolicy> kernels;
-      try {
-        kernels.emplace(runner.ctx().device(), std::string(family) + ",fuse-ln=" + fuse);
-      } catch (const vk::KernelPolicyError& e) {
-        std::printf("  %s: skipped (%s)\n", strategy, e.what());
-        break;
-      }
-      for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
-        if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) continue;
-        for (const auto& c : cases) {
-          Weights w;
-          auto& wt = w.make(runner.ctx(), graph::Shape{c.N, c.K}, dtype);
-          auto& bt = w.make(runner.ctx(), graph::Shape{c.N}, graph::DType::F32);
-          auto& gt = w.make(runner.ctx(), graph::Shape{c.K}, graph::DType::F32);
-          auto& btn = w.make(runner.ctx(), graph::Shape{c.K}, graph::DType::F32);
+  // Fused and separate side by side for each shape (a shared machine's load drifts).
+  for (const auto& [strategy, family] : strategies) {
+    if (std::string e = [&]() -> std::string {
+          try {
+            vk::ScopedKernelPolicy probe(runner.ctx().device(), family);
+          } catch (const vk::KernelPolicyError& e) {
+            return e.what();
+          }
+          return "";
+        }();
+        !e.empty()) {
+      std::printf("  %s: skipped (%s)\n", strategy, e.c_str());
+      continue;
+    }
+    for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
+      if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) continue;
+      for (const auto& c : cases) {
+        Weights w;
+        auto& wt = w.make(runner.ctx(), graph::Shape{c.N, c.K}, dtype);
+        auto& bt = w.make(runner.ctx(), graph::Shape{c.N}, graph::DType::F32);
+        auto& gt = w.make(runner.ctx(), graph::Shape{c.K}, graph::DType::F32);
+        auto& btn = w.make(runner.ctx(), graph::Shape{c.K}, graph::DType::F32);
+        for (const char* fuse : {"off", "on"}) {
+          vk::ScopedKernelPolicy kernels(runner.ctx().device(), std::string(family) + ",fuse-ln=" + fuse);
           char label[160];
           std::snprintf(label, sizeof label, "%s fuse-ln=%s %s %ldx%ldx%ld (%s)", strategy, fuse,
                         graph::dtype_name(dtype), long(c.M), long(c.N), long(c.K), c.what);
@@ -148,6 +157,52 @@ void layer_norm_linear_cases(PerfRunner& runner) {
         }
       }
     }
+  }
+}
+
+void qkv_ring_cases(PerfRunner& runner) {
+  std::printf("QK-norm + RoPE and the K/V cache append of a streamed global block, separate passes vs fused (fuse-qkv):\n");
+  struct Case {
+    int64_t tokens, heads, head_dim;
+    const char* what;
+  };
+  const Case cases[] = {{413, 16, 64, "released at 518x154"}, {26, 4, 16, "tiny at 56x70"}};
+  for (const auto& c : cases)
+    for (auto ring_dtype : {graph::DType::F32, graph::DType::F16})
+      for (const bool fused : {false, true}) {
+        if (ring_dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) continue;
+        const int64_t C = c.heads * c.head_dim, frames = 8, pos = 38;
+        Weights w;
+        auto& ring = w.make(runner.ctx(), graph::Shape{c.tokens * (1 + frames), 2 * C}, ring_dtype);
+        auto& affine = w.make(runner.ctx(), graph::Shape{c.head_dim}, graph::DType::F32);
+        auto& table = w.make(runner.ctx(), graph::Shape{pos, c.head_dim / 4}, graph::DType::F32);
+        char label[160];
+        std::snprintf(label, sizeof label, "qkv-ring %s %s ring (%s, %ld tokens)", fused ? "fused" : "separate",
+                      graph::dtype_name(ring_dtype), c.what, long(c.tokens));
+        runner.measure(label, [&](graph::Graph& g) {
+          auto qkv = g.input("qkv", graph::Shape{c.tokens, 3 * C});
+          auto slot = g.params("slot", 8);
+          graph::ops::QkNormRopeArgs a{.qkv = qkv, .tokens = c.tokens, .heads = c.heads, .head_dim = c.head_dim, .norm = true,
+                                       .q_gamma = g.external(affine), .q_beta = g.external(affine),
+                                       .k_gamma = g.external(affine), .k_beta = g.external(affine), .rope = true,
+                                       .positions = g.constant_u32("pos", std::vector<uint32_t>(size_t(2 * c.tokens), 1)),
+                                       .position_period = c.tokens, .cos_table = g.external(table), .sin_table = g.external(table)};
+          if (fused) {
+            a.ring = g.external(ring);
+            a.slot = slot;
+            a.ring_ld = 2 * C;
+            a.anchor_rows = c.tokens;
+            a.ring_rows = frames * c.tokens;
+          }
+          graph::ops::qk_norm_rope(g, a);
+          if (!fused) {
+            graph::Tensor k = qkv;
+            k.offset += uint64_t(C) * 4;
+            graph::ops::ring_write(g, {.src = k, .rows = c.tokens, .cols = 2 * C, .src_ld = 3 * C, .ring = g.external(ring),
+                                       .ring_ld = 2 * C, .anchor_rows = c.tokens, .ring_rows = frames * c.tokens, .slot = slot});
+          }
+        });
+      }
 }
 
 void conv_cases(PerfRunner& runner) {

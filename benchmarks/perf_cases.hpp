@@ -29,6 +29,7 @@ class PerfRunner {
 void gemm_cases(PerfRunner& runner);
 void conv_cases(PerfRunner& runner);
 void layer_norm_linear_cases(PerfRunner& runner);
+void qkv_ring_cases(PerfRunner& runner);
 void attention_cases(PerfRunner& runner);  // benchmarks/attention_cases.cpp
 
 }  // namespace longstream::bench
