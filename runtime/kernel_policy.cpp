@@ -230,7 +230,7 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   if (o.attention) p.attention = *o.attention;
   if (o.norm) p.norm = *o.norm;
   p.fuse_qkv = o.fuse_qkv.value_or(true);  // any device: the fused kernel needs nothing the separate ones do not
-  p.fuse_ln = o.fuse_ln.value_or(!cpu);     // measured slower on lavapipe (docs/performance.md)
+  p.fuse_ln = o.fuse_ln.value_or(!cpu);     // did not pay on lavapipe (docs/performance.md)
   if (p.gemm == GemmKernel::CooperativeMatrix)
     if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (gemm=coopmat): " + e);
   if (p.attention == AttentionKernel::Flash)

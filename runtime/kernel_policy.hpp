@@ -55,7 +55,7 @@ struct KernelPolicy {
   bool fuse_qkv = true;
   // A transformer block's LayerNorms are applied as the next GEMM loads x (a statistics pass
   // instead of the LayerNorm pass; graph/ops/layer_norm_linear.hpp). Default: GPUs, where
-  // the GEMMs stage x through shared memory; off on CPU devices, where it measured slower
+  // the GEMMs stage x through shared memory; off on CPU devices, where it did not pay
   // (docs/performance.md, "Fusions").
   bool fuse_ln = false;
 
