@@ -2,8 +2,9 @@
 
 #include <cmath>
 
+#include "graph/ops/layer_norm_linear.hpp"
 #include "graph/ops/linear.hpp"
-#include "graph/ops/norm.hpp"
+#include "graph/ops/ring_write.hpp"
 #include "graph/ops/rope.hpp"
 
 namespace longstream::model {
@@ -18,9 +19,14 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
   const int64_t C = d.dim, T = x.numel() / C;
   auto p = [&](const std::string& s) { return prefix + "." + s; };
 
-  Tensor h = ops::layer_norm(g, x, C, b.w(p("norm1.weight")), b.w(p("norm1.bias")), d.norm_eps);
-  Tensor qkv = ops::linear(g, h, b.w(p("attn.qkv.weight")), b.w(p("attn.qkv.bias")));
-  if (d.qk_norm || rope) {
+  Tensor qkv = ops::layer_norm_linear(g, x, {b.w(p("norm1.weight")), b.w(p("norm1.bias")), d.norm_eps},
+                                      b.w(p("attn.qkv.weight")), b.w(p("attn.qkv.bias")));
+  KvSource kv;
+  const bool cached = !plan.within_frame && plan.kv_source;
+  if (cached) kv = plan.kv_source(qkv);
+  const bool rotate = d.qk_norm || rope;
+  const bool fused_append = kv.append && rotate && g.policy().fuse_qkv;
+  if (rotate) {
     ops::QkNormRopeArgs a;
     a.qkv = qkv;
     a.tokens = T;
@@ -41,7 +47,21 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
       a.sin_table = rope->sin_table;
       a.position_period = rope->period;
     }
+    if (fused_append) {
+      a.ring = kv.append->ring;
+      a.slot = kv.append->slot;
+      a.ring_ld = kv.append->ring_ld;
+      a.anchor_rows = kv.append->anchor_rows;
+      a.ring_rows = kv.append->ring_rows;
+    }
     ops::qk_norm_rope(g, a);
+  }
+  if (kv.append && !fused_append) {
+    Tensor k = qkv;
+    k.offset += uint64_t(C) * 4;
+    ops::ring_write(g, {.src = k, .rows = T, .cols = 2 * C, .src_ld = 3 * C, .ring = kv.append->ring,
+                        .ring_ld = kv.append->ring_ld, .anchor_rows = kv.append->anchor_rows,
+                        .ring_rows = kv.append->ring_rows, .slot = kv.append->slot});
   }
 
   auto q_of = [&](const Tensor& rows) { return rows; };
@@ -69,8 +89,7 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
     a.q = q_of(qkv);
     a.queries = T;
     a.out = attn;
-    if (plan.kv_source) {
-      KvSource kv = plan.kv_source(qkv);
+    if (cached) {
       a.k = kv.k;
       a.v = kv.v;
       a.kv_ld = kv.ld;
@@ -92,8 +111,8 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
 
   Tensor x1 = ops::linear(g, attn, b.w(p("attn.proj.weight")), b.w(p("attn.proj.bias")),
                           {.epilogue = ops::Epilogue::ResidualScale, .residual = x, .gamma = b.w(p("ls1.gamma"))});
-  Tensor h2 = ops::layer_norm(g, x1, C, b.w(p("norm2.weight")), b.w(p("norm2.bias")), d.norm_eps);
-  Tensor m = ops::linear(g, h2, b.w(p("mlp.fc1.weight")), b.w(p("mlp.fc1.bias")), {.epilogue = ops::Epilogue::Gelu});
+  Tensor m = ops::layer_norm_linear(g, x1, {b.w(p("norm2.weight")), b.w(p("norm2.bias")), d.norm_eps},
+                                    b.w(p("mlp.fc1.weight")), b.w(p("mlp.fc1.bias")), {.epilogue = ops::Epilogue::Gelu});
   return ops::linear(g, m, b.w(p("mlp.fc2.weight")), b.w(p("mlp.fc2.bias")),
                      {.epilogue = ops::Epilogue::ResidualScale, .residual = x1, .gamma = b.w(p("ls2.gamma"))});
 }
