@@ -306,7 +306,10 @@ int run_run(int argc, char** argv) {
       break;
     }
   }
-  if (stop.requested()) {
+  // Read once: a signal that comes after this point no longer stops anything, so the
+  // summary, the stop reason and the exit code must all say the same thing.
+  const bool interrupted = stop.requested();
+  if (interrupted) {
     stop_reason = "interrupted by " + stop.signal_name();
     exit_code = stop.exit_code();
   } else if (!frame && live) {
@@ -347,7 +350,7 @@ int run_run(int argc, char** argv) {
   user.describe(summary, filter);
   const double wall = progress.elapsed_s();
   summary["frames"] = done;
-  summary["interrupted"] = stop.requested();
+  summary["interrupted"] = interrupted;
   summary["stop_reason"] = stop_reason;
   const auto stats = source->capture_stats();
   summary["frames_captured"] = stats ? stats->captured : done;

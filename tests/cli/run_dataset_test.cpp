@@ -115,9 +115,11 @@ TEST(RunDataset, AFailingSequenceIsReportedAndTheOthersKept) {
 
 TEST(RunDataset, AStopSignalReachesTheWorkers) {
   const std::string dir = longstream::testing::temp_dir("run_dataset_signal");
-  for (const char* s : {"a", "b"}) {
+  // a has enough frames that it cannot finish before the signal lands, even when its log
+  // fills only late (a loaded machine): 4 frames once raced the signal and completed.
+  for (const auto& [s, frames] : {std::pair{"a", 40}, std::pair{"b", 4}}) {
     fs::create_directories(dir + "/ds/" + s);
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < frames; ++i)
       cv::imwrite(dir + "/ds/" + s + "/" + std::to_string(i) + ".png", cv::Mat(56, 70, CV_8UC3, cv::Scalar(i, 50, 90)));
   }
   // SIGTERM once the first worker's log exists: the worker is stopped (killed, or stopped

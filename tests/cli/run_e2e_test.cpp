@@ -258,11 +258,13 @@ TEST(VerifyCommand, F16WithoutF16StorageIsAClearError) {
 // a dtype other than f32/f16 is a usage error.
 TEST(VerifyCommand, ReportsF16KvCaches) {
   const std::string dir = temp_dir("verify_f16kv");
-  auto r = run_longstream("verify --kv-dtype f16 --weights " + golden_path("tiny_weights.safetensors") + " --io " +
-                              golden_path("tiny_io.safetensors"),
+  // --max-error 1e-2 bounds it (f16 caches cost ~1e-4 of max|ref|, docs/numerics.md).
+  auto r = run_longstream("verify --kv-dtype f16 --max-error 1e-2 --weights " + golden_path("tiny_weights.safetensors") +
+                              " --io " + golden_path("tiny_io.safetensors"),
                           dir);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("with f16 K/V caches"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("all within --max-error"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("stream_causal/depth"), std::string::npos) << r.out;
   auto bad = run_longstream("verify --kv-dtype f8 --weights " + golden_path("tiny_weights.safetensors") + " --io " +
                                 golden_path("tiny_io.safetensors"),
@@ -271,15 +273,13 @@ TEST(VerifyCommand, ReportsF16KvCaches) {
   EXPECT_NE(bad.err.find("--kv-dtype must be f32 or f16"), std::string::npos) << bad.err;
 }
 
-// --max-error makes an f16 run decisive: f16 caches cost ~1e-4 of max|ref| (docs/numerics.md),
-// so 1e-2 passes and 1e-7 fails (exit 1, the output named); a bound outside (0, 1) is a usage error.
+// --max-error makes an f16 run decisive: 1e-7 is below what f16 caches cost, so the run fails
+// (exit 1, the outputs named; ReportsF16KvCaches passes at 1e-2); a bound outside (0, 1) is a
+// usage error.
 TEST(VerifyCommand, MaxErrorBoundsF16Runs) {
   const std::string dir = temp_dir("verify_max_error");
   const std::string files =
       " --weights " + golden_path("tiny_weights.safetensors") + " --io " + golden_path("tiny_io.safetensors");
-  auto within = run_longstream("verify --kv-dtype f16 --max-error 1e-2" + files, dir);
-  EXPECT_EQ(within.code, 0) << within.out << within.err;
-  EXPECT_NE(within.out.find("all within --max-error"), std::string::npos) << within.out;
   auto over = run_longstream("verify --kv-dtype f16 --max-error 1e-7" + files, dir);
   EXPECT_EQ(over.code, 1) << over.out << over.err;
   EXPECT_NE(over.out.find("FAIL (over --max-error)"), std::string::npos) << over.out;
