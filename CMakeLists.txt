@@ -66,11 +66,6 @@ find_package(Threads REQUIRED)
 include(GNUInstallDirs)
 include(cmake/EmbedShaders.cmake)
 
-# The command-line option parser, shared by the CLI and the benchmark harness.
-add_library(longstream_args STATIC cli/args.cpp)
-target_include_directories(longstream_args PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(longstream_args PRIVATE longstream_warnings)
-
 add_subdirectory(numeric)
 add_subdirectory(shaders)
 add_subdirectory(runtime)
@@ -99,9 +94,8 @@ if(LONGSTREAM_BUILD_LIBRARY)
   add_subdirectory(engine/api)
 endif()
 
-# The device and session options, declared once for the CLI and the benchmark harness.
-add_library(longstream_cli_options STATIC cli/device_options.cpp cli/session_options.cpp)
-target_link_libraries(longstream_cli_options PUBLIC longstream_args longstream_engine PRIVATE longstream_warnings)
+# Between the engine and the front ends: options, file formats, frame sources, writers.
+add_subdirectory(io)
 
 if(LONGSTREAM_BUILD_CLI)
   add_subdirectory(cli)

@@ -12,7 +12,7 @@ if(NOT LONGSTREAM_WITH_OPENCV)
 endif()
 add_library(longstream_bench_support STATIC ${bench_support})
 target_include_directories(longstream_bench_support PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_cli_options
+target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstream_options
                       PRIVATE longstream_warnings)
 if(LONGSTREAM_WITH_OPENCV)
   # OpenCV (imgcodecs) only for the cost-vs-length PNG plot; the engine libraries stay free of it.

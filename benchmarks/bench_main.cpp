@@ -11,9 +11,9 @@
 
 #include "benchmarks/cost_plot.hpp"
 #include "benchmarks/frame_stats.hpp"
-#include "cli/args.hpp"
-#include "cli/device_options.hpp"
-#include "cli/session_options.hpp"
+#include "io/options/args.hpp"
+#include "io/options/device_options.hpp"
+#include "io/options/session_options.hpp"
 #include "engine/model/builtin_configs.hpp"
 #include "engine/stream/frame_session.hpp"
 #include "engine/weights/random_weights.hpp"
@@ -146,7 +146,7 @@ void print_table(const std::string& mode, const FrameStats& s) {
 }
 
 int bench_main(int argc, char** argv) {
-  cli::ArgParser p("longstream-bench", "Benchmark LongStream inference: FPS, latency, memory, per-op GPU time.");
+  io::ArgParser p("longstream-bench", "Benchmark LongStream inference: FPS, latency, memory, per-op GPU time.");
   p.option("--model", "FILE", "model weights (safetensors)")
       .flag("--random-weights", "deterministic random weights instead of a file")
       .option("--config", "released|tiny|FILE.json", "architecture for --random-weights", false, "released")
@@ -159,8 +159,8 @@ int bench_main(int argc, char** argv) {
               "window with refresh; a comma list of the first three runs each (for every size, on the weights "
               "loaded once)",
               false, "stream-causal");
-  cli::add_session_options(p);
-  cli::add_device_options(p);
+  io::add_session_options(p);
+  io::add_device_options(p);
   p.option("--profile-frames", "N", "frames of a separate run with per-op GPU timestamps (0: none)", false, "3")
       .flag("--no-timestamps", "the same as --profile-frames 0")
       .option("--json", "OUT.json", "write the results as JSON (rewritten after every run, so finished runs survive "
@@ -175,32 +175,32 @@ int bench_main(int argc, char** argv) {
               "so a slow device still reports figures (0: no limit)",
               false, "0")
       .flag("--quiet", "no progress lines");
-  cli::ParsedArgs a = p.parse(argc, argv);
+  io::ParsedArgs a = p.parse(argc, argv);
   std::vector<std::pair<int64_t, int64_t>> sizes;
   for (const std::string& item : split_list(a.get("--input-size", "154x518"))) {
     int64_t h = 0, w = 0;
     char tail = 0;
     if (std::sscanf(item.c_str(), "%ldx%ld%c", &h, &w, &tail) != 2 || h < 1 || w < 1)
-      throw cli::UsageError("--input-size must be HxW (or a comma list of them), e.g. 154x518", p.usage());
+      throw io::UsageError("--input-size must be HxW (or a comma list of them), e.g. 154x518", p.usage());
     sizes.emplace_back(h, w);
   }
-  if (sizes.empty()) throw cli::UsageError("--input-size must be HxW, e.g. 154x518", p.usage());
+  if (sizes.empty()) throw io::UsageError("--input-size must be HxW, e.g. 154x518", p.usage());
   const int64_t frames = a.get_int("--frames", 50);
-  if (frames < 1) throw cli::UsageError("--frames must be at least 1", p.usage());
+  if (frames < 1) throw io::UsageError("--frames must be at least 1", p.usage());
   const std::vector<std::string> modes = split_list(a.get("--mode", "stream-causal"));
-  if (modes.empty()) throw cli::UsageError("--mode must name a mode", p.usage());
+  if (modes.empty()) throw io::UsageError("--mode must name a mode", p.usage());
   if (a.has("--plot") && !cost_plot_available())
-    throw cli::UsageError("--plot: this build has no image support (configured with -DLONGSTREAM_WITH_OPENCV=OFF), "
+    throw io::UsageError("--plot: this build has no image support (configured with -DLONGSTREAM_WITH_OPENCV=OFF), "
                           "so it cannot write the PNG; --csv writes the same per-frame figures",
                           p.usage());
   const double time_limit_s = a.get_double("--time-limit", 0);
   if (!(time_limit_s >= 0))
-    throw cli::UsageError("--time-limit must be a number of seconds, at least 0", p.usage());
-  const cli::DeviceChoice choice = cli::device_choice(a);
+    throw io::UsageError("--time-limit must be a number of seconds, at least 0", p.usage());
+  const io::DeviceChoice choice = io::device_choice(a);
   const graph::DType weights_dtype = choice.weights_dtype, kv_dtype = choice.kv_dtype;
-  if (a.has("--model") == a.has("--random-weights")) throw cli::UsageError("give exactly one of --model and --random-weights", p.usage());
+  if (a.has("--model") == a.has("--random-weights")) throw io::UsageError("give exactly one of --model and --random-weights", p.usage());
 
-  stream::SessionOptions base = cli::session_settings(a);
+  stream::SessionOptions base = io::session_settings(a);
   // Unlike run, whose inputs have any length (the rings are allocated up front), the bench
   // knows its frame count: by default a run without refresh (--mode cost) keeps them all.
   if (base.max_cache_frames == 0) base.max_cache_frames = frames + 1;
@@ -209,21 +209,21 @@ int bench_main(int argc, char** argv) {
   // a separate, short run with timestamps.
   base.timestamps = false;
   const int64_t profile_frames = a.has("--no-timestamps") ? 0 : std::min<int64_t>(frames, a.get_int("--profile-frames", 3));
-  if (profile_frames < 0) throw cli::UsageError("--profile-frames must be at least 0", p.usage());
+  if (profile_frames < 0) throw io::UsageError("--profile-frames must be at least 0", p.usage());
   base.kv_dtype = kv_dtype;
   std::vector<RunConfig> runs;
   using stream::AttentionMode;
   using stream::SessionMode;
   const bool cost = std::find(modes.begin(), modes.end(), "cost") != modes.end();
   if (cost && (modes.size() > 1 || sizes.size() > 1))
-    throw cli::UsageError("--mode cost is one comparison of its own: give it alone, with one --input-size", p.usage());
+    throw io::UsageError("--mode cost is one comparison of its own: give it alone, with one --input-size", p.usage());
   for (const auto& [H, W] : sizes) {
     auto add = [&](const std::string& m, SessionMode sm, AttentionMode am, int64_t refresh) {
       RunConfig r{m, base, H, W};
       r.options.mode = sm;
       r.options.attention = am;
       r.options.refresh = refresh;
-      cli::check_session_options(r.options, a);
+      io::check_session_options(r.options, a);
       runs.push_back(r);
     };
     for (const std::string& mode : modes) {
@@ -235,13 +235,13 @@ int bench_main(int argc, char** argv) {
         add("stream-window, refresh " + std::to_string(base.refresh ? base.refresh : 4), SessionMode::Streaming,
             AttentionMode::Window, base.refresh ? base.refresh : 4);
       } else {
-        throw cli::UsageError("unknown --mode '" + mode + "'", p.usage());
+        throw io::UsageError("unknown --mode '" + mode + "'", p.usage());
       }
     }
   }
 
-  vk::Context ctx(cli::device_options(choice));
-  cli::check_dtypes_supported(ctx.device(), choice);
+  vk::Context ctx(io::device_options(choice));
+  io::check_dtypes_supported(ctx.device(), choice);
   auto t0 = Clock::now();
   std::unique_ptr<weights::SafetensorsFile> file;
   std::unique_ptr<model::DeviceWeights> weights;
@@ -332,10 +332,10 @@ int bench_main(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return longstream::bench::bench_main(argc - 1, argv + 1);
-  } catch (const longstream::cli::HelpRequested& h) {
+  } catch (const longstream::io::HelpRequested& h) {
     std::cout << h.what();
     return 0;
-  } catch (const longstream::cli::UsageError& e) {
+  } catch (const longstream::io::UsageError& e) {
     std::cerr << "longstream-bench: " << e.what() << "\n" << e.usage() << "\n";
     return 2;
   } catch (const std::exception& e) {

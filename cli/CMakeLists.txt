@@ -1,18 +1,14 @@
-# The longstream executable. Only cli/ touches images, video and the terminal (OpenCV).
+# The longstream executable: the commands, progress, signals and the viewer (the io layer, io/, reads and writes the files).
 # Everything but main.cpp is an object library so cli_tests can link the same code
 # (commands self-register through static objects, which a static library would drop).
 if(LONGSTREAM_WITH_OPENCV)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-  find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: the .glb export (a shared library there)
   file(GLOB_RECURSE cli_sources CONFIGURE_DEPENDS *.cpp)
-  # args and the device/session options are libraries of their own (the bench shares them).
-  list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/args.cpp"
-       "${CMAKE_CURRENT_SOURCE_DIR}/device_options.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/session_options.cpp")
+  list(REMOVE_ITEM cli_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp")
   list(FILTER cli_sources EXCLUDE REGEX "/without_opencv/")
   add_library(longstream_cli_objects OBJECT ${cli_sources})
-  target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}" ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options ${OpenCV_LIBS} Threads::Threads
-                        TinyGLTF::TinyGLTF PRIVATE longstream_warnings)
+  target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_options longstream_io Threads::Threads
+                        PRIVATE longstream_warnings)
   # The viewer (longstream view, run --view): HTTP through Debian's cpp-httplib, its page
   # (cli/viewer/page/) embedded in the binary; three.js is read from libjs-three at run time.
   find_package(PkgConfig REQUIRED)
@@ -34,7 +30,7 @@ else()
               commands/verify.cpp without_opencv/image_commands.cpp)
   # (no viewer either: `view` answers with the same one-line error)
   target_include_directories(longstream_cli_objects PUBLIC "${PROJECT_SOURCE_DIR}")
-  target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_cli_options Threads::Threads
+  target_link_libraries(longstream_cli_objects PUBLIC longstream_engine longstream_options Threads::Threads
                         PRIVATE longstream_warnings)
 endif()
 add_executable(longstream main.cpp)

@@ -10,7 +10,7 @@
 
 namespace longstream::cli {
 
-void add_known_camera_options(ArgParser& parser) {
+void add_known_camera_options(io::ArgParser& parser) {
   parser
       .option("--intrinsics", "FX,FY,CX,CY",
               "known intrinsics in original-image pixels (OpenCV convention); used instead of the predicted ones "
@@ -20,14 +20,14 @@ void add_known_camera_options(ArgParser& parser) {
               "cameras.txt with one camera");
 }
 
-void add_point_filter_options(ArgParser& parser) {
+void add_point_filter_options(io::ArgParser& parser) {
   parser.option("--min-confidence", "C", "point outputs: drop points below this confidence", false, "0")
       .option("--confidence-percentile", "P",
               "point outputs: per frame, drop the P % least confident of the points the masks leave", false, "0")
       .option("--masks", "DIR", "one mask per frame (0 = drop the pixel; <stem>.png or <parent>__<stem>.png)");
 }
 
-void add_colmap_options(ArgParser& parser, bool with_dir) {
+void add_colmap_options(io::ArgParser& parser, bool with_dir) {
   if (with_dir) parser.option("--colmap", "DIR", "also write a COLMAP model (DIR/images, DIR/sparse/0)");
   parser.flag("--colmap-text", "COLMAP model as .txt instead of .bin")
       .flag("--shared-camera", "COLMAP: one camera for all images (the mean intrinsics) instead of one per image")
@@ -35,46 +35,46 @@ void add_colmap_options(ArgParser& parser, bool with_dir) {
               "2000000");
 }
 
-PointFilter point_filter(const ParsedArgs& args) {
-  PointFilter f;
+io::PointFilter point_filter(const io::ParsedArgs& args) {
+  io::PointFilter f;
   const double c = args.get_double("--min-confidence", 0), p = args.get_double("--confidence-percentile", 0);
-  if (!std::isfinite(c) || c < 0) throw UsageError("--min-confidence must be a number >= 0", args.usage());
-  if (!(p >= 0 && p <= 100)) throw UsageError("--confidence-percentile must be in 0..100", args.usage());
+  if (!std::isfinite(c) || c < 0) throw io::UsageError("--min-confidence must be a number >= 0", args.usage());
+  if (!(p >= 0 && p <= 100)) throw io::UsageError("--confidence-percentile must be in 0..100", args.usage());
   f.min_confidence = float(c);
   f.percentile = p;
   return f;
 }
 
-nlohmann::json point_filter_json(const PointFilter& f, const std::string& masks_dir) {
+nlohmann::json point_filter_json(const io::PointFilter& f, const std::string& masks_dir) {
   nlohmann::json j = {{"min_confidence", f.min_confidence}, {"confidence_percentile", f.percentile}};
   j["masks"] = masks_dir.empty() ? nlohmann::json(nullptr) : nlohmann::json(masks_dir);
   return j;
 }
 
-std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite, const std::string& output_dir) {
+std::optional<io::ColmapExportOptions> colmap_options(const io::ParsedArgs& args, bool overwrite, const std::string& output_dir) {
   if (!args.has("--colmap")) {
     for (const char* o : {"--colmap-text", "--shared-camera", "--colmap-max-points"})
-      if (args.has(o)) throw UsageError(std::string(o) + " needs --colmap DIR", args.usage());
+      if (args.has(o)) throw io::UsageError(std::string(o) + " needs --colmap DIR", args.usage());
     return std::nullopt;
   }
-  ColmapExportOptions o;
+  io::ColmapExportOptions o;
   o.dir = args.get("--colmap");
-  if (o.dir.empty()) throw UsageError("--colmap needs a folder", args.usage());
+  if (o.dir.empty()) throw io::UsageError("--colmap needs a folder", args.usage());
   if (std::filesystem::weakly_canonical(o.dir) == std::filesystem::weakly_canonical(output_dir))
-    throw UsageError("--colmap needs a folder of its own, not the run's output folder", args.usage());
+    throw io::UsageError("--colmap needs a folder of its own, not the run's output folder", args.usage());
   o.text = args.has("--colmap-text");
   o.shared_camera = args.has("--shared-camera");
   const long long n = args.get_int("--colmap-max-points", 2000000);
-  if (n < 1) throw UsageError("--colmap-max-points must be >= 1", args.usage());
+  if (n < 1) throw io::UsageError("--colmap-max-points must be >= 1", args.usage());
   o.max_points = size_t(n);
   o.overwrite = overwrite;
-  ColmapExport::check_folder(o);  // refuse before any device work
+  io::ColmapExport::check_folder(o);  // refuse before any device work
   return o;
 }
 
-std::optional<KnownCamera> KnownCamera::from_args(const ParsedArgs& args, bool quiet) {
+std::optional<KnownCamera> KnownCamera::from_args(const io::ParsedArgs& args, bool quiet) {
   const bool list = args.has("--intrinsics"), file = args.has("--calibration");
-  if (list && file) throw UsageError("give --intrinsics or --calibration, not both", args.usage());
+  if (list && file) throw io::UsageError("give --intrinsics or --calibration, not both", args.usage());
   if (!list && !file) return std::nullopt;
   if (list) return KnownCamera(pose::parse_intrinsics_list(args.get("--intrinsics")), "--intrinsics");
   const std::string path = args.get("--calibration");

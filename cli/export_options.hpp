@@ -8,28 +8,28 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/args.hpp"
-#include "cli/outputs/colmap_export.hpp"
-#include "cli/outputs/point_selection.hpp"
+#include "io/options/args.hpp"
+#include "io/writers/colmap_export.hpp"
+#include "io/formats/point_selection.hpp"
 #include "engine/pose/calibration_file.hpp"
 
 namespace longstream::cli {
 
 // --intrinsics fx,fy,cx,cy and --calibration FILE (original-image pixels).
-void add_known_camera_options(ArgParser& parser);
+void add_known_camera_options(io::ArgParser& parser);
 // --min-confidence C, --confidence-percentile P, --masks DIR.
-void add_point_filter_options(ArgParser& parser);
+void add_point_filter_options(io::ArgParser& parser);
 // --colmap DIR (only when `with_dir`: export has it required, positional-like),
 // --colmap-text, --shared-camera, --colmap-max-points N.
-void add_colmap_options(ArgParser& parser, bool with_dir);
+void add_colmap_options(io::ArgParser& parser, bool with_dir);
 
-// The filter of --min-confidence / --confidence-percentile; UsageError when out of range.
-PointFilter point_filter(const ParsedArgs& args);
-nlohmann::json point_filter_json(const PointFilter& filter, const std::string& masks_dir);
+// The filter of --min-confidence / --confidence-percentile; io::UsageError when out of range.
+io::PointFilter point_filter(const io::ParsedArgs& args);
+nlohmann::json point_filter_json(const io::PointFilter& filter, const std::string& masks_dir);
 
 // The COLMAP options, or nullopt without --colmap, checked before any work: the folder
-// is not `output_dir` (the run's) and is empty or an earlier export (ColmapExport).
-std::optional<ColmapExportOptions> colmap_options(const ParsedArgs& args, bool overwrite, const std::string& output_dir);
+// is not `output_dir` (the run's) and is empty or an earlier export (io::ColmapExport).
+std::optional<io::ColmapExportOptions> colmap_options(const io::ParsedArgs& args, bool overwrite, const std::string& output_dir);
 
 // Given intrinsics mapped to model pixels, per original image size. Checks once per
 // size: a size the calibration file declares must equal the image's, and the values must
@@ -38,7 +38,7 @@ class KnownCamera {
  public:
   // nullopt without --intrinsics / --calibration; both together is a UsageError. Reads
   // and parses the file (at most 1 MiB); prints a warning when it has distortion.
-  static std::optional<KnownCamera> from_args(const ParsedArgs& args, bool quiet);
+  static std::optional<KnownCamera> from_args(const io::ParsedArgs& args, bool quiet);
   explicit KnownCamera(pose::Calibration calibration, std::string source);
 
   pose::Intrinsics model_intrinsics(int source_width, int source_height, int model_width, int model_height);

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cli/outputs/glb_file.hpp"
-#include "cli/outputs/merged_point_cloud.hpp"
-#include "cli/outputs/ply_file.hpp"
+#include "io/writers/glb_file.hpp"
+#include "io/formats/merged_point_cloud.hpp"
+#include "io/formats/ply_file.hpp"
 #include "engine/pose/unproject.hpp"
 #include "engine/random/numpy_generator.hpp"
 
@@ -22,14 +22,14 @@ namespace {
 // The run's budgets (sequence_writer.hpp), the defaults of --max-points.
 constexpr size_t kMergedBudget = 2000000, kFrameBudget = 200000;
 
-std::string frame_file(const RunFolder& run, const std::string& sub, int64_t index, const char* ext) {
+std::string frame_file(const io::RunFolder& run, const std::string& sub, int64_t index, const char* ext) {
   char name[48];
   std::snprintf(name, sizeof name, "frame_%06lld.%s", static_cast<long long>(index), ext);
   return (fs::path(run.dir()) / sub / name).string();
 }
 
 // The model input size (H, W) from summary.json's settings.model_input, if it has one.
-std::optional<std::pair<int, int>> summary_model_size(const RunFolder& run) {
+std::optional<std::pair<int, int>> summary_model_size(const io::RunFolder& run) {
   const fs::path summary = fs::path(run.dir()) / "summary.json";
   if (!fs::exists(summary)) return std::nullopt;
   try {
@@ -45,7 +45,7 @@ std::optional<std::pair<int, int>> summary_model_size(const RunFolder& run) {
 }
 
 // The frame's model input size: the summary's, else its depth map's.
-std::pair<int, int> model_size(const RunFolder& run, const std::optional<std::pair<int, int>>& from_summary,
+std::pair<int, int> model_size(const io::RunFolder& run, const std::optional<std::pair<int, int>>& from_summary,
                                int64_t index) {
   if (from_summary) return *from_summary;
   if (fs::exists(frame_file(run, "depth/dpt", index, "npy"))) {
@@ -57,7 +57,7 @@ std::pair<int, int> model_size(const RunFolder& run, const std::optional<std::pa
                                        "depth/dpt/), which the camera frustums need");
 }
 
-pose::Intrinsics frame_intrinsics(const RunFrame& f, KnownCamera* known, int height, int width) {
+pose::Intrinsics frame_intrinsics(const io::RunFrame& f, KnownCamera* known, int height, int width) {
   if (known) return known->model_intrinsics(f.source_width, f.source_height, width, height);
   return f.known ? *f.known : f.predicted;
 }
@@ -103,7 +103,7 @@ struct FramePoints {
   std::vector<float> world, conf;
   std::vector<uint8_t> rgb, selected;
 };
-FramePoints unproject_frame(const RunFolder& run, const RunFrame& f, const GlbFilters& filters) {
+FramePoints unproject_frame(const io::RunFolder& run, const io::RunFrame& f, const GlbFilters& filters) {
   int h = 0, w = 0;
   const auto depth = run.depth(f.index, h, w);
   const size_t n = size_t(h) * size_t(w);
@@ -117,20 +117,20 @@ FramePoints unproject_frame(const RunFolder& run, const RunFrame& f, const GlbFi
   }
   FramePoints out;
   if (filters.filter.uses_confidence() || run.has_depth_confidence(f.index)) out.conf = run.depth_confidence(f.index, h, w);
-  out.selected = select_points(filters.filter, out.conf, keep, n);
+  out.selected = io::select_points(filters.filter, out.conf, keep, n);
   out.world = pose::unproject_depth_to_world(depth, h, w, K, f.w2c);
   out.rgb = run.rgb(f.index, h, w);
   return out;
 }
 
-Cloud from_depth_all_frames(const RunFolder& run, const std::vector<RunFrame>& frames, const GlbExportOptions& o,
+Cloud from_depth_all_frames(const io::RunFolder& run, const std::vector<io::RunFrame>& frames, const GlbExportOptions& o,
                             const GlbFilters& filters) {
   const fs::path file(o.file);
   const std::string spill =
       (file.parent_path() / ("." + file.filename().string() + ".spill" + std::to_string(getpid()))).string();
   // The run's merge (seed 1, confidences as the run passes them), so unfiltered with the
   // default budget this is points/dpt_unproj_full.ply.
-  MergedPointCloud cloud(o.max_points.value_or(kMergedBudget), 0.0f, merged_seed(o.branch), spill);
+  io::MergedPointCloud cloud(o.max_points.value_or(kMergedBudget), 0.0f, merged_seed(o.branch), spill);
   for (const auto& f : frames) {
     const auto p = unproject_frame(run, f, filters);
     cloud.add(p.world, p.rgb, p.conf, p.selected, uint32_t(f.index));
@@ -139,7 +139,7 @@ Cloud from_depth_all_frames(const RunFolder& run, const std::vector<RunFrame>& f
   return {cloud.xyz(), cloud.rgb()};
 }
 
-Cloud from_depth_one_frame(const RunFolder& run, const RunFrame& f, const GlbFilters& filters) {
+Cloud from_depth_one_frame(const io::RunFolder& run, const io::RunFrame& f, const GlbFilters& filters) {
   const auto p = unproject_frame(run, f, filters);
   Cloud c;
   for (size_t i = 0; i < p.selected.size(); ++i) {
@@ -152,19 +152,19 @@ Cloud from_depth_one_frame(const RunFolder& run, const RunFrame& f, const GlbFil
 
 Cloud from_ply(const std::string& path, const char* what_missing) {
   if (!fs::exists(path)) throw std::runtime_error(path + ": missing (" + what_missing + ")");
-  PlyCloud ply = read_ply(path);
+  io::PlyCloud ply = io::read_ply(path);
   if (ply.size() > 0 && ply.rgb.empty()) throw std::runtime_error(path + ": has no colours");
   return {std::move(ply.xyz), std::move(ply.rgb)};
 }
 
 // The 5th..95th percentile box's diagonal of the points, else the camera centres' box.
-double scene_extent(const Cloud& c, const std::vector<RunFrame>& frames) {
+double scene_extent(const Cloud& c, const std::vector<io::RunFrame>& frames) {
   if (c.size() > 0) {
     double d2 = 0;
     for (int axis = 0; axis < 3; ++axis) {
       std::vector<float> v(c.size());
       for (size_t i = 0; i < c.size(); ++i) v[i] = c.xyz[3 * i + size_t(axis)];
-      const double lo = linear_percentile(v, 5), hi = linear_percentile(std::move(v), 95);
+      const double lo = io::linear_percentile(v, 5), hi = io::linear_percentile(std::move(v), 95);
       d2 += (hi - lo) * (hi - lo);
     }
     if (d2 > 0) return std::sqrt(d2);
@@ -187,7 +187,7 @@ std::array<uint8_t, 3> camera_colour(size_t i, size_t n) {
 
 }  // namespace
 
-void add_glb_options(ArgParser& parser) {
+void add_glb_options(io::ArgParser& parser) {
   parser.option("--glb", "FILE", "write a .glb: coloured points (and with --cameras, camera frustums)")
       .option("--branch", "B", "GLB: the points of point_head or dpt_unproj", false, "dpt_unproj")
       .option("--frame", "N", "GLB: frame N's points (and camera) only")
@@ -197,43 +197,43 @@ void add_glb_options(ArgParser& parser) {
       .option("--max-points", "N", "GLB: at most N points", false, "the run's budgets: 2000000, one frame 200000");
 }
 
-std::optional<GlbExportOptions> glb_options(const ParsedArgs& args, bool overwrite) {
+std::optional<GlbExportOptions> glb_options(const io::ParsedArgs& args, bool overwrite) {
   if (!args.has("--glb")) {
     for (const char* o : {"--branch", "--frame", "--all-frames", "--cameras", "--camera-size", "--max-points"})
-      if (args.has(o)) throw UsageError(std::string(o) + " needs --glb FILE", args.usage());
+      if (args.has(o)) throw io::UsageError(std::string(o) + " needs --glb FILE", args.usage());
     return std::nullopt;
   }
   GlbExportOptions o;
   o.file = args.get("--glb");
-  if (o.file.empty()) throw UsageError("--glb needs a file name", args.usage());
+  if (o.file.empty()) throw io::UsageError("--glb needs a file name", args.usage());
   o.branch = args.get("--branch", "dpt_unproj");
   if (o.branch != "dpt_unproj" && o.branch != "point_head")
-    throw UsageError("--branch must be point_head or dpt_unproj", args.usage());
-  if (args.has("--frame") && args.has("--all-frames")) throw UsageError("give --frame N or --all-frames, not both", args.usage());
+    throw io::UsageError("--branch must be point_head or dpt_unproj", args.usage());
+  if (args.has("--frame") && args.has("--all-frames")) throw io::UsageError("give --frame N or --all-frames, not both", args.usage());
   if (args.has("--frame")) {
     const long long n = args.get_int("--frame", -1);
-    if (n < 0) throw UsageError("--frame must be a frame index >= 0", args.usage());
+    if (n < 0) throw io::UsageError("--frame must be a frame index >= 0", args.usage());
     o.frame = n;
   }
   o.cameras = args.has("--cameras");
   if (args.has("--camera-size")) {
-    if (!o.cameras) throw UsageError("--camera-size needs --cameras", args.usage());
+    if (!o.cameras) throw io::UsageError("--camera-size needs --cameras", args.usage());
     const double s = args.get_double("--camera-size", 0);
-    if (!(s > 0) || !std::isfinite(s)) throw UsageError("--camera-size must be a number > 0", args.usage());
+    if (!(s > 0) || !std::isfinite(s)) throw io::UsageError("--camera-size must be a number > 0", args.usage());
     o.camera_size = s;
   }
   if (args.has("--max-points")) {
     const long long n = args.get_int("--max-points", 0);
-    if (n < 1) throw UsageError("--max-points must be >= 1", args.usage());
+    if (n < 1) throw io::UsageError("--max-points must be >= 1", args.usage());
     o.max_points = size_t(n);
   }
   o.overwrite = overwrite;
-  check_glb_path(o.file, overwrite);  // refuse before any work
+  io::check_glb_path(o.file, overwrite);  // refuse before any work
   return o;
 }
 
-nlohmann::json export_glb(const RunFolder& run, const GlbExportOptions& o, const GlbFilters& filters) {
-  std::vector<RunFrame> frames;
+nlohmann::json export_glb(const io::RunFolder& run, const GlbExportOptions& o, const GlbFilters& filters) {
+  std::vector<io::RunFrame> frames;
   if (o.frame) {
     for (const auto& f : run.frames())
       if (f.index == *o.frame) frames.push_back(f);
@@ -280,7 +280,7 @@ nlohmann::json export_glb(const RunFolder& run, const GlbExportOptions& o, const
   }
   if (cloud.size() == 0) throw std::runtime_error("no " + o.branch + " points to export (all filtered out?)");
 
-  GlbContent content;
+  io::GlbContent content;
   content.xyz = cloud.xyz;
   content.rgb = cloud.rgb;
   double size = 0;
@@ -293,7 +293,7 @@ nlohmann::json export_glb(const RunFolder& run, const GlbExportOptions& o, const
       char name[32];
       std::snprintf(name, sizeof name, "camera_%06lld", static_cast<long long>(f.index));
       content.cameras.push_back(
-          {name, camera_frustum_mesh(f.w2c, frame_intrinsics(f, filters.known, h, w), w, h, size), camera_colour(i, frames.size())});
+          {name, io::camera_frustum_mesh(f.w2c, frame_intrinsics(f, filters.known, h, w), w, h, size), camera_colour(i, frames.size())});
     }
   }
   nlohmann::json report = {{"file", o.file},
@@ -309,7 +309,7 @@ nlohmann::json export_glb(const RunFolder& run, const GlbExportOptions& o, const
   content.extras["longstream"]["axes"] =
       "vertices in the run's world frame (the first camera's, OpenCV axes: x right, y down, z forward); node 'world' "
       "turns them half a turn about x into glTF's y-up";
-  write_glb(o.file, content, o.overwrite);
+  io::write_glb(o.file, content, o.overwrite);
   return report;
 }
 

@@ -1,11 +1,11 @@
 #pragma once
 // `longstream export OUT --glb FILE`: a run's point cloud (one branch, all frames or one)
-// and optionally its cameras as frustum meshes, in one .glb (cli/outputs/glb_file.hpp).
+// and optionally its cameras as frustum meshes, in one .glb (io/writers/glb_file.hpp).
 //
 // Where the points come from (docs/outputs.md, "GLB export"):
 //  - dpt_unproj, when the run has its per-frame depth maps: unprojected again from
 //    depth/dpt/ (with depth/dpt_conf/, images/rgb/, the poses and intrinsics) and chosen by
-//    select_points, so masks, confidence filters and known intrinsics apply; all frames
+//    io::select_points, so masks, confidence filters and known intrinsics apply; all frames
 //    are merged as the run merges them (NumPy's choice with seed 1 past --max-points,
 //    default 2,000,000), one frame as the run's per-frame PLY (seed = the frame index, past
 //    --max-points, default 200,000). The export's filters apply, not the run's: with the
@@ -22,11 +22,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/export_options.hpp"
-#include "cli/frame_masks.hpp"
-#include "cli/outputs/point_selection.hpp"
-#include "cli/outputs/run_folder.hpp"
+#include "io/sources/frame_masks.hpp"
+#include "io/formats/point_selection.hpp"
+#include "io/writers/run_folder.hpp"
 
 namespace longstream::cli {
 
@@ -46,20 +46,20 @@ struct GlbExportOptions {
 constexpr double kCameraSizeFraction = 0.05;
 
 // --glb FILE, --branch, --frame N, --all-frames, --cameras, --camera-size S, --max-points N.
-void add_glb_options(ArgParser& parser);
-// nullopt without --glb (then its other options are a UsageError); checks FILE before
-// any work (check_glb_path).
-std::optional<GlbExportOptions> glb_options(const ParsedArgs& args, bool overwrite);
+void add_glb_options(io::ArgParser& parser);
+// nullopt without --glb (then its other options are a io::UsageError); checks FILE before
+// any work (io::check_glb_path).
+std::optional<GlbExportOptions> glb_options(const io::ParsedArgs& args, bool overwrite);
 
 struct GlbFilters {
-  PointFilter filter;
+  io::PointFilter filter;
   bool has_masks = false;  // --masks given (then `masks` is set)
-  const FrameMasks* masks = nullptr;
+  const io::FrameMasks* masks = nullptr;
   KnownCamera* known = nullptr;  // --intrinsics / --calibration
 };
 
 // Writes the file; returns {"file", "branch", "frames", "points", "cameras",
 // "camera_size", "source"}. Errors are one line (std::runtime_error).
-nlohmann::json export_glb(const RunFolder& run, const GlbExportOptions& options, const GlbFilters& filters);
+nlohmann::json export_glb(const io::RunFolder& run, const GlbExportOptions& options, const GlbFilters& filters);
 
 }  // namespace longstream::cli

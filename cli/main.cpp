@@ -5,7 +5,7 @@
 #include <exception>
 #include <iostream>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 #include "engine/version.hpp"
 
@@ -44,10 +44,10 @@ int main(int argc, char** argv) {
     if (cmd.name != name) continue;
     try {
       return cmd.run(argc - 2, argv + 2);
-    } catch (const HelpRequested& h) {
+    } catch (const longstream::io::HelpRequested& h) {
       std::cout << h.what();
       return 0;
-    } catch (const UsageError& e) {
+    } catch (const longstream::io::UsageError& e) {
       std::cerr << "longstream " << name << ": " << e.what() << "\n" << e.usage() << "\n";
       return 2;
     } catch (const std::exception& e) {

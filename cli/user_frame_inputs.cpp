@@ -4,7 +4,7 @@
 
 namespace longstream::cli {
 
-void UserFrameInputs::apply_to(pose::FrameResult& r) const {
+void UserFrameInputs::apply_to(io::FrameResult& r) const {
   r.source_width = source_width;
   r.source_height = source_height;
   r.source_name = source_name;
@@ -12,14 +12,14 @@ void UserFrameInputs::apply_to(pose::FrameResult& r) const {
   if (!mask.empty()) r.sky_mask = mask;
 }
 
-UserInputs::UserInputs(const ParsedArgs& args, bool quiet) : camera_(KnownCamera::from_args(args, quiet)) {
+UserInputs::UserInputs(const io::ParsedArgs& args, bool quiet) : camera_(KnownCamera::from_args(args, quiet)) {
   if (args.has("--masks")) {
     masks_dir_ = args.get("--masks");
     masks_.emplace(masks_dir_);
   }
 }
 
-UserFrameInputs UserInputs::for_frame(const Frame& f, int model_width, int model_height) {
+UserFrameInputs UserInputs::for_frame(const io::Frame& f, int model_width, int model_height) {
   UserFrameInputs u;
   u.source_width = f.source_width;
   u.source_height = f.source_height;
@@ -34,7 +34,7 @@ UserFrameInputs UserInputs::for_frame(const Frame& f, int model_width, int model
   return u;
 }
 
-void UserInputs::describe(nlohmann::json& summary, const PointFilter& filter) const {
+void UserInputs::describe(nlohmann::json& summary, const io::PointFilter& filter) const {
   summary["intrinsics"]["used"] = camera_ ? "given" : "predicted";
   if (camera_) summary["intrinsics"]["given"] = camera_->describe();
   summary["point_filter"] = point_filter_json(filter, masks_dir_);

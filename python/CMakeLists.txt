@@ -1,26 +1,21 @@
 # The `longstream` Python module (pybind11): the public C++ API (include/longstream/) with
-# NumPy arrays in and out, plus longstream.frames(), the CLI's frame decoding (OpenCV; the
-# C++ library itself links none). docs/api.md, "Python".
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+# NumPy arrays in and out, plus longstream.frames(), the io layer's frame sources (OpenCV;
+# the C++ library itself links none). docs/api.md, "Python".
 
 set(binding_sources src/module.cpp src/errors.cpp src/arguments.cpp src/device.cpp src/model.cpp src/session.cpp
     src/results.cpp src/frames.cpp)
 # NO_EXTRAS: no LTO (it would only lengthen the build; the engine is a separate library).
-pybind11_add_module(longstream_python MODULE NO_EXTRAS ${binding_sources}
-  # The CLI's folder/video reading and decoding, so frames() gives what `run --input` feeds.
-  "${PROJECT_SOURCE_DIR}/cli/frame_source.cpp" "${PROJECT_SOURCE_DIR}/cli/image_decode.cpp")
+pybind11_add_module(longstream_python MODULE NO_EXTRAS ${binding_sources})
 # The bindings only convert arguments: -Os compiles them a quarter faster than -O3 (as
-# pybind11's OPT_SIZE); the frame decoding keeps the build type's flags.
+# pybind11's OPT_SIZE).
 set_source_files_properties(${binding_sources} PROPERTIES COMPILE_OPTIONS -Os)
 # `import longstream` finds longstream.cpython-*.so in build/python/module/ (PYTHONPATH).
 set(LONGSTREAM_PYTHON_MODULE_DIR "${CMAKE_CURRENT_BINARY_DIR}/module" CACHE INTERNAL "")
 set_target_properties(longstream_python PROPERTIES
   OUTPUT_NAME longstream
   LIBRARY_OUTPUT_DIRECTORY "${LONGSTREAM_PYTHON_MODULE_DIR}")
-target_include_directories(longstream_python PRIVATE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include"
-                           ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(longstream_python PRIVATE longstream_vk longstream_host ${OpenCV_LIBS} Threads::Threads
-                      longstream_warnings)
+target_include_directories(longstream_python PRIVATE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/include")
+target_link_libraries(longstream_python PRIVATE longstream_vk longstream_io Threads::Threads longstream_warnings)
 
 # `cmake --install`: into the interpreter's site-packages folder under the install prefix
 # (site_packages_dir.py; Debian, prefix /usr/local: lib/python3.11/dist-packages), or

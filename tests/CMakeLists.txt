@@ -43,12 +43,11 @@ endfunction()
 longstream_test_suite(host_tests host longstream_test_support longstream_op_reference longstream_float16)
 # The fuzzers' entry functions, replayed on tests/fuzz/seeds and tests/fuzz/regressions
 # (tests/host/fuzz_regression_test.cpp) in the ordinary build.
-# (The eval readers' point-cloud half lives in cli/outputs; its two files need only the
-# standard library.)
+# (The eval readers' point-cloud half is io/formats: plain C++.)
 target_sources(host_tests PRIVATE fuzz/safetensors_header_fuzzer.cpp fuzz/torch_pickle_fuzzer.cpp
                fuzz/torch_checkpoint_fuzzer.cpp fuzz/model_config_fuzzer.cpp fuzz/eval_inputs_fuzzer.cpp
-               fuzz/calibration_file_fuzzer.cpp
-               ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
+               fuzz/calibration_file_fuzzer.cpp)
+target_link_libraries(host_tests PRIVATE longstream_formats)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference longstream_float16)
 longstream_test_suite(model_tests model longstream_test_support longstream_engine longstream_op_reference)
@@ -112,3 +111,12 @@ add_test(NAME Shaders.SpirvValidates
 if(LONGSTREAM_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The layer rule of docs/architecture.md, checked: every #include against its table (and the
+# check itself against planted forbidden edges).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layers.IncludeRules
+         COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/layers/include_rules.py" "${PROJECT_SOURCE_DIR}")
+add_test(NAME Layers.IncludeRulesFindForbiddenEdges
+         COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/layers/include_rules.py" --self-test
+                 "${PROJECT_SOURCE_DIR}")

@@ -3,7 +3,7 @@
 // deterministic random weights of a configuration as such a file. See docs/formats.md.
 #include <iostream>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 #include "engine/convert/convert_checkpoint.hpp"
 #include "engine/model/builtin_configs.hpp"
@@ -14,7 +14,7 @@ namespace longstream::cli {
 namespace {
 
 int run_convert(int argc, char** argv) {
-  ArgParser p("longstream convert",
+  io::ArgParser p("longstream convert",
               "Convert an official LongStream PyTorch checkpoint (torch.save zip format) to a safetensors "
               "weight file with the model configuration in its metadata. Nothing in the checkpoint is "
               "executed. The state dict is taken from 'model', else 'state_dict', else the top level; a "
@@ -32,25 +32,25 @@ int run_convert(int argc, char** argv) {
            false, "released");
   p.option("--seed", "N", "seed for --random-weights", false, std::to_string(weights::RandomWeights::kDefaultSeed));
   p.flag("--force", "replace an existing output file");
-  const ParsedArgs a = p.parse(argc, argv);
+  const io::ParsedArgs a = p.parse(argc, argv);
   if (a.has("--checkpoint") == a.has("--random-weights"))
-    throw UsageError("give exactly one of --checkpoint FILE.pt and --random-weights", p.usage());
+    throw io::UsageError("give exactly one of --checkpoint FILE.pt and --random-weights", p.usage());
 
   const std::string dtype = a.get("--dtype", "f32");
   weights::DType out_dtype;
   if (dtype == "f32") out_dtype = weights::DType::F32;
   else if (dtype == "f16") out_dtype = weights::DType::F16;
-  else throw UsageError("--dtype must be f32 or f16, got '" + dtype + "'", p.usage());
+  else throw io::UsageError("--dtype must be f32 or f16, got '" + dtype + "'", p.usage());
 
   if (a.has("--random-weights")) {
     const std::string config = a.get("--config", "released");
     const long long seed = a.get_int("--seed", int64_t(weights::RandomWeights::kDefaultSeed));
-    if (seed < 0) throw UsageError("--seed must be at least 0", p.usage());
+    if (seed < 0) throw io::UsageError("--seed must be at least 0", p.usage());
     weights::ModelConfig cfg;
     try {
       cfg = model::builtin_config(config);
     } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what(), p.usage());
+      throw io::UsageError(e.what(), p.usage());
     }
     const std::string output = a.get("--output");
     const weights::RandomWeightsFile report =

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 #include "runtime/cooperative_matrix.hpp"
 #include "runtime/device.hpp"
@@ -101,16 +101,16 @@ nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOver
 }
 
 int run_devices(int argc, char** argv) {
-  ArgParser parser("longstream devices", "List every Vulkan device with its type, driver, memory and limits.");
+  io::ArgParser parser("longstream devices", "List every Vulkan device with its type, driver, memory and limits.");
   parser.option("--device", "D", "mark the device an index or name substring selects (default: $LONGSTREAM_DEVICE or the best)")
       .option("--kernels", "KEY=VALUE,...", "show the policy with these overrides: " + vk::kernel_override_help())
       .flag("--json", "print the devices as JSON, with every kernel choice each can run (for scripts)");
-  ParsedArgs args = parser.parse(argc, argv);
+  io::ParsedArgs args = parser.parse(argc, argv);
   vk::KernelOverrides overrides;
   try {
     overrides = vk::environment_kernel_overrides().then(vk::parse_kernel_overrides(args.get("--kernels")));
   } catch (const vk::KernelPolicyError& e) {
-    throw UsageError(e.what(), parser.usage());
+    throw io::UsageError(e.what(), parser.usage());
   }
   vk::Instance instance;
   auto devices = vk::query_devices(instance.handle());

@@ -19,12 +19,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 #include "cli/dataset/eval_dataset_command.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/trajectory_plot.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/writers/trajectory_plot.hpp"
 #include "engine/eval/point_cloud_metrics.hpp"
 #include "engine/eval/trajectory_files.hpp"
 #include "engine/eval/trajectory_metrics.hpp"
@@ -60,14 +60,14 @@ eval::TrajectoryFormat detect_format(const std::string& path) {
 std::vector<eval::Point3d> read_cloud(const std::string& path) {
   const std::string ext = fs::path(path).extension().string();
   if (ext == ".npy") {
-    const NpyArray a = read_npy(path);
+    const io::NpyArray a = io::read_npy(path);
     if (a.values.size() % 3 != 0 || (!a.shape.empty() && a.shape.back() != 3))
       throw std::runtime_error(path + ": expected an N x 3 array");
     std::vector<eval::Point3d> out(a.values.size() / 3);
     for (size_t i = 0; i < out.size(); ++i) out[i] = {a.values[3 * i], a.values[3 * i + 1], a.values[3 * i + 2]};
     return out;
   }
-  if (ext == ".ply") return eval::to_points3d(read_ply(path).xyz);
+  if (ext == ".ply") return eval::to_points3d(io::read_ply(path).xyz);
   throw std::runtime_error(path + ": point clouds must be .ply or .npy");
 }
 
@@ -92,7 +92,7 @@ int run_eval(int argc, char** argv) {
     if (const std::string arg = argv[i]; arg == "--dataset" || arg.rfind("--dataset=", 0) == 0 || arg == "--img-path" ||
                                          arg.rfind("--img-path=", 0) == 0)
       return run_eval_dataset(argc, argv);
-  ArgParser p("longstream eval", "Evaluate a `longstream run` output folder against ground truth: ATE "
+  io::ArgParser p("longstream eval", "Evaluate a `longstream run` output folder against ground truth: ATE "
                                  "(Umeyama Sim(3), or SE(3) with --no-scale), RPE (delta 1 frame), and "
                                  "Chamfer distance / F1 of the merged point clouds. With --dataset META_ROOT --pred OUTPUT_ROOT: "
                                  "every sequence of a dataset, every official metric (see "
@@ -109,7 +109,7 @@ int run_eval(int argc, char** argv) {
   p.option("--voxel-size", "METRES", "voxel filter before the metrics", false, "off");
   p.option("--json", "OUT.json", "write the results as JSON");
   p.option("--plot", "OUT.png", "write a top-down trajectory plot");
-  const ParsedArgs a = p.parse(argc, argv);
+  const io::ParsedArgs a = p.parse(argc, argv);
 
   const std::string pred_dir = a.get("--pred");
   const std::string pred_path = (fs::path(pred_dir) / "poses" / "abs_pose.txt").string();
@@ -119,17 +119,17 @@ int run_eval(int argc, char** argv) {
   try {
     gt_format = a.has("--gt-format") ? eval::parse_trajectory_format(a.get("--gt-format")) : detect_format(gt_path);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what(), p.usage());
+    throw io::UsageError(e.what(), p.usage());
   }
   const bool align_scale = !a.has("--no-scale");
   const double threshold = a.get_double("--threshold", 0.25);
   const long long max_points = a.get_int("--max-points", 100000);
-  if (!(threshold > 0)) throw UsageError("--threshold must be > 0", p.usage());
-  if (max_points < 0) throw UsageError("--max-points must be >= 0", p.usage());
+  if (!(threshold > 0)) throw io::UsageError("--threshold must be > 0", p.usage());
+  if (max_points < 0) throw io::UsageError("--max-points must be >= 0", p.usage());
   std::optional<double> voxel;
   if (a.has("--voxel-size")) {
     voxel = a.get_double("--voxel-size", 0);
-    if (!(*voxel > 0)) throw UsageError("--voxel-size must be > 0", p.usage());
+    if (!(*voxel > 0)) throw io::UsageError("--voxel-size must be > 0", p.usage());
   }
 
   const auto pred = eval::read_trajectory(pred_path, eval::TrajectoryFormat::W2C);
@@ -206,13 +206,13 @@ int run_eval(int argc, char** argv) {
   }
 
   if (a.has("--plot")) {
-    TrajectoryPlot plot;
+    io::TrajectoryPlot plot;
     plot.ground_truth = gt_centres;
     for (const auto& c : pred_centres) plot.prediction.push_back(ate.alignment.apply(c));
     char title[128];
     std::snprintf(title, sizeof(title), "ATE RMSE %.4g (%s-aligned)", ate.error.rmse, align_scale ? "Sim3" : "SE3");
     plot.title = title;
-    write_trajectory_plot(a.get("--plot"), plot);
+    io::write_trajectory_plot(a.get("--plot"), plot);
     result["plot"] = a.get("--plot");
   }
   if (a.has("--json")) {

@@ -5,22 +5,22 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 
 namespace longstream::cli {
 namespace {
 
 int run_example(int argc, char** argv) {
-  ArgParser parser("longstream example", "Write a synthetic image sequence (PNG) for trying `longstream run`.");
+  io::ArgParser parser("longstream example", "Write a synthetic image sequence (PNG) for trying `longstream run`.");
   parser.option("--output", "DIR", "folder for the images (must not exist or be empty)", true)
       .option("--frames", "N", "number of frames", false, "12")
       .option("--width", "W", "image width", false, "320")
       .option("--height", "H", "image height", false, "96");
-  ParsedArgs args = parser.parse(argc, argv);
+  io::ParsedArgs args = parser.parse(argc, argv);
   const std::string dir = args.get("--output");
   const int n = int(args.get_int("--frames", 12)), w = int(args.get_int("--width", 320)), h = int(args.get_int("--height", 96));
-  if (n < 1 || w < 14 || h < 14) throw UsageError("need at least 1 frame of at least 14x14 pixels", parser.usage());
+  if (n < 1 || w < 14 || h < 14) throw io::UsageError("need at least 1 frame of at least 14x14 pixels", parser.usage());
   namespace fs = std::filesystem;
   if (fs::exists(dir) && !fs::is_empty(dir)) throw std::runtime_error("example folder " + dir + " is not empty");
   fs::create_directories(dir);

@@ -6,25 +6,25 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 #include "cli/export_options.hpp"
-#include "cli/frame_masks.hpp"
+#include "io/sources/frame_masks.hpp"
 #include "cli/glb_export.hpp"
-#include "cli/outputs/colmap_export.hpp"
-#include "cli/outputs/focal_error.hpp"
-#include "cli/outputs/run_folder.hpp"
+#include "io/writers/colmap_export.hpp"
+#include "io/formats/focal_error.hpp"
+#include "io/writers/run_folder.hpp"
 #include "engine/pose/unproject.hpp"
 
 namespace longstream::cli {
 namespace {
 
 
-void write_colmap(const RunFolder& run, const ColmapExportOptions& colmap, const PointFilter& filter,
-                  std::optional<KnownCamera>& known, const std::optional<FrameMasks>& masks, const std::string& masks_dir,
+void write_colmap(const io::RunFolder& run, const io::ColmapExportOptions& colmap, const io::PointFilter& filter,
+                  std::optional<KnownCamera>& known, const std::optional<io::FrameMasks>& masks, const std::string& masks_dir,
                   bool quiet) {
-  ColmapExport exporter(colmap);
-  FocalErrorStats focal_errors;
+  io::ColmapExport exporter(colmap);
+  io::FocalErrorStats focal_errors;
   int height = 0, width = 0;
   for (const auto& f : run.frames()) {
     const auto depth = run.depth(f.index, height, width);
@@ -42,7 +42,7 @@ void write_colmap(const RunFolder& run, const ColmapExportOptions& colmap, const
     // Read whenever present: the merged cloud drops NaN confidences even unfiltered.
     std::vector<float> conf;
     if (filter.uses_confidence() || run.has_depth_confidence(f.index)) conf = run.depth_confidence(f.index, height, width);
-    const auto selected = select_points(filter, conf, keep, n);
+    const auto selected = io::select_points(filter, conf, keep, n);
     const auto world = pose::unproject_depth_to_world(depth, height, width, K, f.w2c);
     const auto rgb = run.rgb(f.index, height, width);
     exporter.add_frame({f.index, height, width, f.w2c, K, rgb, world, selected, conf});
@@ -59,7 +59,7 @@ void write_colmap(const RunFolder& run, const ColmapExportOptions& colmap, const
 }
 
 int run_export(int argc, char** argv) {
-  ArgParser parser("longstream export",
+  io::ArgParser parser("longstream export",
                    "Export the outputs of `longstream run` (OUT) as a COLMAP model for Gaussian-splatting trainers\n"
                    "(--colmap DIR: DIR/images/ at model resolution and DIR/sparse/0/{cameras,images,points3D}.bin)\n"
                    "and/or as a binary glTF (--glb FILE: coloured points, camera frustums with --cameras).");
@@ -70,19 +70,19 @@ int run_export(int argc, char** argv) {
   add_point_filter_options(parser);
   add_known_camera_options(parser);
   parser.flag("--overwrite", "replace an earlier export in DIR, an existing FILE").flag("--quiet", "no summary line");
-  ParsedArgs args = parser.parse(argc, argv);
-  if (args.positional().size() != 1) throw UsageError("give one run output folder", parser.usage());
+  io::ParsedArgs args = parser.parse(argc, argv);
+  if (args.positional().size() != 1) throw io::UsageError("give one run output folder", parser.usage());
   const bool quiet = args.has("--quiet");
   const std::string out_dir = args.positional()[0];
-  const PointFilter filter = point_filter(args);
+  const io::PointFilter filter = point_filter(args);
   auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
   auto glb = glb_options(args, args.has("--overwrite"));
-  if (!colmap && !glb) throw UsageError("give --colmap DIR and/or --glb FILE", parser.usage());
+  if (!colmap && !glb) throw io::UsageError("give --colmap DIR and/or --glb FILE", parser.usage());
   auto known = KnownCamera::from_args(args, quiet);
-  std::optional<FrameMasks> masks;
+  std::optional<io::FrameMasks> masks;
   if (args.has("--masks")) masks.emplace(args.get("--masks"));
 
-  const RunFolder run(out_dir);
+  const io::RunFolder run(out_dir);
   if ((known || masks) && !run.has_frame_list())
     throw std::runtime_error(out_dir + " has no poses/frames.txt (original image sizes and names), which --intrinsics, "
                              "--calibration and --masks need; rerun it, or give them to run");

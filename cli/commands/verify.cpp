@@ -5,9 +5,9 @@
 #include <iostream>
 #include <regex>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
-#include "cli/device_options.hpp"
+#include "io/options/device_options.hpp"
 #include "engine/eval/tolerance.hpp"
 #include "engine/stream/procedures.hpp"
 #include "engine/weights/model_config.hpp"
@@ -25,7 +25,7 @@ int64_t recorded_setting(const std::string& call, const std::string& key, int64_
 }
 
 int run_verify(int argc, char** argv) {
-  ArgParser parser("longstream verify",
+  io::ArgParser parser("longstream verify",
                    "Run every procedure of a golden-format IO file (full/, batch_refresh/, stream_causal/,\n"
                    "stream_window/) with the settings it records, and compare each output with its reference\n"
                    "at |x - ref| <= 3e-5 max|ref| + 3e-5 |ref|. Exit 0 only if everything passes (f32 weights).\n"
@@ -36,12 +36,12 @@ int run_verify(int argc, char** argv) {
       .option("--dump", "OUT.safetensors", "also write every computed output under the reference names")
       .option("--max-error", "E",
               "also fail when an output's max |x - ref| / max|ref| exceeds E (makes f16 runs decisive, e.g. 1e-2)");
-  add_device_options(parser);
-  ParsedArgs args = parser.parse(argc, argv);
-  DeviceChoice choice = device_choice(args);
+  io::add_device_options(parser);
+  io::ParsedArgs args = parser.parse(argc, argv);
+  io::DeviceChoice choice = io::device_choice(args);
   const double max_error = args.has("--max-error") ? args.get_double("--max-error", 0) : 0;
   if (args.has("--max-error") && !(max_error > 0 && max_error < 1))
-    throw UsageError("--max-error must be a number in (0, 1), got '" + args.get("--max-error") + "'", args.usage());
+    throw io::UsageError("--max-error must be a number in (0, 1), got '" + args.get("--max-error") + "'", args.usage());
 
   auto wfile = weights::SafetensorsFile::open(args.get("--weights"));
   auto set = weights::WeightSet::bind(wfile);
@@ -54,7 +54,7 @@ int run_verify(int argc, char** argv) {
   auto images = io.to_f32("images");
 
   vk::Context ctx(device_options(choice));
-  check_dtypes_supported(ctx.device(), choice);
+  io::check_dtypes_supported(ctx.device(), choice);
   model::DeviceWeights weights(ctx, set, choice.weights_dtype);
   std::cout << weights.summary().line(ctx.device().caps().name) << "\n";
 

@@ -5,7 +5,7 @@
 #include <iostream>
 #include <thread>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
 #include "cli/stop_signal.hpp"
 #include "cli/viewer/run_folder_scene.hpp"
@@ -16,21 +16,21 @@ namespace longstream::cli {
 namespace {
 
 int run_view(int argc, char** argv) {
-  ArgParser parser("longstream view",
+  io::ArgParser parser("longstream view",
                    "Serve a local page (three.js, no network needed) showing a finished run: its point clouds\n"
                    "(point head or depth unprojection, all frames or one), cameras and trajectory, each frame's\n"
                    "RGB and depth previews and its summary. Runs until Ctrl-C.");
   parser.positional("OUT", "output folder of longstream run")
       .option("--port", "P", "port (0 = any free port)", false, std::to_string(viewer::kDefaultPort))
       .option("--host", "H", "address to listen on (anything but loopback prints a warning)", false, "127.0.0.1");
-  ParsedArgs args = parser.parse(argc, argv);
-  if (args.positional().size() != 1) throw UsageError("give one run output folder", parser.usage());
+  io::ParsedArgs args = parser.parse(argc, argv);
+  if (args.positional().size() != 1) throw io::UsageError("give one run output folder", parser.usage());
   viewer::ServerOptions options;
   try {
     options = viewer::server_options("longstream view", args.get("--host", "127.0.0.1"),
                                      args.get("--port", std::to_string(viewer::kDefaultPort)));
   } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what(), parser.usage());
+    throw io::UsageError(e.what(), parser.usage());
   }
   auto scene = std::make_shared<viewer::RunFolderScene>(args.positional()[0]);
   viewer::ViewerServer server(scene, viewer::load_three_js(), options);

@@ -5,9 +5,9 @@
 
 #include "cli/dataset/camera_yaml.hpp"
 #include "cli/dataset/gt_maps.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/trajectory_plot.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/writers/trajectory_plot.hpp"
 #include "engine/eval/camera_centre.hpp"
 #include "engine/eval/depth_metrics.hpp"
 #include "engine/eval/gt_point_cloud.hpp"
@@ -47,11 +47,11 @@ std::vector<eval::Point3d> read_pred_cloud(const std::string& path) {
   std::vector<float> xyz;
   try {
     if (fs::path(path).extension() == ".npy") {
-      const NpyArray a = read_npy(path);
+      const io::NpyArray a = io::read_npy(path);
       if (a.shape.size() != 2 || a.shape[1] != 3) throw DatasetError(path + ": expected an N x 3 array");
       xyz.assign(a.values.begin(), a.values.end());
     } else {
-      xyz = read_ply(path).xyz;
+      xyz = io::read_ply(path).xyz;
     }
   } catch (const DatasetError&) {
     throw;
@@ -200,7 +200,7 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
                    {"sim3_translation", ordered_json::array({a.t[0], a.t[1], a.t[2]})},
                    {"traj_3d_plot", plot_path}};
     if (!plot_path.empty()) {
-      TrajectoryPlot plot;
+      io::TrajectoryPlot plot;
       plot.ground_truth = gt_centres;
       for (const auto& c : pred_centres) plot.prediction.push_back(a.apply(c));
       char title[128];
@@ -208,7 +208,7 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
                     s.align_scale ? "Sim3" : "SE3");
       plot.title = title;
       fs::create_directories(fs::path(plot_path).parent_path());
-      write_trajectory_plot(plot_path, plot);
+      io::write_trajectory_plot(plot_path, plot);
     }
   }
   if (video_dpt)

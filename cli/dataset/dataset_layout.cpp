@@ -5,7 +5,7 @@
 #include <fstream>
 #include <set>
 
-#include "cli/frame_source.hpp"
+#include "io/sources/frame_source.hpp"
 
 namespace longstream::cli {
 
@@ -52,8 +52,8 @@ void find_sequences(const fs::path& dir, int depth, std::vector<DatasetSequence>
 
 bool holds_images(const fs::path& dir) {
   try {
-    return !list_image_files(dir.string()).empty();
-  } catch (const FrameSourceError&) {
+    return !io::list_image_files(dir.string()).empty();
+  } catch (const io::FrameSourceError&) {
     return false;
   }
 }
@@ -114,13 +114,13 @@ SequenceFrames sequence_frames(const DatasetSequence& seq, const std::string& ca
   const fs::path images = fs::path(seq.root) / "images";
   try {
     const bool named = !camera.empty() && is_dir(images / camera);
-    f.image_dir = resolve_image_dir(seq.root, named ? camera : "");
-    const auto all = list_image_files(f.image_dir);
+    f.image_dir = io::resolve_image_dir(seq.root, named ? camera : "");
+    const auto all = io::list_image_files(f.image_dir);
     for (size_t i = 0; i < all.size(); i += std::max<size_t>(stride, 1)) {
       if (max_frames && f.images.size() >= max_frames) break;
       f.images.push_back(all[i]);
     }
-  } catch (const FrameSourceError& e) {
+  } catch (const io::FrameSourceError& e) {
     throw DatasetError(std::string(e.what()));
   }
   if (f.images.empty()) throw DatasetError(seq.root + ": no images (looked for *.png, then *.jpg, then *.jpeg)");

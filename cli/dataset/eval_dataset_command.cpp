@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/dataset/dataset_eval.hpp"
-#include "cli/outputs/python_json.hpp"
+#include "io/formats/python_json.hpp"
 
 namespace longstream::cli {
 
@@ -15,8 +15,8 @@ using nlohmann::ordered_json;
 
 namespace {
 
-ArgParser make_parser() {
-  ArgParser p("longstream eval",
+io::ArgParser make_parser() {
+  io::ArgParser p("longstream eval",
               "Evaluate the predictions of a whole dataset as the official eval.py does: per sequence the\n"
               "Sim(3)-aligned ATE, video-depth AbsRel and delta (GT depth, sky masks from the predictions'\n"
               "sky_masks/), Chamfer distance and F1 against clouds built from GT depth; written as\n"
@@ -44,15 +44,15 @@ ArgParser make_parser() {
   return p;
 }
 
-double positive(const ParsedArgs& a, const std::string& name, double fallback) {
+double positive(const io::ParsedArgs& a, const std::string& name, double fallback) {
   const double v = a.get_double(name, fallback);
-  if (!(v > 0)) throw UsageError(name + " must be > 0", a.usage());
+  if (!(v > 0)) throw io::UsageError(name + " must be > 0", a.usage());
   return v;
 }
 
-size_t count_at_least(const ParsedArgs& a, const std::string& name, long long fallback, long long min) {
+size_t count_at_least(const io::ParsedArgs& a, const std::string& name, long long fallback, long long min) {
   const long long v = a.get_int(name, fallback);
-  if (v < min) throw UsageError(name + " must be >= " + std::to_string(min), a.usage());
+  if (v < min) throw io::UsageError(name + " must be >= " + std::to_string(min), a.usage());
   return size_t(v);
 }
 
@@ -65,12 +65,12 @@ std::string path_join(const std::string& a, const std::string& b) {
 }  // namespace
 
 int run_eval_dataset(int argc, char** argv) {
-  const ArgParser parser = make_parser();
-  const ParsedArgs a = parser.parse(argc, argv);
+  const io::ArgParser parser = make_parser();
+  const io::ParsedArgs a = parser.parse(argc, argv);
   // One of each pair of names (ours, the official eval.py's).
   auto either = [&](const char* ours, const char* official) {
     if (a.has(ours) == a.has(official))
-      throw UsageError(std::string("give exactly one of ") + ours + " and " + official, a.usage());
+      throw io::UsageError(std::string("give exactly one of ") + ours + " and " + official, a.usage());
     return a.get(a.has(ours) ? ours : official);
   };
   const std::string dataset = either("--dataset", "--img-path");
@@ -86,7 +86,7 @@ int run_eval_dataset(int argc, char** argv) {
   s.point_eval_max_points = count_at_least(a, "--eval-max-points", 100000, 1);
   s.point_eval_oversample_factor = count_at_least(a, "--eval-oversample-factor", 4, 1);
   if (a.has("--eval-voxel-size")) s.point_eval_voxel_size = positive(a, "--eval-voxel-size", 0);
-  if (s.size == 224) throw UsageError("--size 224 takes the official square-crop path, which is not reproduced", a.usage());
+  if (s.size == 224) throw io::UsageError("--size 224 takes the official square-crop path, which is not reproduced", a.usage());
   const bool quiet = a.has("--quiet");
 
   if (!fs::is_directory(pred_root)) throw std::runtime_error("--pred " + pred_root + ": not a folder");
@@ -110,7 +110,7 @@ int run_eval_dataset(int argc, char** argv) {
       ordered_json r = evaluate_dataset_sequence(seq, pred_dir, plot, s, &notes);
       if (!quiet)
         for (const auto& line : notes) std::fprintf(stderr, "eval %s: note: %s\n", seq.name.c_str(), line.c_str());
-      write_python_json((metrics_dir / (seq.name + ".json")).string(), r);
+      io::write_python_json((metrics_dir / (seq.name + ".json")).string(), r);
       if (!quiet) {
         std::fprintf(stderr, "eval %s (%zu/%zu):", seq.name.c_str(), k + 1, sequences.size());
         if (r.contains("pose")) std::fprintf(stderr, " ate_rmse %.6g", r["pose"]["ate_rmse"].get<double>());
@@ -131,7 +131,7 @@ int run_eval_dataset(int argc, char** argv) {
   }
   ordered_json summary = summarize_dataset_eval(results);
   if (!failed.empty()) summary["failed_sequences"] = failed;  // not an official key: only when needed
-  write_python_json(summary_path.string(), summary);
+  io::write_python_json(summary_path.string(), summary);
   if (!quiet)
     std::fprintf(stderr, "eval: %zu of %zu sequences evaluated; wrote %s\n", results.size(), sequences.size(),
                  summary_path.string().c_str());

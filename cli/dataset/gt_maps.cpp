@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli/dataset/dataset_layout.hpp"
-#include "cli/outputs/npy_file.hpp"
+#include "io/formats/npy_file.hpp"
 
 namespace longstream::cli {
 
@@ -58,9 +58,9 @@ eval::Map2D<uint8_t> read_grey_mask(const std::string& path) {
 }
 
 eval::Map2D<float> read_depth_npy(const std::string& path) {
-  NpyArray a;
+  io::NpyArray a;
   try {
-    a = read_npy(path);
+    a = io::read_npy(path);
   } catch (const std::runtime_error& e) {
     throw DatasetError(e.what());
   }

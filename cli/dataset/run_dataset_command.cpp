@@ -12,7 +12,7 @@
 #include <csignal>
 #include <signal.h>
 
-#include "cli/args.hpp"
+#include "io/options/args.hpp"
 #include "cli/dataset/child_process.hpp"
 #include "cli/dataset/dataset_layout.hpp"
 #include "cli/dataset/dataset_split.hpp"
@@ -60,7 +60,7 @@ struct Options {
 Options parse(int argc, char** argv) {
   Options o;
   auto value = [&](int& i, const std::string& name) -> std::string {
-    if (i + 1 >= argc) throw UsageError(name + " needs a value", kUsage);
+    if (i + 1 >= argc) throw io::UsageError(name + " needs a value", kUsage);
     return argv[++i];
   };
   for (int i = 0; i < argc; ++i) {
@@ -73,7 +73,7 @@ Options parse(int argc, char** argv) {
       has_inline = true;
     }
     auto take = [&](const std::string& name) { return has_inline ? inline_value : value(i, name); };
-    if (a == "--help" || a == "-h") throw HelpRequested(std::string(kUsage) + kHelp);
+    if (a == "--help" || a == "-h") throw io::HelpRequested(std::string(kUsage) + kHelp);
     if (a == "--dataset") {
       o.dataset = take(a);
     } else if (a == "--output") {
@@ -84,27 +84,27 @@ Options parse(int argc, char** argv) {
       try {
         o.shard = parse_shard(take(a));
       } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what(), kUsage);
+        throw io::UsageError(e.what(), kUsage);
       }
     } else if (a == "--devices") {
       o.devices = take(a);
     } else if (a == "--quiet") {
       o.quiet = true;
     } else if (a == "--input") {
-      throw UsageError("--input and --dataset exclude each other (the dataset names the inputs)", kUsage);
+      throw io::UsageError("--input and --dataset exclude each other (the dataset names the inputs)", kUsage);
     } else if (a == "--overwrite") {
-      throw UsageError("--dataset resumes: complete sequences are kept, half-written ones redone; to redo one, "
+      throw io::UsageError("--dataset resumes: complete sequences are kept, half-written ones redone; to redo one, "
                        "delete OUT_ROOT/<seq>/summary.json", kUsage);
     } else {
       o.passthrough.push_back(argv[i]);
     }
   }
-  if (o.dataset.empty()) throw UsageError("missing required option --dataset", kUsage);
-  if (o.output.empty()) throw UsageError("missing required option --output", kUsage);
+  if (o.dataset.empty()) throw io::UsageError("missing required option --dataset", kUsage);
+  if (o.output.empty()) throw io::UsageError("missing required option --output", kUsage);
   if (o.devices)
     for (const auto& p : o.passthrough)
       if (p == "--device" || p.rfind("--device=", 0) == 0)
-        throw UsageError("give --devices (one worker per device) or --device, not both", kUsage);
+        throw io::UsageError("give --devices (one worker per device) or --device, not both", kUsage);
   return o;
 }
 
@@ -147,7 +147,7 @@ int run_dataset(int argc, char** argv) {
     try {
       slots = parse_device_list(*o.devices, vulkan_device_count());
     } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what(), kUsage);
+      throw io::UsageError(e.what(), kUsage);
     }
   }
   const auto all = list_dataset_sequences(o.dataset, o.data_roots_file);
@@ -182,7 +182,7 @@ int run_dataset(int argc, char** argv) {
                  pending.size(), slots.size(), slots.size() == 1 ? "" : "s");
 
   const std::string exe = self_executable();
-  if (slots.size() > kMaxWorkers) throw UsageError("--devices: at most 256 workers", kUsage);
+  if (slots.size() > kMaxWorkers) throw io::UsageError("--devices: at most 256 workers", kUsage);
   install_stop_handlers();
   struct Running {
     size_t seq;

@@ -3,7 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "cli/outputs/image_files.hpp"
+#include "io/writers/image_files.hpp"
 #include "cli/viewer/scene_json.hpp"
 #include "engine/pose/unproject.hpp"
 #include "engine/random/numpy_generator.hpp"
@@ -22,7 +22,7 @@ std::string encode_png(const std::vector<uint8_t>& rgb, int height, int width) {
 
 }  // namespace
 
-LiveScene::LiveScene(std::string name, PointFilter filter) : name_(std::move(name)), filter_(filter) {}
+LiveScene::LiveScene(std::string name, io::PointFilter filter) : name_(std::move(name)), filter_(filter) {}
 
 void LiveScene::add_points(BranchPoints& branch, int64_t index, const std::vector<float>& world,
                            std::span<const float> conf, std::span<const uint8_t> rgb, std::span<const uint8_t> keep) {
@@ -57,16 +57,16 @@ void LiveScene::add_points(BranchPoints& branch, int64_t index, const std::vecto
   }
 }
 
-void LiveScene::add_frame(const pose::FrameResult& f, const LiveFrameStats& stats) {
+void LiveScene::add_frame(const io::FrameResult& f, const LiveFrameStats& stats) {
   const size_t n = size_t(f.height) * size_t(f.width);
   // The heavy part (world points, sampling) outside the lock; viewers only wait for the swap.
   if (f.points_cam.size() == 3 * n) {
     const auto world = pose::camera_points_to_world(f.points_cam, f.w2c);
-    add_points(point_head_, f.index, world, f.points_conf, f.rgb, select_points(filter_, f.points_conf, f.sky_mask, n));
+    add_points(point_head_, f.index, world, f.points_conf, f.rgb, io::select_points(filter_, f.points_conf, f.sky_mask, n));
   }
   if (f.depth.size() == n) {
     const auto world = pose::unproject_depth_to_world(f.depth, f.height, f.width, f.camera_intrinsics(), f.w2c);
-    add_points(dpt_unproj_, f.index, world, f.depth_conf, f.rgb, select_points(filter_, f.depth_conf, f.sky_mask, n));
+    add_points(dpt_unproj_, f.index, world, f.depth_conf, f.rgb, io::select_points(filter_, f.depth_conf, f.sky_mask, n));
   }
   std::vector<float> depth = f.depth;
   if (!f.sky_mask.empty() && depth.size() == n)
@@ -188,7 +188,7 @@ std::optional<std::string> LiveScene::image(int64_t frame, FrameImage kind) cons
     return encode_png(rgb, h, w);
   }
   if (depth.empty()) return std::nullopt;
-  return encode_png(plasma_depth_preview(depth, h, w), h, w);
+  return encode_png(io::plasma_depth_preview(depth, h, w), h, w);
 }
 
 uint64_t LiveScene::version() const {

@@ -13,9 +13,9 @@
 #include <memory>
 #include <mutex>
 
-#include "cli/outputs/point_selection.hpp"
+#include "io/formats/point_selection.hpp"
 #include "cli/viewer/scene.hpp"
-#include "engine/pose/frame_result.hpp"
+#include "io/formats/frame_result.hpp"
 
 namespace longstream::cli::viewer {
 
@@ -32,9 +32,9 @@ class LiveScene : public Scene {
   static constexpr size_t kMaxPoints = 1000000;
 
   // `filter`: the run's confidence filter, applied as the run's point outputs apply it.
-  LiveScene(std::string name, PointFilter filter);
+  LiveScene(std::string name, io::PointFilter filter);
 
-  void add_frame(const pose::FrameResult& frame, const LiveFrameStats& stats);
+  void add_frame(const io::FrameResult& frame, const LiveFrameStats& stats);
   // The run has ended: `summary` is its summary.json content; viewers get an end event.
   void finish(const nlohmann::json& summary);
 
@@ -65,7 +65,7 @@ class LiveScene : public Scene {
   const BranchPoints& branch(Branch b) const { return b == Branch::PointHead ? point_head_ : dpt_unproj_; }
 
   const std::string name_;
-  const PointFilter filter_;
+  const io::PointFilter filter_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   uint64_t version_ = 0;

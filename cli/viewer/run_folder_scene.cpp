@@ -5,9 +5,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/point_selection.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/formats/point_selection.hpp"
 #include "cli/viewer/scene_json.hpp"
 
 namespace longstream::cli::viewer {
@@ -126,19 +126,19 @@ nlohmann::json RunFolderScene::describe() const {
 
 PointSet RunFolderScene::frame_points(Branch b, int64_t index, float min_confidence) const {
   const std::string name = branch_name(b);
-  const PlyCloud cloud = read_ply(frame_file(("points/" + name).c_str(), index, "ply"));
+  const io::PlyCloud cloud = io::read_ply(frame_file(("points/" + name).c_str(), index, "ply"));
   const size_t n = cloud.size();
   std::vector<uint8_t> keep;
   if (min_confidence > 0) {
     const std::string conf_path = frame_file(("points/" + name + "_conf").c_str(), index, "npy");
     if (!fs::is_regular_file(conf_path))
       throw SceneRefusal(409, "frame " + std::to_string(index) + " has no stored " + name + " confidences");
-    const NpyArray conf = read_npy(conf_path);
+    const io::NpyArray conf = io::read_npy(conf_path);
     if (conf.values.size() != n)
       throw std::runtime_error(conf_path + ": " + std::to_string(conf.values.size()) + " confidences for " +
                                std::to_string(n) + " points");
     const std::vector<float> c(conf.values.begin(), conf.values.end());
-    keep = select_points(PointFilter{min_confidence, 0}, c, {}, n);
+    keep = io::select_points(io::PointFilter{min_confidence, 0}, c, {}, n);
   }
   PointSet set;
   for (size_t i = 0; i < n; ++i) {
@@ -186,7 +186,7 @@ PointSet RunFolderScene::points(const PointQuery& q) const {
   if (!f.merged) throw SceneRefusal(404, "no " + name + " points in this run");
   if (q.min_confidence > 0)
     throw SceneRefusal(409, "the merged " + name + " cloud has no confidences (the run wrote no per-frame points)");
-  const PlyCloud cloud = read_ply((fs::path(dir_) / "points" / (name + "_full.ply")).string());
+  const io::PlyCloud cloud = io::read_ply((fs::path(dir_) / "points" / (name + "_full.ply")).string());
   PointSet set;
   set.xyz = cloud.xyz;
   set.rgb = cloud.rgb.empty() ? std::vector<uint8_t>(cloud.xyz.size(), 200) : cloud.rgb;

@@ -12,7 +12,7 @@
 #include <map>
 #include <string>
 
-#include "cli/outputs/run_folder.hpp"
+#include "io/writers/run_folder.hpp"
 #include "cli/viewer/scene.hpp"
 
 namespace longstream::cli::viewer {
@@ -38,7 +38,7 @@ class RunFolderScene : public Scene {
   PointSet frame_points(Branch b, int64_t index, float min_confidence) const;
 
   std::string dir_;
-  RunFolder run_;
+  io::RunFolder run_;
   nlohmann::json summary_;
   int width_ = 0, height_ = 0;  // model input, from summary.json (0 when unknown)
   BranchFiles point_head_, dpt_unproj_;

@@ -1,6 +1,6 @@
 #pragma once
 // A session's finished frame as the public FrameResult, with the values `longstream run`
-// writes (cli/outputs/sequence_writer.cpp, pose_text_files.cpp, result_line.cpp).
+// writes (io/writers/sequence_writer.cpp, pose_text_files.cpp, result_line.cpp).
 #include <cstdint>
 #include <vector>
 

@@ -2,7 +2,6 @@
 // at the first frame (which fixes the model resolution); push_rgb preprocesses exactly as
 // `longstream run` does (official_resize, then to_model_input_chw).
 #include <cmath>
-#include <map>
 #include <string>
 
 #include "engine/api/api_state.hpp"
@@ -10,6 +9,7 @@
 #include "engine/preprocess/model_input_rgb8.hpp"
 #include "engine/preprocess/official_loader.hpp"
 #include "engine/stream/frame_session.hpp"
+#include "engine/stream/tagged_session.hpp"
 #include "longstream/session.hpp"
 
 namespace longstream {
@@ -18,8 +18,8 @@ struct Session::State {
   Model model;  // first: the session's device memory is released before the weights
   stream::SessionOptions options;
   int long_side = preprocess::kDefaultLongSide;
-  std::unique_ptr<stream::FrameSession> session;  // made by the first push
-  std::map<int64_t, std::vector<uint8_t>> pending_rgb;  // pushed, not yet returned
+  // Made by the first push; each frame's tag is its RGB model input (empty: none kept).
+  std::unique_ptr<stream::TaggedSession<std::vector<uint8_t>>> session;
   bool finished = false;
   std::string failure;  // set when the engine failed mid-frame: the session is unusable
 };
@@ -65,18 +65,13 @@ auto engine_call(Session::State& s, F&& work) {
   }
 }
 
-std::vector<FrameResult> results(Session::State& s, std::vector<stream::StreamFrame>&& frames) {
-  const auto& geo = s.session->geometry();
+std::vector<FrameResult> results(Session::State& s,
+                                 std::vector<stream::TaggedSession<std::vector<uint8_t>>::Finished>&& frames) {
+  const auto& geo = s.session->session().geometry();
   std::vector<FrameResult> out;
   out.reserve(frames.size());
-  for (auto& f : frames) {
-    std::vector<uint8_t> rgb;
-    if (auto it = s.pending_rgb.find(f.index); it != s.pending_rgb.end()) {
-      rgb = std::move(it->second);
-      s.pending_rgb.erase(it);
-    }
-    out.push_back(api::to_frame_result(std::move(f), int(geo.height), int(geo.width), std::move(rgb)));
-  }
+  for (auto& f : frames)
+    out.push_back(api::to_frame_result(std::move(f.frame), int(geo.height), int(geo.width), std::move(f.tag)));
   return out;
 }
 
@@ -85,18 +80,18 @@ std::vector<FrameResult> push_model_input(Session::State& s, const std::vector<f
                                           std::vector<uint8_t>&& rgb) {
   if (!s.session) {
     try {
-      s.session = stream::make_session(s.model.device().state()->ctx, *s.model.state()->weights, height, width,
-                                       s.options);
+      s.session = std::make_unique<stream::TaggedSession<std::vector<uint8_t>>>(stream::make_session(
+          s.model.device().state()->ctx, *s.model.state()->weights, height, width, s.options));
     } catch (...) {
       api::rethrow_translated("session");
     }
-  } else if (height != s.session->geometry().height || width != s.session->geometry().width) {
-    throw InvalidArgument("session: frame " + std::to_string(s.session->frames_pushed()) + " is " +
+  } else if (const auto& geo = s.session->session().geometry(); height != geo.height || width != geo.width) {
+    throw InvalidArgument("session: frame " + std::to_string(s.session->session().frames_pushed()) + " is " +
                           size_text(height, width) + " after preprocessing, the session's frames are " +
-                          size_text(int(s.session->geometry().height), int(s.session->geometry().width)));
+                          size_text(int(geo.height), int(geo.width)));
   }
-  if (s.options.dense_outputs && !rgb.empty()) s.pending_rgb[s.session->frames_pushed()] = std::move(rgb);
-  return results(s, engine_call(s, [&] { return s.session->push(chw); }));
+  if (!s.options.dense_outputs) rgb.clear();
+  return results(s, engine_call(s, [&] { return s.session->push(chw, std::move(rgb)); }));
 }
 
 }  // namespace
@@ -111,7 +106,7 @@ Session::Session(const Model& model, const SessionOptions& options) {
   const vk::Device& device = model.device().state()->ctx.device();
   if (o.kv_dtype == graph::DType::F16 && o.mode == stream::SessionMode::Streaming && !device.use_fp16())
     throw DeviceError("session: f16 K/V caches: " + device.fp16_unavailable() + "; use Precision::F32");
-  state_ = std::make_unique<State>(State{model, o, options.long_side, nullptr, {}, false, ""});
+  state_ = std::make_unique<State>(State{model, o, options.long_side, nullptr, false, ""});
 }
 
 Session::~Session() = default;
@@ -168,15 +163,17 @@ std::vector<FrameResult> Session::finish() {
 }
 
 int64_t Session::frames_pushed() const {
-  return state_ && state_->session ? state_->session->frames_pushed() : 0;
+  return state_ && state_->session ? state_->session->session().frames_pushed() : 0;
 }
 
-int Session::height() const { return state_ && state_->session ? int(state_->session->geometry().height) : 0; }
+int Session::height() const {
+  return state_ && state_->session ? int(state_->session->session().geometry().height) : 0;
+}
 
-int Session::width() const { return state_ && state_->session ? int(state_->session->geometry().width) : 0; }
+int Session::width() const { return state_ && state_->session ? int(state_->session->session().geometry().width) : 0; }
 
 uint64_t Session::device_bytes() const {
-  return state_ && state_->session ? state_->session->device_bytes() : 0;
+  return state_ && state_->session ? state_->session->session().device_bytes() : 0;
 }
 
 }  // namespace longstream

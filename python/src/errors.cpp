@@ -2,7 +2,7 @@
 // longstream.DeviceError: the C++ API's exception classes, raised with its one-line messages.
 #include <exception>
 
-#include "cli/frame_source.hpp"
+#include "io/sources/frame_source.hpp"
 #include "longstream/error.hpp"
 #include "python/src/bindings.hpp"
 
@@ -48,7 +48,7 @@ void bind_errors(py::module_& m) {
       PyErr_SetString(device_error_type, e.what());
     } catch (const Error& e) {
       PyErr_SetString(error_type, e.what());
-    } catch (const cli::FrameSourceError& e) {  // frames(): a missing folder, a corrupt image
+    } catch (const io::FrameSourceError& e) {  // frames(): a missing folder, a corrupt image
       PyErr_SetString(invalid_argument_type, e.what());
     }
   });

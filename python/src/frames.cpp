@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "cli/frame_source.hpp"
+#include "io/sources/frame_source.hpp"
 #include "longstream/error.hpp"
 #include "python/src/arguments.hpp"
 #include "python/src/bindings.hpp"
@@ -16,13 +16,13 @@ namespace longstream::python {
 namespace {
 
 struct FrameIterator {
-  std::unique_ptr<cli::FrameSource> source;  // decodes ahead on its own thread
+  std::unique_ptr<io::FrameSource> source;  // decodes ahead on its own thread
   std::mutex mutex;                          // next() from several Python threads
   std::string description;
 };
 
 py::array next_frame(FrameIterator& it) {
-  std::optional<cli::Frame> frame;
+  std::optional<io::Frame> frame;
   {
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> guard(it.mutex);
@@ -51,7 +51,7 @@ void bind_frames(py::module_& m) {
         if (long_side < 14) throw InvalidArgument("frames: long_side must be at least 14, got " + std::to_string(long_side));
         if (stride < 1) throw InvalidArgument("frames: stride must be at least 1, got " + std::to_string(stride));
         if (max_frames < 0) throw InvalidArgument("frames: max_frames must be >= 0, got " + std::to_string(max_frames));
-        cli::FrameSourceOptions options;
+        io::FrameSourceOptions options;
         options.size = long_side;
         options.stride = size_t(stride);
         options.max_frames = size_t(max_frames);
@@ -59,7 +59,7 @@ void bind_frames(py::module_& m) {
         auto it = std::make_unique<FrameIterator>();
         {
           py::gil_scoped_release release;
-          it->source = cli::prefetching(cli::open_frame_source(input, options));
+          it->source = io::prefetching(io::open_frame_source(input, options));
         }
         it->description = it->source->description();
         return it;

@@ -14,10 +14,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "cli/outputs/colmap_model.hpp"
-#include "cli/outputs/merged_point_cloud.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/sequence_writer.hpp"
+#include "io/formats/colmap_model.hpp"
+#include "io/formats/merged_point_cloud.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/writers/sequence_writer.hpp"
 #include "engine/pose/unproject.hpp"
 #include "engine/preprocess/intrinsics_mapping.hpp"
 #include "tests/cli/golden_frame_results.hpp"
@@ -133,7 +133,7 @@ class ColmapExportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     root_ = new std::string(temp_dir("colmap_export"));
-    frames_ = new std::vector<pose::FrameResult>(golden_frame_results());
+    frames_ = new std::vector<io::FrameResult>(golden_frame_results());
     for (auto& f : *frames_) {
       f.source_width = 2 * W;  // as if the originals were 140 x 112
       f.source_height = 2 * H;
@@ -143,12 +143,12 @@ class ColmapExportTest : public ::testing::Test {
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < 20; ++x) masked.sky_mask[size_t(y) * W + size_t(x)] = 0;
     (*frames_)[kKnownFrame].known_intrinsics = pose::Intrinsics{60.f, 61.f, 34.25f, 27.75f};
-    cli::OutputOptions o;
+    io::OutputOptions o;
     o.save_videos = false;
     o.save_frame_points = false;
-    o.colmap = cli::ColmapExportOptions{};
+    o.colmap = io::ColmapExportOptions{};
     o.colmap->dir = colmap_dir();
-    cli::SequenceWriter w;
+    io::SequenceWriter w;
     w.open(run_dir(), o);
     for (const auto& f : *frames_) w.add_frame(f);
     w.finish({{"device", "test"}});
@@ -171,10 +171,10 @@ class ColmapExportTest : public ::testing::Test {
     return read_txt_model(out);
   }
   static std::string* root_;
-  static std::vector<pose::FrameResult>* frames_;
+  static std::vector<io::FrameResult>* frames_;
 };
 std::string* ColmapExportTest::root_ = nullptr;
-std::vector<pose::FrameResult>* ColmapExportTest::frames_ = nullptr;
+std::vector<io::FrameResult>* ColmapExportTest::frames_ = nullptr;
 
 TEST_F(ColmapExportTest, ColmapReadsTheModelWithTheExpectedCounts) {
   const size_t points = 20 * size_t(H) * W - size_t(H) * 20;  // every pixel but the masked ones
@@ -238,7 +238,7 @@ TEST_F(ColmapExportTest, CamerasPosesAndPointsRoundTripThroughColmap) {
   }
   // Points: the merged dpt_unproj cloud in order, each the unprojection of its track's
   // pixel, whose point2D is that pixel's centre.
-  const auto ply = cli::read_ply(run_dir() + "/points/dpt_unproj_full.ply");
+  const auto ply = io::read_ply(run_dir() + "/points/dpt_unproj_full.ply");
   ASSERT_EQ(m.points.size(), ply.size());
   std::map<int, std::vector<float>> world;
   for (const auto& f : *frames_)
@@ -267,13 +267,13 @@ TEST_F(ColmapExportTest, CamerasPosesAndPointsRoundTripThroughColmap) {
 }
 
 TEST_F(ColmapExportTest, TextFormatHasTheSameValuesAsColmapsConversion) {
-  cli::ColmapExportOptions o;
+  io::ColmapExportOptions o;
   o.dir = *root_ + "/colmap_text";
   o.text = true;
-  cli::ColmapExport e(o);
+  io::ColmapExport e(o);
   for (const auto& f : *frames_) {
     const auto world = pose::unproject_depth_to_world(f.depth, H, W, f.camera_intrinsics(), f.w2c);
-    const auto keep = cli::select_points({}, {}, f.sky_mask, size_t(H) * W);
+    const auto keep = io::select_points({}, {}, f.sky_mask, size_t(H) * W);
     e.add_frame({f.index, H, W, f.w2c, f.camera_intrinsics(), f.rgb, world, keep});
   }
   e.finish();
@@ -299,16 +299,16 @@ TEST_F(ColmapExportTest, TextFormatHasTheSameValuesAsColmapsConversion) {
 // Over the budget the points are the merged cloud's NumPy selection (seed 1), read back
 // from the spill file with their origins: each is still its track pixel's unprojection.
 TEST_F(ColmapExportTest, BudgetKeepsTheMergedSelectionAndTheOrigins) {
-  cli::ColmapExportOptions o;
+  io::ColmapExportOptions o;
   o.dir = *root_ + "/colmap_budget";
   o.text = true;
   o.max_points = 1000;
-  cli::ColmapExport e(o);
-  cli::MergedPointCloud reference(1000, 0.0f, 1, *root_ + "/reference.spill");
+  io::ColmapExport e(o);
+  io::MergedPointCloud reference(1000, 0.0f, 1, *root_ + "/reference.spill");
   std::map<int, std::vector<float>> world;
   for (const auto& f : *frames_) {
     world[int(f.index) + 1] = pose::unproject_depth_to_world(f.depth, H, W, f.camera_intrinsics(), f.w2c);
-    const auto keep = cli::select_points({}, {}, f.sky_mask, size_t(H) * W);
+    const auto keep = io::select_points({}, {}, f.sky_mask, size_t(H) * W);
     e.add_frame({f.index, H, W, f.w2c, f.camera_intrinsics(), f.rgb, world[int(f.index) + 1], keep});
     reference.add(world[int(f.index) + 1], f.rgb, {}, keep);
   }

@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/pose_text_files.hpp"
-#include "cli/outputs/python_float.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/pose_text_files.hpp"
+#include "io/formats/python_float.hpp"
 #include "engine/pose/camera.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
@@ -27,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace longstream;
-using cli::python_float_repr;
+using io::python_float_repr;
 using longstream::testing::golden_file;
 
 using RunResult = longstream::testing::CliResult;
@@ -46,10 +46,10 @@ std::vector<pose::CameraW2C> cameras(const std::string& name) {
 // A run output folder holding only poses/ (the stored extrinsics as abs_pose.txt).
 std::string write_pred_dir(const std::string& dir, const std::vector<pose::CameraW2C>& cams) {
   fs::create_directories(dir + "/poses");
-  cli::PoseTextWriter w;
+  io::PoseTextWriter w;
   w.open(dir + "/poses");
   for (size_t i = 0; i < cams.size(); ++i) {
-    pose::FrameResult f;
+    io::FrameResult f;
     f.index = int64_t(i);
     f.timestamp = double(i);
     f.w2c = cams[i];
@@ -160,8 +160,8 @@ TEST(EvalCommand, ChamferAndF1FromRunPointClouds) {
   write_gt(dir + "/gt.txt", gt_cams, "w2c");
   const auto& io = golden_file("tiny_io.safetensors");
   fs::create_directories(pred + "/points");
-  cli::write_npy_f32(pred + "/points/point_head_full.npy", {300, 3}, io.to_f32("eval/points_pred"));
-  cli::write_npy_f32(dir + "/gt_points.npy", {400, 3}, io.to_f32("eval/points_gt"));
+  io::write_npy_f32(pred + "/points/point_head_full.npy", {300, 3}, io.to_f32("eval/points_pred"));
+  io::write_npy_f32(dir + "/gt_points.npy", {400, 3}, io.to_f32("eval/points_gt"));
   for (bool voxel : {false, true}) {
     const std::string p = voxel ? "eval/chamfer_voxel0.2/" : "eval/chamfer/";
     const RunResult r = run_cli("--pred " + pred + " --gt " + dir + "/gt.txt --gt-points " + dir +

@@ -3,7 +3,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "cli/image_decode.hpp"
+#include "io/sources/image_decode.hpp"
 #include "tests/cli/frame_source_test_files.hpp"
 #include "tests/support/golden.hpp"
 
@@ -16,7 +16,7 @@ template <typename F>
 std::string error_of(F&& f) {
   try {
     f();
-  } catch (const ImageDecodeError& e) {
+  } catch (const io::ImageDecodeError& e) {
     return e.what();
   }
   return "";
@@ -25,7 +25,7 @@ std::string error_of(F&& f) {
 TEST(FrameSourceDecode, ColourPngIsRgbOrdered) {
   const std::string dir = testing::temp_dir("decode");
   write_image(dir + "/a.png", tagged_image(5, 3, 77));
-  const auto img = decode_image_file(dir + "/a.png");
+  const auto img = io::decode_image_file(dir + "/a.png");
   ASSERT_EQ(img.width, 5);
   ASSERT_EQ(img.height, 3);
   EXPECT_EQ(img.at(4, 2)[0], 77);
@@ -38,7 +38,7 @@ TEST(FrameSourceDecode, GreyIsReplicatedAndAlphaDropped) {
   cv::Mat grey(2, 3, CV_8UC1);
   for (int i = 0; i < 6; ++i) grey.data[i] = static_cast<uint8_t>(40 * i);
   write_image(dir + "/g.png", grey);
-  const auto g = decode_image_file(dir + "/g.png");
+  const auto g = io::decode_image_file(dir + "/g.png");
   for (int i = 0; i < 6; ++i)
     for (int c = 0; c < 3; ++c) EXPECT_EQ(g.pixels[3 * i + c], 40 * i);
 
@@ -47,7 +47,7 @@ TEST(FrameSourceDecode, GreyIsReplicatedAndAlphaDropped) {
   bgra.at<cv::Vec4b>(0, 0) = {10, 20, 30, 0};
   bgra.at<cv::Vec4b>(0, 1) = {200, 100, 50, 128};
   write_image(dir + "/a.png", bgra);
-  const auto a = decode_image_file(dir + "/a.png");
+  const auto a = io::decode_image_file(dir + "/a.png");
   EXPECT_EQ(a.pixels, (std::vector<uint8_t>{30, 20, 10, 50, 100, 200}));
 }
 
@@ -57,14 +57,14 @@ TEST(FrameSourceDecode, SixteenBitFollowsPillow) {
   cv::Mat rgb16(1, 1, CV_16UC3);
   rgb16.at<cv::Vec3w>(0, 0) = {0x1234, 0xABCD, 0x00FF};  // B, G, R
   write_image(dir + "/c16.png", rgb16);
-  EXPECT_EQ(decode_image_file(dir + "/c16.png").pixels, (std::vector<uint8_t>{0x00, 0xAB, 0x12}));
+  EXPECT_EQ(io::decode_image_file(dir + "/c16.png").pixels, (std::vector<uint8_t>{0x00, 0xAB, 0x12}));
   // Grey: Pillow opens mode I and clamps to 0..255 on convert("RGB").
   cv::Mat g16(1, 3, CV_16UC1);
   g16.at<uint16_t>(0, 0) = 7;
   g16.at<uint16_t>(0, 1) = 255;
   g16.at<uint16_t>(0, 2) = 1986;
   write_image(dir + "/g16.png", g16);
-  EXPECT_EQ(decode_image_file(dir + "/g16.png").pixels, (std::vector<uint8_t>{7, 7, 7, 255, 255, 255, 255, 255, 255}));
+  EXPECT_EQ(io::decode_image_file(dir + "/g16.png").pixels, (std::vector<uint8_t>{7, 7, 7, 255, 255, 255, 255, 255, 255}));
 }
 
 // Tiny PNGs written by Pillow 9.4.0, with the RGB bytes Pillow's
@@ -109,7 +109,7 @@ TEST(FrameSourceDecode, PillowWrittenPngsDecodeAsPillowDoes) {
   for (const auto& png : pillow_pngs()) {
     SCOPED_TRACE(png.name);
     write_bytes(dir + "/" + png.name, png.bytes);
-    const auto img = decode_image_file(dir + "/" + png.name);
+    const auto img = io::decode_image_file(dir + "/" + png.name);
     EXPECT_EQ(img.width, png.width);
     EXPECT_EQ(img.height, png.height);
     EXPECT_EQ(img.pixels, png.rgb);
@@ -118,7 +118,7 @@ TEST(FrameSourceDecode, PillowWrittenPngsDecodeAsPillowDoes) {
 
 TEST(FrameSourceDecode, ExifOrientationIsApplied) {
   // The golden JPEG is stored 640x480 with orientation 6 (rotate 90 degrees clockwise).
-  const auto img = decode_image_file(testing::golden_path("preprocess/jpeg_exif_rot90.jpg"));
+  const auto img = io::decode_image_file(testing::golden_path("preprocess/jpeg_exif_rot90.jpg"));
   EXPECT_EQ(img.width, 480);
   EXPECT_EQ(img.height, 640);
 }
@@ -126,10 +126,10 @@ TEST(FrameSourceDecode, ExifOrientationIsApplied) {
 TEST(FrameSourceDecode, CompleteJpegsAreAccepted) {
   const std::string dir = testing::temp_dir("decode");
   write_image(dir + "/a.jpg", tagged_image(32, 16, 9));
-  EXPECT_EQ(decode_image_file(dir + "/a.jpg").width, 32);
+  EXPECT_EQ(io::decode_image_file(dir + "/a.jpg").width, 32);
   // Data after the end-of-image marker (camera trailers, motion photos) is fine.
   write_bytes(dir + "/trailer.jpg", read_bytes(dir + "/a.jpg") + std::string("TRAILER\xFF\x00 junk", 14));
-  EXPECT_EQ(decode_image_file(dir + "/trailer.jpg").width, 32);
+  EXPECT_EQ(io::decode_image_file(dir + "/trailer.jpg").width, 32);
 }
 
 TEST(FrameSourceDecode, BadFilesGiveOneLineErrorsNamingTheFile) {
@@ -145,18 +145,18 @@ TEST(FrameSourceDecode, BadFilesGiveOneLineErrorsNamingTheFile) {
   for (const char* name : {"truncated.png", "truncated.jpg", "garbage.png", "empty.png", "missing.png"}) {
     SCOPED_TRACE(name);
     const std::string path = dir + "/" + name;
-    const std::string msg = error_of([&] { decode_image_file(path); });
+    const std::string msg = error_of([&] { io::decode_image_file(path); });
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
   }
-  EXPECT_NE(error_of([&] { decode_image_file(dir); }).find("directory"), std::string::npos);
-  EXPECT_NE(error_of([&] { decode_image_file(dir + "/truncated.jpg"); }).find("truncated"), std::string::npos);
+  EXPECT_NE(error_of([&] { io::decode_image_file(dir); }).find("directory"), std::string::npos);
+  EXPECT_NE(error_of([&] { io::decode_image_file(dir + "/truncated.jpg"); }).find("truncated"), std::string::npos);
 }
 
 TEST(FrameSourceDecode, UnsupportedMatsAreRejected) {
-  EXPECT_THROW(rgb_from_mat(cv::Mat(), "x"), ImageDecodeError);
-  EXPECT_THROW(rgb_from_mat(cv::Mat(2, 2, CV_32FC3), "x"), ImageDecodeError);
-  EXPECT_THROW(rgb_from_mat(cv::Mat(2, 2, CV_8UC2), "x"), ImageDecodeError);
+  EXPECT_THROW(io::rgb_from_mat(cv::Mat(), "x"), io::ImageDecodeError);
+  EXPECT_THROW(io::rgb_from_mat(cv::Mat(2, 2, CV_32FC3), "x"), io::ImageDecodeError);
+  EXPECT_THROW(io::rgb_from_mat(cv::Mat(2, 2, CV_8UC2), "x"), io::ImageDecodeError);
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 
 #include <cstring>
 
-#include "cli/frame_source.hpp"
-#include "cli/image_decode.hpp"
+#include "io/sources/frame_source.hpp"
+#include "io/sources/image_decode.hpp"
 #include "tests/host/preprocess_golden_cases.hpp"
 
 namespace longstream::cli {
@@ -32,7 +32,7 @@ bool is_jpeg_case(const testing::PreprocessCase& c) {
 TEST(FrameSourceGolden, DecodedSizesFollowExifOrientation) {
   for (const auto& c : preprocess_cases()) {
     SCOPED_TRACE(c.name);
-    const RgbImage img = decode_image_file(golden_path(c.file));
+    const RgbImage img = io::decode_image_file(golden_path(c.file));
     EXPECT_EQ(img.width, c.oriented_w);
     EXPECT_EQ(img.height, c.oriented_h);
     if (c.exif_orientation == 6) {
@@ -45,7 +45,7 @@ TEST(FrameSourceGolden, DecodedSizesFollowExifOrientation) {
 TEST(FrameSourceGolden, LongSideResizeFromTheFile) {
   for (const auto& c : preprocess_cases()) {
     SCOPED_TRACE(c.name + " (" + c.mode + ")");
-    const RgbImage decoded = decode_image_file(golden_path(c.file));
+    const RgbImage decoded = io::decode_image_file(golden_path(c.file));
     const auto g = preprocess::official_loader_geometry(decoded.width, decoded.height);
     const auto diff = image_diff(preprocess::resize_long_side(decoded, g), golden_rgb(c.name + "/resized_long_side_u8"));
     ::testing::Test::RecordProperty(c.name + "_long_side_max_abs", diff.max_abs);
@@ -63,7 +63,7 @@ TEST(FrameSourceGolden, LongSideResizeFromTheFile) {
 TEST(FrameSourceGolden, WholePipelineFromTheFile) {
   for (const auto& c : preprocess_cases()) {
     SCOPED_TRACE(c.name);
-    const Frame f = load_image_frame(golden_path(c.file), 518);
+    const io::Frame f = io::load_image_frame(golden_path(c.file), 518);
     EXPECT_EQ(f.source_width, c.oriented_w);
     EXPECT_EQ(f.source_height, c.oriented_h);
     EXPECT_EQ(f.name, c.name);
@@ -81,7 +81,7 @@ TEST(FrameSourceGolden, WholePipelineFromTheFile) {
 }
 
 TEST(FrameSourceGolden, KittiFloatInputIsBitExactFromThePng) {
-  const Frame f = load_image_frame(golden_path("preprocess/kitti_like.png"), 518);
+  const io::Frame f = io::load_image_frame(golden_path("preprocess/kitti_like.png"), 518);
   const auto& golden = testing::golden_file(testing::kPreprocessGolden).tensor("kitti_like/image");
   ASSERT_EQ(golden.nbytes, f.chw.size() * sizeof(float));
   EXPECT_EQ(std::memcmp(golden.data, f.chw.data(), golden.nbytes), 0);

@@ -17,11 +17,11 @@
 #include <regex>
 #include <sstream>
 
-#include "cli/outputs/camera_frustum.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/point_selection.hpp"
-#include "cli/outputs/sequence_writer.hpp"
+#include "io/formats/camera_frustum.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/formats/point_selection.hpp"
+#include "io/writers/sequence_writer.hpp"
 #include "engine/pose/camera.hpp"
 #include "engine/random/numpy_generator.hpp"
 #include "tests/cli/golden_frame_results.hpp"
@@ -86,14 +86,14 @@ void expect_valid_layout(const std::string& path, const Glb& g) {
 std::vector<float> frame_conf(const std::string& run, int f) {
   char name[64];
   std::snprintf(name, sizeof name, "/depth/dpt_conf/frame_%06d.npy", f);
-  const auto a = cli::read_npy(run + name);
+  const auto a = io::read_npy(run + name);
   return std::vector<float>(a.values.begin(), a.values.end());
 }
 
-cli::PlyCloud frame_ply(const std::string& run, const std::string& branch, int f) {
+io::PlyCloud frame_ply(const std::string& run, const std::string& branch, int f) {
   char name[64];
   std::snprintf(name, sizeof name, "/frame_%06d.ply", f);
-  return cli::read_ply(run + "/points/" + branch + name);
+  return io::read_ply(run + "/points/" + branch + name);
 }
 
 // The pixels with points in the run's per-frame PLY (every pixel, but the masked frame's left 20 columns).
@@ -121,10 +121,10 @@ class GlbExportTest : public ::testing::Test {
   static std::string write_run(const std::string& name, bool frame_files) {
     auto frames = golden_frame_results();
     frames[kMaskedFrame].sky_mask = unmasked(kMaskedFrame);
-    cli::OutputOptions o;
+    io::OutputOptions o;
     o.save_videos = false;
     o.save_depth = o.save_depth_previews = o.save_images = o.save_frame_points = frame_files;
-    cli::SequenceWriter w;
+    io::SequenceWriter w;
     w.open(*root_ + "/" + name, o);
     for (const auto& f : frames) w.add_frame(f);
     w.finish({{"device", "test"}, {"settings", {{"model_input", {{"height", H}, {"width", W}}}}}});
@@ -146,7 +146,7 @@ TEST_F(GlbExportTest, DefaultIsTheMergedDepthCloudWithItsColours) {
       << r.err;
   const auto g = read_glb(glb("default.glb"));
   expect_valid_layout(glb("default.glb"), g);
-  const auto ply = cli::read_ply(run_dir() + "/points/dpt_unproj_full.ply");
+  const auto ply = io::read_ply(run_dir() + "/points/dpt_unproj_full.ply");
   ASSERT_EQ(ply.size(), kFrames * kPixels - 20 * H);  // every pixel but the masked ones
   EXPECT_EQ(g.xyz, ply.xyz);
   EXPECT_EQ(g.rgb, ply.rgb);
@@ -179,10 +179,10 @@ TEST_F(GlbExportTest, ConfidenceFiltersAndBudgetChooseAsSelectPoints) {
     const auto c = frame_conf(run_dir(), f);
     all.insert(all.end(), c.begin(), c.end());
   }
-  const float threshold = float(cli::linear_percentile(all, 50));
+  const float threshold = float(io::linear_percentile(all, 50));
   struct Case {
     std::string args;
-    cli::PointFilter filter;
+    io::PointFilter filter;
   };
   for (const auto& c : {Case{"--min-confidence " + std::to_string(threshold), {float(std::stod(std::to_string(threshold))), 0}},
                         Case{"--confidence-percentile 30", {0, 30}}}) {
@@ -192,7 +192,7 @@ TEST_F(GlbExportTest, ConfidenceFiltersAndBudgetChooseAsSelectPoints) {
     for (int f = 0; f < kFrames; ++f) {
       const auto conf = frame_conf(run_dir(), f);
       const auto keep = unmasked(f);
-      const auto selected = cli::select_points(c.filter, conf, keep, kPixels);
+      const auto selected = io::select_points(c.filter, conf, keep, kPixels);
       const auto ply = frame_ply(run_dir(), "dpt_unproj", f);
       size_t k = 0;  // index among the PLY's points (the unmasked pixels)
       for (size_t p = 0; p < kPixels; ++p) {
@@ -218,7 +218,7 @@ TEST_F(GlbExportTest, ConfidenceFiltersAndBudgetChooseAsSelectPoints) {
   const auto r = export_glb(run_dir(), "budget.glb", "--max-points 1000");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto g = read_glb(glb("budget.glb"));
-  const auto ply = cli::read_ply(run_dir() + "/points/dpt_unproj_full.ply");
+  const auto ply = io::read_ply(run_dir() + "/points/dpt_unproj_full.ply");
   const auto idx = random::NumpyGenerator(1).choice_without_replacement(int64_t(ply.size()), 1000);
   ASSERT_EQ(g.xyz.size(), 3000u);
   for (size_t i = 0; i < idx.size(); ++i)
@@ -232,13 +232,13 @@ TEST_F(GlbExportTest, CamerasAreOneFrustumPerFrameAtTheirPoses) {
   expect_valid_layout(glb("cameras.glb"), g);
   ASSERT_EQ(g.cameras.size(), size_t(kFrames));
   // The default size: 5 % of the 5th..95th percentile box of the points.
-  const auto ply = cli::read_ply(run_dir() + "/points/point_head_full.ply");
+  const auto ply = io::read_ply(run_dir() + "/points/point_head_full.ply");
   EXPECT_EQ(g.xyz, ply.xyz);
   double d2 = 0;
   for (size_t a = 0; a < 3; ++a) {
     std::vector<float> v;
     for (size_t i = a; i < ply.xyz.size(); i += 3) v.push_back(ply.xyz[i]);
-    const double lo = cli::linear_percentile(v, 5), hi = cli::linear_percentile(v, 95);
+    const double lo = io::linear_percentile(v, 5), hi = io::linear_percentile(v, 95);
     d2 += (hi - lo) * (hi - lo);
   }
   const double size = 0.05 * std::sqrt(d2);
@@ -249,8 +249,8 @@ TEST_F(GlbExportTest, CamerasAreOneFrustumPerFrameAtTheirPoses) {
     std::snprintf(name, sizeof name, "camera_%06d", f);
     EXPECT_EQ(g.cameras[size_t(f)], name);
     const auto& v = g.camera_positions[size_t(f)];
-    ASSERT_EQ(v.size(), 3 * cli::kFrustumVertices);
-    EXPECT_EQ(g.camera_indices[size_t(f)], 3 * cli::kFrustumTriangles);
+    ASSERT_EQ(v.size(), 3 * io::kFrustumVertices);
+    EXPECT_EQ(g.camera_indices[size_t(f)], 3 * io::kFrustumTriangles);
     // Edge 0 starts at the apex (its first 3 vertices ring the camera centre); the
     // rectangle's vertices are at depth `size` in the camera frame.
     const auto& w2c = frames[size_t(f)].w2c;
@@ -258,18 +258,18 @@ TEST_F(GlbExportTest, CamerasAreOneFrustumPerFrameAtTheirPoses) {
     for (size_t a = 0; a < 3; ++a) EXPECT_NEAR((double(v[a]) + v[3 + a] + v[6 + a]) / 3, c[a], 2e-6 * (1 + std::fabs(c[a]))) << f;
     // Edge k runs from the apex to image corner k + 1 (the pixel rectangle through the
     // frame's intrinsics): its far ring of 3 vertices is centred on that corner.
-    const auto corners = cli::frustum_corners(w2c, frames[size_t(f)].intrinsics, W, H, size);
+    const auto corners = io::frustum_corners(w2c, frames[size_t(f)].intrinsics, W, H, size);
     for (size_t k = 0; k < 4; ++k)
       for (size_t a = 0; a < 3; ++a) {
         const size_t far = 3 * (6 * k + 3);
         const double mean = (double(v[far + a]) + v[far + 3 + a] + v[far + 6 + a]) / 3;
         EXPECT_NEAR(mean, corners[k + 1][a], 2e-6 * (1 + std::fabs(corners[k + 1][a]))) << f << " corner " << k;
       }
-    for (size_t k = 0; k < cli::kFrustumVertices; ++k) {
+    for (size_t k = 0; k < io::kFrustumVertices; ++k) {
       double z = w2c.t[2];
       for (size_t a = 0; a < 3; ++a) z += double(w2c.R[6 + a]) * v[3 * k + a];
       // Apex-end vertices are at depth ~0 (within the edge radius), the others at `size`.
-      const double radius = cli::kFrustumEdgeRadius * size * 1.01;
+      const double radius = io::kFrustumEdgeRadius * size * 1.01;
       EXPECT_TRUE(std::fabs(z) <= radius || std::fabs(z - size) <= radius) << f << " vertex " << k << " depth " << z;
     }
   }
@@ -288,7 +288,7 @@ TEST_F(GlbExportTest, RunWithoutFrameFilesExportsItsMergedClouds) {
     ASSERT_EQ(r.code, 0) << r.err;
     const auto g = read_glb(glb(branch + "_live.glb"));
     expect_valid_layout(glb(branch + "_live.glb"), g);
-    const auto ply = cli::read_ply(live_dir() + "/points/" + branch + "_full.ply");
+    const auto ply = io::read_ply(live_dir() + "/points/" + branch + "_full.ply");
     EXPECT_EQ(g.xyz, ply.xyz);
     EXPECT_EQ(g.rgb, ply.rgb);
     EXPECT_EQ(g.cameras.size(), size_t(kFrames));
@@ -297,7 +297,7 @@ TEST_F(GlbExportTest, RunWithoutFrameFilesExportsItsMergedClouds) {
   // Fewer points: NumPy's choice of the PLY's, with the merge's seed (0 for point_head).
   const auto r = export_glb(live_dir(), "live_budget.glb", "--branch point_head --max-points 500");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto ply = cli::read_ply(live_dir() + "/points/point_head_full.ply");
+  const auto ply = io::read_ply(live_dir() + "/points/point_head_full.ply");
   const auto idx = random::NumpyGenerator(0).choice_without_replacement(int64_t(ply.size()), 500);
   const auto g = read_glb(glb("live_budget.glb"));
   ASSERT_EQ(g.xyz.size(), 1500u);
@@ -309,7 +309,7 @@ TEST_F(GlbExportTest, WithColmapInOneCall) {
                                 *root_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(*root_ + "/both_colmap/sparse/0/points3D.bin"));
-  EXPECT_EQ(read_glb(glb("both.glb")).xyz, cli::read_ply(run_dir() + "/points/dpt_unproj_full.ply").xyz);
+  EXPECT_EQ(read_glb(glb("both.glb")).xyz, io::read_ply(run_dir() + "/points/dpt_unproj_full.ply").xyz);
 }
 
 TEST_F(GlbExportTest, ExistingFileIsKeptUnlessOverwriteAndFailuresLeaveNothing) {
@@ -414,7 +414,7 @@ new THREE.GLTFLoader().load('scene.glb', function (gltf) {
   EXPECT_EQ(res["points"], 5000);
   EXPECT_EQ(res["colors"], 5000);
   EXPECT_EQ(res["cameras"], kFrames);
-  EXPECT_EQ(res["triangles"], kFrames * int(cli::kFrustumTriangles));
+  EXPECT_EQ(res["triangles"], kFrames * int(io::kFrustumTriangles));
   EXPECT_EQ(res["normalized"], true);  // the bytes are shown as colours in 0..1
   // The first point through the root node: OpenCV (x, y, z) -> glTF (x, -y, -z).
   const auto g = read_glb(dir + "/scene.glb");
@@ -461,9 +461,9 @@ TEST_F(GlbExportTest, BlenderImportsThePointsAndCameras) {
     if (name.rfind("camera_", 0) != 0) continue;
     ++cameras;
     EXPECT_EQ(o["parent"], "world") << name;
-    EXPECT_EQ(o["vertices"], cli::kFrustumVertices) << name;
-    EXPECT_EQ(o["polygons"], cli::kFrustumTriangles) << name;
-    EXPECT_EQ(o["colour_values"], 3 * cli::kFrustumTriangles) << name;
+    EXPECT_EQ(o["vertices"], io::kFrustumVertices) << name;
+    EXPECT_EQ(o["polygons"], io::kFrustumTriangles) << name;
+    EXPECT_EQ(o["colour_values"], 3 * io::kFrustumTriangles) << name;
   }
   EXPECT_EQ(cameras, size_t(kFrames));
   // The first camera's colour, (40, 60, 255) / 255, through Blender's 8-bit colour storage.

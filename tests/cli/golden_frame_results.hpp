@@ -1,17 +1,17 @@
 #pragma once
 // The 20 golden stream_causal frames (56 x 70) of tiny_io.safetensors as FrameResults,
-// as the streaming driver hands them to the writers (tests of cli/outputs).
+// as the streaming driver hands them to the writers (tests of the io writers).
 #include <vector>
 
-#include "cli/outputs/image_files.hpp"
+#include "io/writers/image_files.hpp"
 #include "engine/preprocess/model_input_rgb8.hpp"
-#include "engine/pose/frame_result.hpp"
+#include "io/formats/frame_result.hpp"
 #include "engine/pose/pose_chain.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::testing {
 
-inline std::vector<pose::FrameResult> golden_frame_results() {
+inline std::vector<io::FrameResult> golden_frame_results() {
   const auto& io = longstream::testing::golden_file("tiny_io.safetensors");
   const std::string p = "stream_causal/";
   const auto rel = io.to_f32(p + "rel_pose_enc");
@@ -24,7 +24,7 @@ inline std::vector<pose::FrameResult> golden_frame_results() {
   const int S = 20, H = 56, W = 70;
   const size_t n = size_t(H) * W;
   pose::PoseChain chain;
-  std::vector<pose::FrameResult> frames(S);
+  std::vector<io::FrameResult> frames(S);
   for (int s = 0; s < S; ++s) {
     auto& f = frames[s];
     f.index = s;

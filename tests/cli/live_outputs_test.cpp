@@ -12,11 +12,11 @@
 #include <thread>
 
 #include "cli/latency_stats.hpp"
-#include "cli/outputs/merged_point_cloud.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/result_line.hpp"
-#include "cli/outputs/results_stream.hpp"
-#include "cli/outputs/trajectory_plot.hpp"
+#include "io/formats/merged_point_cloud.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/formats/result_line.hpp"
+#include "io/formats/results_stream.hpp"
+#include "io/writers/trajectory_plot.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
@@ -41,13 +41,12 @@ TEST(LatencyStats, PercentilesInterpolateAsNumPy) {
 
 // c2w is the inverse of the w2c: a camera at (1, 2, 3) turned 90 degrees about y.
 TEST(ResultLine, HoldsTheCameraToWorldMotionAndTheIntrinsics) {
-  cli::ResultLineFields f;
-  f.frame = 4;
-  f.source_frame = 17;
-  f.name = "frame_000017";
+  io::FrameResult f;
+  f.index = 4;
+  f.source_index = 17;
+  f.stem = "frame_000017";
   f.timestamp = 0.5;
-  f.latency_ms = 12.5;
-  f.keyframe = true;
+  f.is_keyframe = true;
   // R_w2c = Ry(90)^T; t = -R_w2c * position.
   f.w2c.R = {0, 0, -1, 0, 1, 0, 1, 0, 0};
   f.w2c.t = {3, -2, -1};
@@ -55,7 +54,7 @@ TEST(ResultLine, HoldsTheCameraToWorldMotionAndTheIntrinsics) {
   f.width = 70;
   f.height = 56;
   f.scale = 2.5f;
-  const auto j = nlohmann::json::parse(cli::result_line(f).dump());
+  const auto j = nlohmann::json::parse(io::result_line(f, 12.5).dump());
   EXPECT_EQ(j["frame"], 4);
   EXPECT_EQ(j["source_frame"], 17);
   EXPECT_EQ(j["name"], "frame_000017");
@@ -69,14 +68,14 @@ TEST(ResultLine, HoldsTheCameraToWorldMotionAndTheIntrinsics) {
   EXPECT_EQ(j["intrinsics"]["cy"], 28.0);
   EXPECT_EQ(j["intrinsics"]["width"], 70);
   // The key order of the documented line.
-  EXPECT_EQ(cli::result_line(f).dump().rfind("{\"frame\":4,\"source_frame\":17,", 0), 0u);
+  EXPECT_EQ(io::result_line(f, 12.5).dump().rfind("{\"frame\":4,\"source_frame\":17,", 0), 0u);
 }
 
 TEST(ResultsStream, WritesOneFlushedLinePerCallAndRefusesToOverwrite) {
   const std::string dir = temp_dir("results_file");
   const std::string path = dir + "/results.jsonl";
   {
-    cli::ResultsStream r;
+    io::ResultsStream r;
     r.open(path, false);
     r.write({{"frame", 0}});
     // Flushed: readable before the next line or close.
@@ -85,10 +84,10 @@ TEST(ResultsStream, WritesOneFlushedLinePerCallAndRefusesToOverwrite) {
     EXPECT_EQ(r.lines(), 2u);
   }
   EXPECT_EQ(read_text(path), "{\"frame\":0}\n{\"frame\":1}\n");
-  EXPECT_THROW(cli::ResultsStream::check_target(path, false), std::runtime_error);
-  EXPECT_NO_THROW(cli::ResultsStream::check_target(path, true));
-  EXPECT_THROW(cli::ResultsStream::check_target(dir, true), std::runtime_error);
-  EXPECT_NO_THROW(cli::ResultsStream::check_target("-", false));
+  EXPECT_THROW(io::ResultsStream::check_target(path, false), std::runtime_error);
+  EXPECT_NO_THROW(io::ResultsStream::check_target(path, true));
+  EXPECT_THROW(io::ResultsStream::check_target(dir, true), std::runtime_error);
+  EXPECT_NO_THROW(io::ResultsStream::check_target("-", false));
 }
 
 // A FIFO is written into; when its reader goes away the stream stops with a message
@@ -104,8 +103,8 @@ TEST(ResultsStream, WritesIntoAFifoAndSurvivesItsReaderLeaving) {
   struct sigaction ignore {}, old {};
   ignore.sa_handler = SIG_IGN;
   sigaction(SIGPIPE, &ignore, &old);
-  cli::ResultsStream r;
-  EXPECT_NO_THROW(cli::ResultsStream::check_target(fifo, false));
+  io::ResultsStream r;
+  EXPECT_NO_THROW(io::ResultsStream::check_target(fifo, false));
   r.open(fifo, false);
   r.write({{"frame", 0}});
   reader.join();
@@ -121,7 +120,7 @@ TEST(ResultsStream, WritesIntoAFifoAndSurvivesItsReaderLeaving) {
 TEST(MergedPointCloud, ReservoirKeepsABoundedSampleInArrivalOrder) {
   const std::string dir = temp_dir("reservoir");
   const size_t budget = 500, n = 20000;
-  cli::MergedPointCloud cloud(budget, 0, 7, dir + "/spill", cli::MergedSelection::Reservoir);
+  io::MergedPointCloud cloud(budget, 0, 7, dir + "/spill", io::MergedSelection::Reservoir);
   for (size_t start = 0; start < n; start += 1000) {  // 20 "frames" of 1000 points
     std::vector<float> xyz;
     std::vector<uint8_t> rgb;
@@ -135,7 +134,7 @@ TEST(MergedPointCloud, ReservoirKeepsABoundedSampleInArrivalOrder) {
   EXPECT_EQ(cloud.offered(), n);
   EXPECT_EQ(cloud.size(), budget);
   cloud.write(dir + "/cloud");
-  const auto ply = cli::read_ply(dir + "/cloud.ply");
+  const auto ply = io::read_ply(dir + "/cloud.ply");
   ASSERT_EQ(ply.size(), budget);
   size_t late = 0;
   for (size_t k = 0; k < budget; ++k) {
@@ -152,8 +151,8 @@ TEST(MergedPointCloud, ReservoirKeepsABoundedSampleInArrivalOrder) {
 
 // Every plotted point (and its marker) inside the image and off the legend, for the
 // README example's shape (the start at the top, where the legend was) and random walks.
-void expect_clear_layout(const cli::TrajectoryPlot& plot) {
-  const auto l = cli::layout_trajectory_plot(plot);
+void expect_clear_layout(const io::TrajectoryPlot& plot) {
+  const auto l = io::layout_trajectory_plot(plot);
   const auto& g = l.legend;
   const auto& d = l.data;
   ASSERT_TRUE(d.x0 >= 0 && d.y0 >= 0 && d.x1 <= l.size && d.y1 <= l.size);
@@ -169,14 +168,14 @@ void expect_clear_layout(const cli::TrajectoryPlot& plot) {
 }
 
 TEST(TrajectoryPlot, NoPointUnderTheLegendOrOutsideTheFrame) {
-  cli::TrajectoryPlot readme;  // starts top right and heads down and left, as the example's
+  io::TrajectoryPlot readme;  // starts top right and heads down and left, as the example's
   readme.prediction_label = "prediction";
   for (int i = 0; i < 12; ++i) readme.prediction.push_back({1.0 - 0.05 * i, 0, 2.0 - 0.2 * i});
   expect_clear_layout(readme);
   std::mt19937 rng(3);
   std::normal_distribution<double> step(0, 1);
   for (int trial = 0; trial < 20; ++trial) {
-    cli::TrajectoryPlot p;
+    io::TrajectoryPlot p;
     std::array<double, 3> pos{step(rng) * 100, 0, step(rng) * 100};
     for (int i = 0; i < 50; ++i) {
       p.prediction.push_back(pos);
@@ -187,7 +186,7 @@ TEST(TrajectoryPlot, NoPointUnderTheLegendOrOutsideTheFrame) {
     p.size_px = trial % 3 ? 800 : 300;
     expect_clear_layout(p);
   }
-  cli::TrajectoryPlot single;  // one point, and a straight line along z
+  io::TrajectoryPlot single;  // one point, and a straight line along z
   single.prediction = {{5, 0, 5}};
   expect_clear_layout(single);
   single.prediction.push_back({5, 0, 9});
@@ -197,14 +196,14 @@ TEST(TrajectoryPlot, NoPointUnderTheLegendOrOutsideTheFrame) {
 // In the written PNG the start marker of the README shape is drawn, in the prediction's
 // colour, where the layout puts it (not painted over by the legend).
 TEST(TrajectoryPlot, TheStartMarkerIsVisibleInThePng) {
-  cli::TrajectoryPlot plot;
+  io::TrajectoryPlot plot;
   plot.prediction_label = "prediction";
   for (int i = 0; i < 12; ++i) plot.prediction.push_back({1.0 - 0.05 * i, 0, 2.0 - 0.2 * i});
   const std::string path = temp_dir("trajectory_png") + "/t.png";
-  cli::write_trajectory_plot(path, plot);
+  io::write_trajectory_plot(path, plot);
   const cv::Mat img = cv::imread(path);
   ASSERT_EQ(img.rows, 800);
-  const auto l = cli::layout_trajectory_plot(plot);
+  const auto l = io::layout_trajectory_plot(plot);
   const auto start = l.prediction_px.front();
   const cv::Vec3b px = img.at<cv::Vec3b>(start[1], start[0]);
   EXPECT_EQ(px, cv::Vec3b(40, 39, 214)) << "BGR of the prediction colour";

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <thread>
 
-#include "cli/live_source.hpp"
+#include "io/sources/live_source.hpp"
 #include "tests/support/mjpeg_server.hpp"
 
 namespace longstream::testing {
@@ -14,8 +14,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-cli::LiveSourceOptions options(bool drop) {
-  cli::LiveSourceOptions o;
+io::LiveSourceOptions options(bool drop) {
+  io::LiveSourceOptions o;
   o.size = 70;  // the server's 70 x 56 frames stay unresampled
   o.drop = drop;
   o.stall_timeout_s = 5;
@@ -23,7 +23,7 @@ cli::LiveSourceOptions options(bool drop) {
 }
 
 // Mean |RGB difference| between a frame and a BGR image of its size.
-double mean_abs_diff(const cli::Frame& f, const cv::Mat& bgr) {
+double mean_abs_diff(const io::Frame& f, const cv::Mat& bgr) {
   double sum = 0;
   for (int y = 0; y < bgr.rows; ++y)
     for (int x = 0; x < bgr.cols; ++x)
@@ -35,16 +35,16 @@ double mean_abs_diff(const cli::Frame& f, const cv::Mat& bgr) {
 TEST(LiveSource, TellsLiveInputsFromFiles) {
   for (const char* s : {"/dev/video0", "/dev/video12", "3", "rtsp://cam/1", "RTSP://cam/1", "http://h/x.mjpg",
                         "https://h/live.m3u8", "udp://0.0.0.0:5000", "tcp://127.0.0.1:9000"})
-    EXPECT_TRUE(cli::is_live_input(s)) << s;
+    EXPECT_TRUE(io::is_live_input(s)) << s;
   for (const char* s : {"video.mp4", "frames/", "file:///tmp/a.mp4", "ftp://h/x", "://x", "12345", ""})
-    EXPECT_FALSE(cli::is_live_input(s)) << s;
+    EXPECT_FALSE(io::is_live_input(s)) << s;
 }
 
 // The engine side is slower than the stream: it only ever gets the newest frame, the
 // frames it never saw are counted, and the numbers add up.
 TEST(LiveSource, KeepsOnlyTheNewestFrameAndCountsTheDrops) {
   MjpegServer server({.fps = 200, .frames = 0});
-  auto source = cli::open_live_source(server.url(), options(true));
+  auto source = io::open_live_source(server.url(), options(true));
   std::vector<size_t> numbers;
   for (int i = 0; i < 6; ++i) {
     auto f = source->next();
@@ -70,7 +70,7 @@ TEST(LiveSource, KeepsOnlyTheNewestFrameAndCountsTheDrops) {
 // The frame that sized the session is replaced by a newer one after the session's start.
 TEST(LiveSource, TakeNewerReplacesAStaleFrame) {
   MjpegServer server({.fps = 200, .frames = 0});
-  auto source = cli::open_live_source(server.url(), options(true));
+  auto source = io::open_live_source(server.url(), options(true));
   auto f = source->next();
   ASSERT_TRUE(f);
   const size_t first = f->source_index;
@@ -87,7 +87,7 @@ TEST(LiveSource, TakeNewerReplacesAStaleFrame) {
   EXPECT_GT(g->source_index, f->source_index);
   // Without dropping nothing is replaced.
   MjpegServer server2({.fps = 200, .frames = 5});
-  auto queued = cli::open_live_source(server2.url(), options(false));
+  auto queued = io::open_live_source(server2.url(), options(false));
   auto h = queued->next();
   ASSERT_TRUE(h);
   std::this_thread::sleep_for(100ms);
@@ -98,7 +98,7 @@ TEST(LiveSource, TakeNewerReplacesAStaleFrame) {
 // --no-drop: every frame, in order, then the end of the stream (not an error).
 TEST(LiveSource, NoDropHandsOutEveryFrameThenEnds) {
   MjpegServer server({.fps = 200, .frames = 12});
-  auto source = cli::open_live_source(server.url(), options(false));
+  auto source = io::open_live_source(server.url(), options(false));
   size_t n = 0;
   while (auto f = source->next()) {
     EXPECT_EQ(f->source_index, n);
@@ -111,7 +111,7 @@ TEST(LiveSource, NoDropHandsOutEveryFrameThenEnds) {
   EXPECT_EQ(n, 12u);
   EXPECT_EQ(source->capture_stats()->dropped, 0u);
   EXPECT_EQ(source->capture_stats()->captured, 12u);
-  EXPECT_EQ(cli::end_reason(*source), "the stream ended");
+  EXPECT_EQ(io::end_reason(*source), "the stream ended");
 }
 
 TEST(LiveSource, MaxFramesAndStride) {
@@ -119,7 +119,7 @@ TEST(LiveSource, MaxFramesAndStride) {
   auto o = options(false);
   o.stride = 3;
   o.max_frames = 4;
-  auto source = cli::open_live_source(server.url(), o);
+  auto source = io::open_live_source(server.url(), o);
   std::vector<size_t> numbers;
   while (auto f = source->next()) numbers.push_back(f->source_index);
   EXPECT_EQ(numbers, (std::vector<size_t>{0, 3, 6, 9}));
@@ -130,13 +130,13 @@ TEST(LiveSource, AStalledStreamTimesOut) {
   MjpegServer server({.fps = 100, .frames = 3, .stall_at_end = true});
   auto o = options(false);
   o.stall_timeout_s = 0.8;
-  auto source = cli::open_live_source(server.url(), o);
+  auto source = io::open_live_source(server.url(), o);
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(source->next());
   const auto start = std::chrono::steady_clock::now();
   try {
     source->next();
     FAIL() << "no stall reported";
-  } catch (const cli::LiveSourceStalled& e) {
+  } catch (const io::LiveSourceStalled& e) {
     EXPECT_NE(std::string(e.what()).find(server.url()), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("no frame for 0.8 s"), std::string::npos) << e.what();
   }
@@ -147,12 +147,12 @@ TEST(LiveSource, AStalledStreamTimesOut) {
 // A connection cut in the middle of a frame ends the stream; what came before is kept.
 TEST(LiveSource, ASourceThatDiesEndsTheStream) {
   MjpegServer server({.fps = 100, .frames = 5, .cut_mid_frame = true});
-  auto source = cli::open_live_source(server.url(), options(false));
+  auto source = io::open_live_source(server.url(), options(false));
   size_t n = 0;
   while (auto f = source->next()) ++n;
   EXPECT_GE(n, 5u);  // FFmpeg may still decode the half frame
   EXPECT_LE(n, 6u);
-  EXPECT_FALSE(cli::end_reason(*source).empty());
+  EXPECT_FALSE(io::end_reason(*source).empty());
 }
 
 TEST(LiveSource, ASourceThatCannotBeOpenedIsOneErrorNamingIt) {
@@ -163,15 +163,15 @@ TEST(LiveSource, ASourceThatCannotBeOpenedIsOneErrorNamingIt) {
     url = closed.url();
   }
   try {
-    cli::open_live_source(url, options(true));
+    io::open_live_source(url, options(true));
     FAIL();
-  } catch (const cli::FrameSourceError& e) {
+  } catch (const io::FrameSourceError& e) {
     EXPECT_EQ(std::string(e.what()).rfind(url + ": cannot open stream", 0), 0u) << e.what();
   }
   try {
-    cli::open_live_source("/dev/video99", options(true));
+    io::open_live_source("/dev/video99", options(true));
     FAIL();
-  } catch (const cli::FrameSourceError& e) {
+  } catch (const io::FrameSourceError& e) {
     EXPECT_EQ(std::string(e.what()), "/dev/video99: no such camera device");
   }
 }

@@ -1,4 +1,4 @@
-// Python float repr formatting (cli/outputs/python_float.hpp). Expected strings were
+// Python float repr formatting (io/formats/python_float.hpp). Expected strings were
 // produced by CPython's repr(); the hex literals are the exact doubles.
 #include <gtest/gtest.h>
 
@@ -8,11 +8,11 @@
 #include <random>
 #include <string>
 
-#include "cli/outputs/python_float.hpp"
+#include "io/formats/python_float.hpp"
 
 namespace {
 
-using longstream::cli::python_float_repr;
+using longstream::io::python_float_repr;
 
 TEST(OutputsPythonFloat, MatchesCPythonRepr) {
   const struct {

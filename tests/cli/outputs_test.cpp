@@ -15,13 +15,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "cli/outputs/image_files.hpp"
+#include "io/writers/image_files.hpp"
 #include "engine/preprocess/model_input_rgb8.hpp"
-#include "cli/outputs/merged_point_cloud.hpp"
+#include "io/formats/merged_point_cloud.hpp"
 #include "engine/random/numpy_generator.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/sequence_writer.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/writers/sequence_writer.hpp"
 #include "engine/pose/pose_chain.hpp"
 #include "engine/pose/unproject.hpp"
 #include "tests/support/compare.hpp"
@@ -71,10 +71,10 @@ std::vector<std::vector<double>> read_rows(const std::string& path, std::string*
 class OutputsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    frames_ = new std::vector<pose::FrameResult>(longstream::testing::golden_frame_results());
+    frames_ = new std::vector<io::FrameResult>(longstream::testing::golden_frame_results());
     dir_ = new std::string(longstream::testing::temp_dir("outputs_seq") + "/seq");
-    cli::SequenceWriter w;
-    w.open(*dir_, cli::OutputOptions{});
+    io::SequenceWriter w;
+    w.open(*dir_, io::OutputOptions{});
     for (const auto& f : *frames_) w.add_frame(f);
     w.finish({{"device", "test"}, {"fps", 12.5}});
   }
@@ -83,10 +83,10 @@ class OutputsTest : public ::testing::Test {
     delete dir_;
   }
   static std::string path(const std::string& rel) { return *dir_ + "/" + rel; }
-  static std::vector<pose::FrameResult>* frames_;
+  static std::vector<io::FrameResult>* frames_;
   static std::string* dir_;
 };
-std::vector<pose::FrameResult>* OutputsTest::frames_ = nullptr;
+std::vector<io::FrameResult>* OutputsTest::frames_ = nullptr;
 std::string* OutputsTest::dir_ = nullptr;
 
 TEST_F(OutputsTest, AbsPoseFileHoldsTheFloat32ExtrinsicsExactly) {
@@ -177,7 +177,7 @@ TEST_F(OutputsTest, DepthNpyHeaderShapeAndValues) {
     EXPECT_NE(dict.find("'shape': (56, 70)"), std::string::npos);
     EXPECT_EQ(dict.back(), '\n');
     EXPECT_EQ(raw.size(), 10 + hlen + 56 * 70 * 4);
-    const auto a = cli::read_npy(path(name));
+    const auto a = io::read_npy(path(name));
     EXPECT_EQ(a.shape, (std::vector<int64_t>{56, 70}));
     const auto& d = (*frames_)[s].depth;
     ASSERT_EQ(a.values.size(), d.size());
@@ -200,17 +200,17 @@ TEST_F(OutputsTest, FramePlyFilesHaveTheOfficialLayout) {
   std::memcpy(xyz, raw.data() + header.size() + 17 * 15, 12);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(xyz[k], world[3 * 17 + k]);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(uint8_t(raw[header.size() + 17 * 15 + 12 + k]), f.rgb[3 * 17 + k]);
-  const auto cloud = cli::read_ply(file);
+  const auto cloud = io::read_ply(file);
   EXPECT_EQ(cloud.xyz, world);
   EXPECT_EQ(cloud.rgb, f.rgb);
-  const auto dpt = cli::read_ply(path("points/dpt_unproj/frame_000003.ply"));
+  const auto dpt = io::read_ply(path("points/dpt_unproj/frame_000003.ply"));
   EXPECT_EQ(dpt.xyz, pose::unproject_depth_to_world(f.depth, 56, 70, f.intrinsics, f.w2c));
 }
 
 TEST_F(OutputsTest, MergedCloudsAreTheConcatenation) {
-  const auto npy = cli::read_npy(path("points/point_head_full.npy"));
+  const auto npy = io::read_npy(path("points/point_head_full.npy"));
   EXPECT_EQ(npy.shape, (std::vector<int64_t>{20 * 3920, 3}));
-  const auto ply = cli::read_ply(path("points/point_head_full.ply"));
+  const auto ply = io::read_ply(path("points/point_head_full.ply"));
   ASSERT_EQ(ply.size(), size_t(20 * 3920));
   size_t off = 0;
   for (const auto& f : *frames_) {
@@ -221,7 +221,7 @@ TEST_F(OutputsTest, MergedCloudsAreTheConcatenation) {
     }
     off += world.size();
   }
-  EXPECT_EQ(cli::read_ply(path("points/dpt_unproj_full.ply")).size(), size_t(20 * 3920));
+  EXPECT_EQ(io::read_ply(path("points/dpt_unproj_full.ply")).size(), size_t(20 * 3920));
 }
 
 TEST_F(OutputsTest, ImagesPreviewsAndSummary) {
@@ -260,18 +260,18 @@ TEST(Outputs, RefusesANonEmptyFolderUnlessOverwrite) {
   const std::string dir = longstream::testing::temp_dir("outputs_refuse");
   std::ofstream(dir + "/keep_me.txt") << "x";
   {
-    cli::SequenceWriter w;
+    io::SequenceWriter w;
     EXPECT_THROW(w.open(dir, {}), std::runtime_error);
   }
   fs::create_directories(dir + "/depth/dpt");
   std::ofstream(dir + "/depth/dpt/frame_999999.npy") << "stale";
-  cli::OutputOptions o;
+  io::OutputOptions o;
   o.overwrite = true;
-  cli::SequenceWriter w;
+  io::SequenceWriter w;
   w.open(dir, o);
   EXPECT_FALSE(fs::exists(dir + "/depth/dpt/frame_999999.npy"));
   EXPECT_TRUE(fs::exists(dir + "/keep_me.txt"));
-  pose::FrameResult bad;
+  io::FrameResult bad;
   bad.height = 2;
   bad.width = 2;
   bad.depth = {1, 2, 3};
@@ -282,7 +282,7 @@ TEST(Outputs, RefusesANonEmptyFolderUnlessOverwrite) {
 
 TEST(Outputs, SkyMaskZeroesDepthAndDropsPoints) {
   const std::string dir = longstream::testing::temp_dir("outputs_sky") + "/seq";
-  pose::FrameResult f;
+  io::FrameResult f;
   f.height = 2;
   f.width = 3;
   f.intrinsics = {2, 2, 1.5f, 1};
@@ -290,26 +290,26 @@ TEST(Outputs, SkyMaskZeroesDepthAndDropsPoints) {
   f.points_cam = std::vector<float>(18, 1.f);
   f.rgb = std::vector<uint8_t>(18, 100);
   f.sky_mask = {1, 1, 0, 1, 0, 1};
-  cli::OutputOptions o;
+  io::OutputOptions o;
   o.save_depth_previews = false;
-  cli::SequenceWriter w;
+  io::SequenceWriter w;
   w.open(dir, o);
   w.add_frame(f);
   w.finish({});
-  const auto d = cli::read_npy(dir + "/depth/dpt/frame_000000.npy");
+  const auto d = io::read_npy(dir + "/depth/dpt/frame_000000.npy");
   EXPECT_EQ(d.values, (std::vector<double>{1, 2, 0, 4, 0, 6}));
-  EXPECT_EQ(cli::read_ply(dir + "/points/point_head/frame_000000.ply").size(), 4u);
-  EXPECT_EQ(cli::read_ply(dir + "/points/dpt_unproj_full.ply").size(), 4u);
+  EXPECT_EQ(io::read_ply(dir + "/points/point_head/frame_000000.ply").size(), 4u);
+  EXPECT_EQ(io::read_ply(dir + "/points/dpt_unproj_full.ply").size(), 4u);
 }
 
 // The MP4 previews hold every frame at the model-input size.
 TEST(Outputs, PreviewVideosHoldEveryFrame) {
   const std::string dir = longstream::testing::temp_dir("outputs_videos") + "/seq";
-  cli::OutputOptions o;
-  cli::SequenceWriter w;
+  io::OutputOptions o;
+  io::SequenceWriter w;
   w.open(dir, o);
   for (int64_t i = 0; i < 4; ++i) {
-    pose::FrameResult f;
+    io::FrameResult f;
     f.index = i;
     f.height = 28;
     f.width = 42;
@@ -330,9 +330,9 @@ TEST(Outputs, PreviewVideosHoldEveryFrame) {
     }
     EXPECT_EQ(frames, 4) << video;
   }
-  cli::OutputOptions none;
+  io::OutputOptions none;
   none.save_videos = false;
-  cli::SequenceWriter w2;
+  io::SequenceWriter w2;
   w2.open(dir + "_none", none);
   w2.finish({});
   EXPECT_FALSE(fs::exists(dir + "_none/images/rgb.mp4"));
@@ -341,12 +341,12 @@ TEST(Outputs, PreviewVideosHoldEveryFrame) {
 // poses/trajectory.png: a top-down plot of the predicted camera centres.
 TEST(Outputs, TrajectoryPlotOfThePrediction) {
   const std::string dir = longstream::testing::temp_dir("outputs_trajectory") + "/seq";
-  cli::OutputOptions o;
+  io::OutputOptions o;
   o.save_videos = false;
-  cli::SequenceWriter w;
+  io::SequenceWriter w;
   w.open(dir, o);
   for (int64_t i = 0; i < 3; ++i) {
-    pose::FrameResult f;
+    io::FrameResult f;
     f.index = i;
     f.height = 2;
     f.width = 2;
@@ -364,7 +364,7 @@ TEST(Outputs, TrajectoryPlotOfThePrediction) {
 // default_rng(frame index).choice(m, budget, replace=False), in that order.
 TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
   const std::string base = longstream::testing::temp_dir("outputs_frame_budget");
-  pose::FrameResult f;
+  io::FrameResult f;
   f.index = 5;
   f.height = 2;
   f.width = 3;
@@ -374,14 +374,14 @@ TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
   f.points_conf = {0.5f, 1.5f, 2.5f, 3.5f, 4.5f, 5.5f};
   f.rgb = std::vector<uint8_t>(18, 100);
   auto write = [&](const std::string& dir, size_t budget) {
-    cli::OutputOptions o;
+    io::OutputOptions o;
     o.save_depth_previews = false;
     o.max_frame_points = budget;
-    cli::SequenceWriter w;
+    io::SequenceWriter w;
     w.open(dir, o);
     w.add_frame(f);
     w.finish({});
-    return cli::read_ply(dir + "/points/point_head/frame_000005.ply");
+    return io::read_ply(dir + "/points/point_head/frame_000005.ply");
   };
   const auto full = write(base + "/full", 1000), reduced = write(base + "/reduced", 4);
   ASSERT_EQ(full.size(), 6u);
@@ -390,10 +390,10 @@ TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
   for (size_t s = 0; s < 4; ++s)
     for (int c = 0; c < 3; ++c) EXPECT_EQ(reduced.xyz[3 * s + c], full.xyz[3 * size_t(idx[s]) + c]) << s;
   // Beside each PLY, its points' confidences in the PLY's order (the viewer's threshold).
-  const auto conf = cli::read_npy(base + "/reduced/points/point_head_conf/frame_000005.npy");
+  const auto conf = io::read_npy(base + "/reduced/points/point_head_conf/frame_000005.npy");
   ASSERT_EQ(conf.shape, std::vector<int64_t>{4});
   for (size_t s = 0; s < 4; ++s) EXPECT_EQ(conf.values[s], f.points_conf[size_t(idx[s])]) << s;
-  EXPECT_EQ(cli::read_npy(base + "/full/points/point_head_conf/frame_000005.npy").values.size(), 6u);
+  EXPECT_EQ(io::read_npy(base + "/full/points/point_head_conf/frame_000005.npy").values.size(), 6u);
   // No depth confidence given: no file for that branch.
   EXPECT_FALSE(std::filesystem::exists(base + "/full/points/dpt_unproj_conf/frame_000005.npy"));
 }
@@ -403,7 +403,7 @@ TEST(Outputs, PerFramePointsAreReducedAsTheOfficialExport) {
 // back from the spill file (which is then removed); within it, the concatenation.
 TEST(Outputs, MergedCloudBudgetAndConfidence) {
   const std::string dir = longstream::testing::temp_dir("outputs_merged");
-  cli::MergedPointCloud m(100, 2.0f, 1, dir + "/m.spill");
+  io::MergedPointCloud m(100, 2.0f, 1, dir + "/m.spill");
   std::vector<float> xyz, conf, offered;
   std::vector<uint8_t> rgb;
   for (int i = 0; i < 1000; ++i) {
@@ -419,21 +419,21 @@ TEST(Outputs, MergedCloudBudgetAndConfidence) {
   m.write(dir + "/m");
   EXPECT_FALSE(fs::exists(dir + "/m.spill"));
   const auto expect = random::NumpyGenerator(1).choice_without_replacement(500, 100);
-  const auto ply = cli::read_ply(dir + "/m.ply");
+  const auto ply = io::read_ply(dir + "/m.ply");
   ASSERT_EQ(ply.size(), 100u);
   for (size_t s = 0; s < 100; ++s) {
     const int x = int(offered[size_t(expect[s])]);
     EXPECT_EQ(ply.xyz[3 * s], float(x)) << s;
     EXPECT_EQ(ply.rgb[3 * s], uint8_t(x % 251)) << s;
   }
-  EXPECT_EQ(cli::read_npy(dir + "/m.npy").values.size(), 300u);
+  EXPECT_EQ(io::read_npy(dir + "/m.npy").values.size(), 300u);
 
   // Within the budget: the exact concatenation in order, no spill file.
-  cli::MergedPointCloud all(2000, 0.f, 0, dir + "/all.spill");
+  io::MergedPointCloud all(2000, 0.f, 0, dir + "/all.spill");
   all.add(xyz, {}, {}, {});
   all.write(dir + "/all");
   EXPECT_FALSE(fs::exists(dir + "/all.spill"));
-  EXPECT_EQ(cli::read_ply(dir + "/all.ply").xyz, xyz);
+  EXPECT_EQ(io::read_ply(dir + "/all.ply").xyz, xyz);
 }
 
 TEST(Outputs, ExportedRgbTruncatesAndPlyScalesUnitColours) {
@@ -442,16 +442,16 @@ TEST(Outputs, ExportedRgbTruncatesAndPlyScalesUnitColours) {
   const auto rgb = preprocess::rgb8_from_model_input(chw, 1, 2);
   EXPECT_EQ(rgb, (std::vector<uint8_t>{0, 255, 127, 254, 0, 255}));
   const std::string dir = longstream::testing::temp_dir("outputs_ply");
-  cli::write_ply(dir + "/c.ply", std::vector<float>{0, 0, 0, 1, 1, 1}, std::vector<uint8_t>{0, 1, 1, 1, 0, 0});
-  EXPECT_EQ(cli::read_ply(dir + "/c.ply").rgb, (std::vector<uint8_t>{0, 255, 255, 255, 0, 0}));
-  cli::write_ply(dir + "/n.ply", std::vector<float>{1, 2, 3}, {});
-  const auto n = cli::read_ply(dir + "/n.ply");
+  io::write_ply(dir + "/c.ply", std::vector<float>{0, 0, 0, 1, 1, 1}, std::vector<uint8_t>{0, 1, 1, 1, 0, 0});
+  EXPECT_EQ(io::read_ply(dir + "/c.ply").rgb, (std::vector<uint8_t>{0, 255, 255, 255, 0, 0}));
+  io::write_ply(dir + "/n.ply", std::vector<float>{1, 2, 3}, {});
+  const auto n = io::read_ply(dir + "/n.ply");
   EXPECT_EQ(n.xyz, (std::vector<float>{1, 2, 3}));
   EXPECT_TRUE(n.rgb.empty());
   std::ofstream(dir + "/bad.ply") << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n";
-  EXPECT_THROW(cli::read_ply(dir + "/bad.ply"), std::runtime_error);
+  EXPECT_THROW(io::read_ply(dir + "/bad.ply"), std::runtime_error);
   std::ofstream(dir + "/bad.npy") << "hello";
-  EXPECT_THROW(cli::read_npy(dir + "/bad.npy"), std::runtime_error);
+  EXPECT_THROW(io::read_npy(dir + "/bad.npy"), std::runtime_error);
 }
 
 }  // namespace

@@ -13,10 +13,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "cli/outputs/camera_frustum.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
-#include "cli/outputs/run_folder.hpp"
+#include "io/formats/camera_frustum.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
+#include "io/writers/run_folder.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/glb_reader.hpp"
@@ -88,10 +88,10 @@ TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
   EXPECT_NE(read_text(dir + "/out/poses/frames.txt").find("\n2 140 112 frames/img_002.png\n"), std::string::npos);
 
   // Masked pixels: depth zeroed (as the official sky mask), absent from the points.
-  const auto depth = cli::read_npy(dir + "/out/depth/dpt/frame_000001.npy");
+  const auto depth = io::read_npy(dir + "/out/depth/dpt/frame_000001.npy");
   for (int y = 0; y < 56; ++y)
     for (int x = 0; x < 70; ++x) ASSERT_EQ(depth.values[size_t(y) * 70 + size_t(x)] == 0, x < 35) << x << "," << y;
-  const auto frame1 = cli::read_ply(dir + "/out/points/dpt_unproj/frame_000001.ply");
+  const auto frame1 = io::read_ply(dir + "/out/points/dpt_unproj/frame_000001.ply");
   const size_t unmasked = 56 * 35;
   EXPECT_LE(frame1.size(), unmasked - unmasked / 10 + 1);
   EXPECT_GE(frame1.size(), unmasked - unmasked / 10 - 1);
@@ -123,16 +123,16 @@ TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
   for (const char* f : {"cameras.bin", "images.bin", "points3D.bin"})
     EXPECT_EQ(bytes_of(dir + "/col2/sparse/0/" + f), bytes_of(dir + "/col/sparse/0/" + f)) << f;
   const auto glb = read_glb(dir + "/run.glb");
-  const auto merged = cli::read_ply(dir + "/out/points/dpt_unproj_full.ply");
+  const auto merged = io::read_ply(dir + "/out/points/dpt_unproj_full.ply");
   EXPECT_EQ(glb.xyz, merged.xyz);
   EXPECT_EQ(glb.rgb, merged.rgb);
   EXPECT_EQ(glb.cameras, (std::vector<std::string>{"camera_000000", "camera_000001", "camera_000002", "camera_000003"}));
   // The frustums are drawn with the known intrinsics (intri_known.txt) at the model size:
   // edge 0's far ring is centred on image corner (-0.5, -0.5).
-  const cli::RunFolder run(dir + "/out");
+  const io::RunFolder run(dir + "/out");
   ASSERT_TRUE(run.frames()[1].known.has_value());
   EXPECT_EQ(run.frames()[1].known->fx, 50.0f);
-  const auto corners = cli::frustum_corners(run.frames()[1].w2c, *run.frames()[1].known, 70, 56,
+  const auto corners = io::frustum_corners(run.frames()[1].w2c, *run.frames()[1].known, 70, 56,
                                             glb.extras["camera_size"].get<double>());
   const auto& v = glb.camera_positions[1];
   for (size_t a = 0; a < 3; ++a)

@@ -10,9 +10,9 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
-#include "cli/frame_source.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
+#include "io/sources/frame_source.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
 #include "engine/stream/procedures.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "tests/support/cli_runner.hpp"
@@ -59,9 +59,9 @@ std::vector<std::vector<double>> read_rows(const std::string& path) {
 stream::ProcedureOutputs engine_reference(const std::string& input, const std::string& procedure, int size) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(shared_context(), set, graph::DType::F32);
-  cli::FrameSourceOptions so;
+  io::FrameSourceOptions so;
   so.size = size;
-  auto source = cli::open_frame_source(input, so);
+  auto source = io::open_frame_source(input, so);
   std::vector<float> images;
   int64_t S = 0, H = 0, W = 0;
   while (auto f = source->next()) {
@@ -97,14 +97,14 @@ void expect_outputs_match(const std::string& out, const stream::ProcedureOutputs
   for (int i = 0; i < frames; ++i) {
     char name[64];
     std::snprintf(name, sizeof name, "/depth/dpt/frame_%06d.npy", i);
-    auto npy = cli::read_npy(out + name);
+    auto npy = io::read_npy(out + name);
     ASSERT_EQ(npy.shape, (std::vector<int64_t>{56, 70}));
     depth.insert(depth.end(), npy.values.begin(), npy.values.end());
     std::snprintf(name, sizeof name, "/depth/dpt_plasma/frame_%06d.png", i);
     EXPECT_FALSE(cv::imread(out + name).empty()) << name;
   }
   EXPECT_TENSOR_NEAR(depth, ref.at("depth"), kGoldenTol, kGoldenTol, "depth npy");
-  auto cloud = cli::read_ply(out + "/points/point_head_full.ply");
+  auto cloud = io::read_ply(out + "/points/point_head_full.ply");
   EXPECT_EQ(cloud.xyz.size(), size_t(frames) * 56 * 70 * 3);
   auto summary = nlohmann::json::parse(read_text(out + "/summary.json"));
   EXPECT_EQ(summary["frames"], frames);

@@ -13,7 +13,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
-#include "cli/outputs/ply_file.hpp"
+#include "io/formats/ply_file.hpp"
 #include "tests/support/cli_process.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/golden.hpp"
@@ -63,7 +63,7 @@ void expect_ply_consistent(const std::string& path) {
   const size_t n = std::stoul(t.substr(e + 15));
   EXPECT_GT(n, 0u) << path;
   EXPECT_EQ(t.size() - (h + 11), n * 15) << path;
-  EXPECT_EQ(cli::read_ply(path).size(), n) << path;
+  EXPECT_EQ(io::read_ply(path).size(), n) << path;
 }
 
 void expect_no_validation_messages(const std::string& err) {

@@ -5,27 +5,27 @@
 #include <string>
 #include <vector>
 
-#include "cli/args.hpp"
-#include "cli/session_options.hpp"
+#include "io/options/args.hpp"
+#include "io/options/session_options.hpp"
 
 namespace longstream::testing {
 namespace {
 
-cli::ParsedArgs parse(const cli::ArgParser& parser, std::vector<std::string> words) {
+io::ParsedArgs parse(const io::ArgParser& parser, std::vector<std::string> words) {
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   return parser.parse(int(argv.size()), argv.data());
 }
 
-cli::ArgParser run_like_parser() {
-  cli::ArgParser p("longstream test", "");
-  cli::add_procedure_options(p);
-  cli::add_session_options(p);
+io::ArgParser run_like_parser() {
+  io::ArgParser p("longstream test", "");
+  io::add_procedure_options(p);
+  io::add_session_options(p);
   return p;
 }
 
 TEST(SessionOptions, DefaultsAreTheOfficialRelease) {
-  auto o = cli::session_options(parse(run_like_parser(), {}));
+  auto o = io::session_options(parse(run_like_parser(), {}));
   EXPECT_EQ(o.mode, stream::SessionMode::BatchRefresh);
   EXPECT_EQ(o.attention, stream::AttentionMode::Causal);
   EXPECT_EQ(o.window, 48);
@@ -36,7 +36,7 @@ TEST(SessionOptions, DefaultsAreTheOfficialRelease) {
 }
 
 TEST(SessionOptions, ValuesAreRead) {
-  auto o = cli::session_options(parse(run_like_parser(), {"--mode", "streaming", "--attention", "window", "--window",
+  auto o = io::session_options(parse(run_like_parser(), {"--mode", "streaming", "--attention", "window", "--window",
                                                           "5", "--keyframe-stride", "4", "--refresh", "0",
                                                           "--max-cache-frames", "7", "--poses-only"}));
   EXPECT_EQ(o.mode, stream::SessionMode::Streaming);
@@ -65,9 +65,9 @@ TEST(SessionOptions, BadValuesAreUsageErrorsNamingTheOption) {
   };
   for (const auto& c : cases) {
     try {
-      cli::session_options(parse(parser, c.args));
+      io::session_options(parse(parser, c.args));
       ADD_FAILURE() << c.args[1] << ": no error";
-    } catch (const cli::UsageError& e) {
+    } catch (const io::UsageError& e) {
       EXPECT_NE(std::string(e.what()).find(c.option), std::string::npos) << e.what();
       EXPECT_NE(e.usage().find("usage: longstream test"), std::string::npos) << e.usage();
     }
@@ -75,7 +75,7 @@ TEST(SessionOptions, BadValuesAreUsageErrorsNamingTheOption) {
 }
 
 TEST(ArgParser, RetiredOptionSaysWhatReplacesIt) {
-  cli::ArgParser p("longstream test", "");
+  io::ArgParser p("longstream test", "");
   p.option("--input-size", "HxW", "model input").retired("--size", "--size is now --input-size HxW");
   EXPECT_EQ(p.usage().find("--size"), std::string::npos) << p.usage();
   EXPECT_EQ(p.help().find("--size"), std::string::npos);
@@ -84,7 +84,7 @@ TEST(ArgParser, RetiredOptionSaysWhatReplacesIt) {
     try {
       parse(p, args);
       ADD_FAILURE() << "no error";
-    } catch (const cli::UsageError& e) {
+    } catch (const io::UsageError& e) {
       EXPECT_EQ(std::string(e.what()), "--size is now --input-size HxW");
     }
   }

@@ -14,7 +14,7 @@
 #include <regex>
 #include <thread>
 
-#include "cli/outputs/ply_file.hpp"
+#include "io/formats/ply_file.hpp"
 #include "tests/support/cli_process.hpp"
 #include "tests/support/golden.hpp"
 #include "tests/support/headless_chromium.hpp"
@@ -81,7 +81,7 @@ TEST(ViewerBrowser, ShowsAFinishedRunsPointsFramesAndCameras) {
   for (int k = 0; k < 6; ++k) {
     char name[64];
     std::snprintf(name, sizeof name, "/out/points/point_head/frame_%06d.ply", k);
-    points += cli::read_ply(dir + name).size();
+    points += io::read_ply(dir + name).size();
   }
   ASSERT_GT(points, 0u);
 

@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <thread>
 
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
+#include "io/formats/npy_file.hpp"
+#include "io/formats/ply_file.hpp"
 #include "cli/viewer/live_scene.hpp"
 #include "cli/viewer/run_folder_scene.hpp"
 #include "cli/viewer/viewer_server.hpp"
@@ -85,7 +85,7 @@ TEST(ViewerServer, ServesTheRunFolderSceneAndItsPoints) {
 
   // One frame: exactly its PLY, in order.
   const auto one = decode(http_get(port, "/api/points?branch=dpt_unproj&frame=1&budget=1000").body);
-  const auto ply = cli::read_ply(dir + "/points/dpt_unproj/frame_000001.ply");
+  const auto ply = io::read_ply(dir + "/points/dpt_unproj/frame_000001.ply");
   ASSERT_EQ(one.count, 48u);
   EXPECT_EQ(one.xyz, ply.xyz);
   EXPECT_EQ(one.rgb, ply.rgb);
@@ -97,7 +97,7 @@ TEST(ViewerServer, ServesTheRunFolderSceneAndItsPoints) {
   EXPECT_EQ(budget.matched, 144u);
   const auto conf = decode(http_get(port, "/api/points?branch=dpt_unproj&min_conf=3&budget=1000").body);
   EXPECT_EQ(conf.count, 3u * 18u);
-  const auto conf_file = cli::read_npy(dir + "/points/dpt_unproj_conf/frame_000000.npy");
+  const auto conf_file = io::read_npy(dir + "/points/dpt_unproj_conf/frame_000000.npy");
   ASSERT_EQ(conf_file.values.size(), 48u);
   EXPECT_EQ(conf_file.values[7], 3.5);
 
@@ -163,7 +163,7 @@ TEST(ViewerServer, ARunWithoutPerFrameFilesSaysWhatIsMissing) {
   EXPECT_NE(notes.find("depth previews"), std::string::npos) << notes;
   // All frames come from the merged cloud, exactly.
   const auto all = decode(http_get(port, "/api/points?branch=point_head").body);
-  EXPECT_EQ(all.xyz, cli::read_ply(dir + "/points/point_head_full.ply").xyz);
+  EXPECT_EQ(all.xyz, io::read_ply(dir + "/points/point_head_full.ply").xyz);
   EXPECT_EQ(http_get(port, "/api/points?frame=0").status, 404);
   const auto conf = http_get(port, "/api/points?min_conf=1");
   EXPECT_EQ(conf.status, 409);
@@ -172,7 +172,7 @@ TEST(ViewerServer, ARunWithoutPerFrameFilesSaysWhatIsMissing) {
 }
 
 TEST(ViewerServer, LiveEventsReachTwoViewersAndASlowOneHoldsNothingUp) {
-  auto scene = std::make_shared<viewer::LiveScene>("live", cli::PointFilter{});
+  auto scene = std::make_shared<viewer::LiveScene>("live", io::PointFilter{});
   auto server = serve(scene);
   const int port = server->port();
   // A viewer that connects and never reads: the server's writes to it fill its socket
@@ -216,7 +216,7 @@ TEST(ViewerServer, LiveEventsReachTwoViewersAndASlowOneHoldsNothingUp) {
 }
 
 TEST(ViewerServer, LiveSceneMemoryIsBounded) {
-  viewer::LiveScene scene("live", cli::PointFilter{});
+  viewer::LiveScene scene("live", io::PointFilter{});
   const TestRun t{.frames = 1, .height = 150, .width = 200};  // 30,000 points a frame
   auto frame = test_frame(t, 0);
   const size_t frames = viewer::LiveScene::kMaxPoints / viewer::LiveScene::kPointsPerFrame + 10;

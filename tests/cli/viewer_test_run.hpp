@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "cli/outputs/sequence_writer.hpp"
+#include "io/writers/sequence_writer.hpp"
 
 namespace longstream::testing {
 
@@ -14,8 +14,8 @@ struct TestRun {
   bool frame_files = true;
 };
 
-inline pose::FrameResult test_frame(const TestRun& t, int64_t k) {
-  pose::FrameResult f;
+inline io::FrameResult test_frame(const TestRun& t, int64_t k) {
+  io::FrameResult f;
   f.index = k;
   f.stem = "frame_" + std::to_string(k);
   f.height = t.height;
@@ -37,10 +37,10 @@ inline pose::FrameResult test_frame(const TestRun& t, int64_t k) {
 
 // Writes the run into `dir` (which must not exist or be empty).
 inline void write_test_run(const std::string& dir, const TestRun& t) {
-  cli::OutputOptions o;
+  io::OutputOptions o;
   o.save_videos = false;
   o.save_depth = o.save_depth_previews = o.save_images = o.save_frame_points = t.frame_files;
-  cli::SequenceWriter w;
+  io::SequenceWriter w;
   w.open(dir, o);
   for (int k = 0; k < t.frames; ++k) w.add_frame(test_frame(t, k));
   nlohmann::json summary = {{"frames", t.frames},

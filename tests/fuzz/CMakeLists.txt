@@ -27,7 +27,7 @@ set(calibration_sources ${src}/pose/calibration_file.cpp ${src}/preprocess/intri
 set(eval_input_sources ${src}/eval/trajectory_files.cpp ${src}/pose/rotation.cpp ${src}/eval/eval_grid.cpp
                        ${src}/eval/depth_metrics.cpp ${src}/eval/gt_point_cloud.cpp ${src}/eval/point_cloud_metrics.cpp
                        ${src}/eval/kd_tree.cpp ${src}/random/numpy_generator.cpp
-                       ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
+                       ${PROJECT_SOURCE_DIR}/io/formats/ply_file.cpp ${PROJECT_SOURCE_DIR}/io/formats/npy_file.cpp)
 
 # Instrumented parser objects (no libFuzzer main: -fsanitize=fuzzer-no-link).
 function(longstream_fuzz_objects name)

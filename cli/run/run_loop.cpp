@@ -1,0 +1,163 @@
+#include "cli/run/run_loop.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+#include "cli/model_loading.hpp"
+#include "cli/run/finished_frame.hpp"
+#include "cli/run/run_outputs.hpp"
+#include "cli/run/run_summary.hpp"
+#include "cli/stop_signal.hpp"
+#include "cli/viewer/scene_json.hpp"
+#include "cli/viewer/three_js.hpp"
+#include "engine/preprocess/model_input_rgb8.hpp"
+#include "engine/stream/tagged_session.hpp"
+#include "io/sources/live_source.hpp"
+#include "io/writers/image_files.hpp"
+#include "runtime/context.hpp"
+
+namespace longstream::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Session = stream::TaggedSession<FrameTag>;
+
+std::unique_ptr<io::FrameSource> open_source(const RunSettings& s) {
+  if (!s.live) return io::prefetching(io::open_frame_source(s.input, s.source));
+  // Opened (and capturing, newest frame kept) before the model loads: an unreachable
+  // source fails first, and the first frame processed is a current one.
+  io::LiveSourceOptions lo;
+  lo.size = s.source.size;
+  lo.stride = s.source.stride;
+  lo.max_frames = s.source.max_frames;
+  lo.drop = s.drop;
+  lo.stall_timeout_s = s.stall_timeout_s;
+  lo.stop_requested = stop_requested;
+  return io::open_live_source(s.input, lo);
+}
+
+void save_input(const RunSettings& s, const io::Frame& frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06zu.png", frame.index);
+  io::write_rgb_png((fs::path(s.out_dir) / "inputs" / name).string(), frame.rgb.pixels, frame.rgb.height,
+                    frame.rgb.width);
+}
+
+// What the loop knows of a frame when it pushes it.
+FrameTag tag_for(io::Frame& frame, UserInputs& user, int height, int width) {
+  FrameTag tag;
+  io::FrameResult& r = tag.result;
+  r.stem = frame.name;
+  r.timestamp = frame.timestamp;
+  r.source_index = frame.source_index;
+  r.capture_unix_s = frame.capture_unix_s;
+  r.height = height;
+  r.width = width;
+  r.rgb = preprocess::rgb8_from_model_input(frame.chw, height, width);
+  user.for_frame(frame, width, height).apply_to(r);
+  tag.captured_at = frame.captured_at;
+  return tag;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+int run_sequence(const RunSettings& s, UserInputs& user) {
+  std::unique_ptr<io::FrameSource> source = open_source(s);
+
+  // The live viewer listens before the model loads: a port in use fails first, and a page
+  // opened now shows the frames from the first one on.
+  std::shared_ptr<viewer::LiveScene> view_scene;
+  std::unique_ptr<viewer::ViewerServer> view_server;
+  if (s.view) {
+    view_scene = std::make_shared<viewer::LiveScene>(viewer::folder_name(s.out_dir), s.outputs.point_filter);
+    view_server = std::make_unique<viewer::ViewerServer>(view_scene, viewer::load_three_js(), *s.view);
+    std::cerr << "longstream run: live viewer at " << view_server->url() << std::endl;
+  }
+
+  vk::Context ctx(io::device_options(s.device));
+  io::check_dtypes_supported(ctx.device(), s.device);
+  LoadedModel model = load_model(ctx, s.weights, s.device.weights_dtype, s.quiet);
+
+  std::optional<io::Frame> frame;
+  try {
+    frame = source->next();
+  } catch (const io::LiveSourceStalled& e) {
+    std::cerr << "longstream run: " << e.what() << "; nothing was processed\n";
+    return kExitStalled;
+  }
+  if (!frame) throw std::runtime_error(s.input + ": no frames");
+  const int H = frame->rgb.height, W = frame->rgb.width;
+  Session session(stream::make_session(ctx, *model.weights, H, W, s.session));
+  source->take_newer(*frame);  // live: the session's start took a while
+
+  // From here on a signal stops the run cleanly: everything below is written.
+  StopSignal stop;
+  RunOutputs outputs(s, view_scene, source->frame_count());
+  auto emit = [&](std::vector<Session::Finished>&& finished) {
+    for (auto& f : finished) {
+      const double ms = ms_since(f.tag.captured_at);
+      const double gpu_ms = f.frame.gpu_ms;
+      const auto stats = source->capture_stats();
+      outputs.add(finished_result(std::move(f.frame), std::move(f.tag)), ms, gpu_ms,
+                  stats ? std::optional<size_t>(stats->dropped) : std::nullopt);
+    }
+  };
+  RunEnd end;
+  while (frame) {
+    // A file's frame was decoded ahead (prefetching, during the model load for the first
+    // ones): its latency starts when the loop takes it. A live frame's starts at capture.
+    if (!s.live) io::stamp_capture_time(*frame);
+    if (s.save_inputs) save_input(s, *frame);
+    FrameTag tag = tag_for(*frame, user, H, W);
+    emit(session.push(frame->chw, std::move(tag)));
+    if (stop.requested()) break;
+    try {
+      frame = source->next();
+    } catch (const io::LiveSourceStalled& e) {
+      std::cerr << "longstream run: " << e.what() << "; writing the outputs of " << outputs.frames() << " frames\n";
+      end = {"stalled", kExitStalled};
+      break;
+    } catch (const io::FrameSourceError& e) {
+      if (!s.live) throw;
+      std::cerr << "longstream run: " << e.what() << "; writing the outputs of " << outputs.frames() << " frames\n";
+      end = {std::string("source error: ") + e.what(), 1};
+      break;
+    }
+  }
+  // Read once: a signal that comes after this point no longer stops anything, so the
+  // summary, the stop reason and the exit code must all say the same thing.
+  const bool interrupted = stop.requested();
+  if (interrupted) {
+    end = {"interrupted by " + stop.signal_name(), stop.exit_code()};
+  } else if (!frame && s.live) {
+    const std::string why = io::end_reason(*source);
+    const int64_t pushed = session.session().frames_pushed();
+    if (!why.empty()) {
+      std::cerr << "longstream run: " << s.input << ": " << why << " after " << pushed
+                << " frames; writing the outputs\n";
+      end.stop_reason = "source ended: " + why;
+    } else if (s.source.max_frames && size_t(pushed) >= s.source.max_frames) {
+      end.stop_reason = "max frames";
+    }
+  }
+  emit(session.finish());
+  outputs.close_streams();
+
+  nlohmann::json summary = run_summary(s, ctx.device(), model.description, *source, H, W);
+  summary["interrupted"] = interrupted;
+  summary["stop_reason"] = end.stop_reason;
+  const auto stats = source->capture_stats();
+  summary["frames_captured"] = stats ? stats->captured : outputs.frames();
+  summary["frames_dropped"] = stats ? stats->dropped : 0;
+  user.describe(summary, s.outputs.point_filter);
+  outputs.finish(summary);
+  if (view_server) view_server->stop();  // the pages got the end event
+  if (!s.quiet) print_final_line(s.out_dir, outputs, stats);
+  return end.exit_code;
+}
+
+}  // namespace longstream::cli

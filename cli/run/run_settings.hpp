@@ -1,0 +1,35 @@
+#pragma once
+// Everything `longstream run` was told, checked and parsed (cli/commands/run.cpp) before any
+// device work; the run loop (run_loop.hpp) reads only this.
+#include <optional>
+#include <string>
+
+#include "cli/viewer/viewer_server.hpp"
+#include "engine/model/weight_source.hpp"
+#include "engine/stream/frame_session.hpp"
+#include "io/options/device_options.hpp"
+#include "io/sources/frame_source.hpp"
+#include "io/writers/sequence_writer.hpp"
+
+namespace longstream::cli {
+
+struct RunSettings {
+  std::string input;    // folder, video, camera or URL
+  std::string out_dir;
+  bool live = false;    // a camera or a network stream (io::is_live_input)
+  bool quiet = false;
+  bool overwrite = false;
+  bool frame_files = true;   // --frame-files, resolved
+  bool save_inputs = false;  // inputs/frame_%06d.png
+  bool drop = true;          // live sources: always the newest frame (--no-drop: every frame)
+  double stall_timeout_s = 10;
+  io::FrameSourceOptions source;
+  io::DeviceChoice device;
+  model::WeightSource weights;
+  stream::SessionOptions session;
+  io::OutputOptions outputs;                    // all but overwrite-independent defaults, filled
+  std::optional<std::string> results;           // --results target
+  std::optional<viewer::ServerOptions> view;    // --view
+};
+
+}  // namespace longstream::cli
