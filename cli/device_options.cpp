@@ -1,7 +1,5 @@
 #include "cli/device_options.hpp"
 
-#include "runtime/vk_error.hpp"
-
 namespace longstream::cli {
 
 void add_device_options(ArgParser& parser) {
@@ -35,12 +33,10 @@ vk::DeviceOptions device_options(const DeviceChoice& choice) {
 }
 
 void check_dtypes_supported(const vk::Device& device, const DeviceChoice& choice) {
-  if (device.use_fp16()) return;
   const char* option = choice.weights_dtype == graph::DType::F16 ? "--weights-dtype f16"
                        : choice.kv_dtype == graph::DType::F16    ? "--kv-dtype f16"
                                                                  : nullptr;
-  if (!option) return;
-  throw vk::DeviceUnsupported(std::string(option) + ": " + device.fp16_unavailable() + "; use f32");
+  if (option) device.require_fp16(option, "f32");
 }
 
 }  // namespace longstream::cli

@@ -45,19 +45,22 @@ CompiledGraph::CompiledGraph(vk::Context& ctx, Graph graph, ExecutorOptions opti
   record();
 }
 
-uint64_t CompiledGraph::address_of(const Tensor& t) const {
-  const Storage& st = graph_.storages().at(t.storage);
-  uint64_t base = 0;
+CompiledGraph::Placement CompiledGraph::placement_of(uint32_t storage) const {
+  const Storage& st = graph_.storages().at(storage);
   switch (st.kind) {
     case StorageKind::Transient:
-      if (plan_.offsets[t.storage] == MemoryPlan::kUnplaced) throw std::logic_error("unplanned tensor");
-      base = activations_.slice().address + plan_.offsets[t.storage];
-      break;
-    case StorageKind::Input: base = device_inputs_.at(t.storage).slice().address; break;
-    case StorageKind::External: base = st.external->slice().address; break;
-    case StorageKind::Params: base = params_.at(t.storage).slice().address; break;
+      if (plan_.offsets[storage] == MemoryPlan::kUnplaced) throw std::logic_error("unplanned tensor");
+      return {activations_.slice(), plan_.offsets[storage]};
+    case StorageKind::Input: return {device_inputs_.at(storage).slice(), 0};
+    case StorageKind::External: return {st.external->slice(), 0};
+    case StorageKind::Params: return {params_.at(storage).slice(), 0};
   }
-  return base + t.offset;
+  throw std::logic_error("unknown storage kind");
+}
+
+uint64_t CompiledGraph::address_of(const Tensor& t) const {
+  const Placement p = placement_of(t.storage);
+  return p.slice.address + p.offset + t.offset;
 }
 
 void CompiledGraph::record() {
@@ -102,21 +105,8 @@ void CompiledGraph::record() {
   }
   commands_.barrier();
   for (const auto& [s, staging] : staging_out_) {
-    Tensor whole;
-    whole.storage = s;
-    const Storage& st = storages[s];
-    uint64_t src_addr = address_of(whole);
-    // Translate the address back to (buffer, offset) of the owning allocation.
-    vk::BufferSlice src;
-    uint64_t offset = 0;
-    switch (st.kind) {
-      case StorageKind::Transient: src = activations_.slice(); offset = plan_.offsets[s]; break;
-      case StorageKind::Input: src = device_inputs_.at(s).slice(); break;
-      case StorageKind::External: src = st.external->slice(); break;
-      case StorageKind::Params: src = params_.at(s).slice(); break;
-    }
-    (void)src_addr;
-    commands_.copy(src, offset, staging.slice(), 0, st.bytes);
+    const Placement src = placement_of(s);
+    commands_.copy(src.slice, src.offset, staging.slice(), 0, storages[s].bytes);
   }
   commands_.end();
 }

@@ -46,6 +46,12 @@ class CompiledGraph {
   const Graph& graph() const { return graph_; }
 
  private:
+  // The allocation a storage lives in and its offset there (for copies and addresses).
+  struct Placement {
+    vk::BufferSlice slice;
+    uint64_t offset = 0;
+  };
+  Placement placement_of(uint32_t storage) const;
   uint64_t address_of(const Tensor& t) const;
   void record();
 

@@ -1,36 +1,25 @@
 #include "runtime/device.hpp"
 
-#include <cstdlib>
-#include <vector>
-
 #include "runtime/cooperative_matrix.hpp"
+#include "runtime/device_catalog.hpp"
 #include "runtime/vk_error.hpp"
 
 namespace longstream::vk {
 
 Device::Device(DeviceOptions options) {
   instance_ = std::make_unique<Instance>(InstanceOptions{options.validation});
-  std::string selector = options.selector;
-  if (selector.empty())
-    if (const char* env = std::getenv("LONGSTREAM_DEVICE")) selector = env;
-  auto devices = query_devices(instance_->handle());
-  caps_ = choose_device(devices, selector);
-  uint32_t count = 0;
-  vkEnumeratePhysicalDevices(instance_->handle(), &count, nullptr);
-  std::vector<VkPhysicalDevice> physical(count);
-  vkEnumeratePhysicalDevices(instance_->handle(), &count, physical.data());
-  physical_ = physical.at(caps_.index);
+  const DeviceCatalog catalog(*instance_);
+  caps_ = catalog.select(options.selector);
+  physical_ = catalog.physical(caps_);
 
   if (!caps_.buffer_device_address)
     throw DeviceUnsupported(caps_.name + " lacks bufferDeviceAddress (required by Vulkan 1.3)");
 
   const KernelOverrides overrides = environment_kernel_overrides().then(options.kernels);
   // The real cooperative-matrix fragments: the extension, its feature and the Vulkan memory
-  // model their modules declare are enabled only where they may be used (not switched off,
-  // f16 not forced off, a usable shape), and then checked by the self-test below.
-  const bool try_fragments = overrides.cooperative_matrix.value_or(true) && overrides.fp16.value_or(true) &&
-                             caps_.nv_cooperative_matrix && caps_.vulkan_memory_model && caps_.shader_float16 &&
-                             caps_.storage_buffer_16bit && usable_fragment_shape(caps_).has_value();
+  // model their modules declare are enabled only where the policy may use them, and then
+  // checked by the self-test below.
+  const bool try_fragments = real_fragments_wanted(caps_, overrides);
 
   VkPhysicalDeviceCooperativeMatrixFeaturesNV fragments{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
   fragments.cooperativeMatrix = VK_TRUE;
@@ -91,16 +80,17 @@ Device::~Device() {
   }
 }
 
-void Device::set_kernel_policy(const KernelPolicy& policy) {
-  check_kernel_policy(caps_, policy);
-  policy_ = policy;
-}
+void Device::set_kernel_policy(const KernelPolicy& policy) { policy_ = check_kernel_policy(caps_, policy); }
 
 std::string Device::fp16_unavailable() const {
   if (policy_.fp16) return "";
   if (caps_.shader_float16 && caps_.storage_buffer_16bit)
     return "f16 storage is disabled by the kernel policy (LONGSTREAM_FORCE_FP32 or --kernels f16=off)";
   return caps_.name + " lacks 16-bit storage buffers or shaderFloat16";
+}
+
+void Device::require_fp16(const std::string& what, const std::string& instead) const {
+  if (!use_fp16()) throw DeviceUnsupported(what + ": " + fp16_unavailable() + "; use " + instead);
 }
 
 uint32_t Device::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,

@@ -39,6 +39,10 @@ class Device {
   bool use_fp16() const { return policy_.fp16; }
   // Why f16 storage cannot be used ("" when it can), for error messages.
   std::string fp16_unavailable() const;
+  // The one check of f16 storage a user asked for (weights, K/V caches): throws
+  // DeviceUnsupported "<what>: <why not>; use <instead>" where the policy has f16 off
+  // (switched off, or the device lacks 16-bit storage).
+  void require_fp16(const std::string& what, const std::string& instead) const;
   bool is_cpu() const { return caps_.type == VK_PHYSICAL_DEVICE_TYPE_CPU; }
 
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,

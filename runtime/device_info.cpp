@@ -1,29 +1,21 @@
 #include "runtime/device_info.hpp"
 
-#include <algorithm>
-#include <cctype>
 #include <cstring>
 #include <sstream>
 
-#include "runtime/vk_error.hpp"
 
 namespace longstream::vk {
 namespace {
 
-int type_rank(VkPhysicalDeviceType t) {
-  switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
-    default: return 0;
-  }
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
+struct TypeNames {
+  VkPhysicalDeviceType type;
+  const char* word;  // type_word()
+  const char* name;  // type_name()
+};
+constexpr TypeNames kTypes[] = {{VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU, "discrete", "discrete GPU"},
+                                {VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, "integrated", "integrated GPU"},
+                                {VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU, "virtual", "virtual GPU"},
+                                {VK_PHYSICAL_DEVICE_TYPE_CPU, "cpu", "CPU"}};
 
 std::string mib(uint64_t bytes) {
   std::ostringstream o;
@@ -126,13 +118,15 @@ uint64_t DeviceCaps::device_local_bytes() const {
 }
 
 std::string DeviceCaps::type_name() const {
-  switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
-    default: return "other";
-  }
+  for (const auto& t : kTypes)
+    if (t.type == type) return t.name;
+  return "other";
+}
+
+std::string DeviceCaps::type_word() const {
+  for (const auto& t : kTypes)
+    if (t.type == type) return t.word;
+  return "other";
 }
 
 std::string DeviceCaps::describe() const {
@@ -186,128 +180,95 @@ std::string DeviceCaps::describe() const {
   return o.str();
 }
 
-std::vector<DeviceCaps> query_devices(VkInstance instance) {
-  uint32_t count = 0;
-  check(vkEnumeratePhysicalDevices(instance, &count, nullptr), "vkEnumeratePhysicalDevices");
-  std::vector<VkPhysicalDevice> physical(count);
-  check(vkEnumeratePhysicalDevices(instance, &count, physical.data()), "vkEnumeratePhysicalDevices");
-  std::vector<DeviceCaps> out;
-  for (uint32_t i = 0; i < count; ++i) {
-    VkPhysicalDevice pd = physical[i];
-    DeviceCaps c;
-    c.index = i;
+DeviceCaps query_device(VkInstance instance, VkPhysicalDevice pd, uint32_t index) {
+  DeviceCaps c;
+  c.index = index;
 
-    VkPhysicalDeviceSubgroupSizeControlProperties sgc_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES};
-    VkPhysicalDeviceMaintenance4Properties m4_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES, &sgc_props};
-    VkPhysicalDeviceMaintenance3Properties m3_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES, &m4_props};
-    VkPhysicalDeviceSubgroupProperties sg_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, &m3_props};
-    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES, &sg_props};
-    VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
-    vkGetPhysicalDeviceProperties2(pd, &props);
-    const auto& p = props.properties;
-    c.name = p.deviceName;
-    c.type = p.deviceType;
-    c.vendor_id = p.vendorID;
-    c.device_id = p.deviceID;
-    c.api_version = p.apiVersion;
-    c.driver_name = driver.driverName;
-    c.driver_info = driver.driverInfo;
-    c.max_storage_buffer_range = p.limits.maxStorageBufferRange;
-    c.max_memory_allocation_size = m3_props.maxMemoryAllocationSize;
-    c.max_buffer_size = m4_props.maxBufferSize;
-    c.max_shared_memory = p.limits.maxComputeSharedMemorySize;
-    for (int k = 0; k < 3; ++k) {
-      c.max_workgroup_size[k] = p.limits.maxComputeWorkGroupSize[k];
-      c.max_workgroup_count[k] = p.limits.maxComputeWorkGroupCount[k];
+  VkPhysicalDeviceSubgroupSizeControlProperties sgc_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES};
+  VkPhysicalDeviceMaintenance4Properties m4_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES, &sgc_props};
+  VkPhysicalDeviceMaintenance3Properties m3_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES, &m4_props};
+  VkPhysicalDeviceSubgroupProperties sg_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, &m3_props};
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES, &sg_props};
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+  vkGetPhysicalDeviceProperties2(pd, &props);
+  const auto& p = props.properties;
+  c.name = p.deviceName;
+  c.type = p.deviceType;
+  c.vendor_id = p.vendorID;
+  c.device_id = p.deviceID;
+  c.api_version = p.apiVersion;
+  c.driver_name = driver.driverName;
+  c.driver_info = driver.driverInfo;
+  c.max_storage_buffer_range = p.limits.maxStorageBufferRange;
+  c.max_memory_allocation_size = m3_props.maxMemoryAllocationSize;
+  c.max_buffer_size = m4_props.maxBufferSize;
+  c.max_shared_memory = p.limits.maxComputeSharedMemorySize;
+  for (int k = 0; k < 3; ++k) {
+    c.max_workgroup_size[k] = p.limits.maxComputeWorkGroupSize[k];
+    c.max_workgroup_count[k] = p.limits.maxComputeWorkGroupCount[k];
+  }
+  c.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
+  c.max_push_constants = p.limits.maxPushConstantsSize;
+  c.subgroup_size = sg_props.subgroupSize;
+  c.subgroup_ops = sg_props.supportedOperations;
+  c.subgroup_in_compute = (sg_props.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) != 0;
+  c.min_subgroup_size = sgc_props.minSubgroupSize ? sgc_props.minSubgroupSize : c.subgroup_size;
+  c.max_subgroup_size = sgc_props.maxSubgroupSize ? sgc_props.maxSubgroupSize : c.subgroup_size;
+  c.timestamp_period_ns = p.limits.timestampPeriod;
+
+  uint32_t ext_count = 0;
+  vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, nullptr);
+  std::vector<VkExtensionProperties> exts(ext_count);
+  vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, exts.data());
+  bool nv_extension = false;
+  for (const auto& e : exts) {
+    if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) nv_extension = true;
+    if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
+  }
+
+  // The NV cooperative-matrix feature struct may be chained only where the extension exists.
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV nv_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+                                       nv_extension ? &nv_features : nullptr};
+  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
+  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
+  VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
+  vkGetPhysicalDeviceFeatures2(pd, &feats);
+  c.buffer_device_address = f12.bufferDeviceAddress;
+  c.shader_float16 = f12.shaderFloat16;
+  c.storage_buffer_16bit = f11.storageBuffer16BitAccess;
+  c.shader_int64 = feats.features.shaderInt64;
+  c.host_query_reset = f12.hostQueryReset;
+  c.subgroup_size_control = f13.subgroupSizeControl && f13.computeFullSubgroups;
+  c.vulkan_memory_model = f12.vulkanMemoryModel;
+  c.nv_cooperative_matrix = nv_extension && nv_features.cooperativeMatrix;
+  if (c.khr_cooperative_matrix || nv_extension)
+    c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, c.khr_cooperative_matrix, nv_extension);
+
+  VkPhysicalDeviceMemoryProperties mem;
+  vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+  for (uint32_t h = 0; h < mem.memoryHeapCount; ++h)
+    c.heaps.push_back({mem.memoryHeaps[h].size, (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0});
+
+  uint32_t qf_count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &qf_count, nullptr);
+  std::vector<VkQueueFamilyProperties> qfs(qf_count);
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &qf_count, qfs.data());
+  // Prefer a compute-only family (async compute on GPUs), else any with compute.
+  for (uint32_t q = 0; q < qf_count; ++q)
+    if ((qfs[q].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(qfs[q].queueFlags & VK_QUEUE_GRAPHICS_BIT) &&
+        qfs[q].timestampValidBits) {
+      c.compute_queue_family = q;
+      break;
     }
-    c.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
-    c.max_push_constants = p.limits.maxPushConstantsSize;
-    c.subgroup_size = sg_props.subgroupSize;
-    c.subgroup_ops = sg_props.supportedOperations;
-    c.subgroup_in_compute = (sg_props.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) != 0;
-    c.min_subgroup_size = sgc_props.minSubgroupSize ? sgc_props.minSubgroupSize : c.subgroup_size;
-    c.max_subgroup_size = sgc_props.maxSubgroupSize ? sgc_props.maxSubgroupSize : c.subgroup_size;
-    c.timestamp_period_ns = p.limits.timestampPeriod;
-
-    uint32_t ext_count = 0;
-    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, nullptr);
-    std::vector<VkExtensionProperties> exts(ext_count);
-    vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, exts.data());
-    bool nv_extension = false;
-    for (const auto& e : exts) {
-      if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) nv_extension = true;
-      if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
-    }
-
-    // The NV cooperative-matrix feature struct may be chained only where the extension exists.
-    VkPhysicalDeviceCooperativeMatrixFeaturesNV nv_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
-    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
-                                         nv_extension ? &nv_features : nullptr};
-    VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
-    VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
-    VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
-    vkGetPhysicalDeviceFeatures2(pd, &feats);
-    c.buffer_device_address = f12.bufferDeviceAddress;
-    c.shader_float16 = f12.shaderFloat16;
-    c.storage_buffer_16bit = f11.storageBuffer16BitAccess;
-    c.shader_int64 = feats.features.shaderInt64;
-    c.host_query_reset = f12.hostQueryReset;
-    c.subgroup_size_control = f13.subgroupSizeControl && f13.computeFullSubgroups;
-    c.vulkan_memory_model = f12.vulkanMemoryModel;
-    c.nv_cooperative_matrix = nv_extension && nv_features.cooperativeMatrix;
-    if (c.khr_cooperative_matrix || nv_extension)
-      c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, c.khr_cooperative_matrix, nv_extension);
-
-    VkPhysicalDeviceMemoryProperties mem;
-    vkGetPhysicalDeviceMemoryProperties(pd, &mem);
-    for (uint32_t h = 0; h < mem.memoryHeapCount; ++h)
-      c.heaps.push_back({mem.memoryHeaps[h].size, (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0});
-
-    uint32_t qf_count = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &qf_count, nullptr);
-    std::vector<VkQueueFamilyProperties> qfs(qf_count);
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &qf_count, qfs.data());
-    // Prefer a compute-only family (async compute on GPUs), else any with compute.
+  if (c.compute_queue_family == UINT32_MAX)
     for (uint32_t q = 0; q < qf_count; ++q)
-      if ((qfs[q].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(qfs[q].queueFlags & VK_QUEUE_GRAPHICS_BIT) &&
-          qfs[q].timestampValidBits) {
+      if (qfs[q].queueFlags & VK_QUEUE_COMPUTE_BIT) {
         c.compute_queue_family = q;
         break;
       }
-    if (c.compute_queue_family == UINT32_MAX)
-      for (uint32_t q = 0; q < qf_count; ++q)
-        if (qfs[q].queueFlags & VK_QUEUE_COMPUTE_BIT) {
-          c.compute_queue_family = q;
-          break;
-        }
-    if (c.compute_queue_family != UINT32_MAX) c.timestamp_valid_bits = qfs[c.compute_queue_family].timestampValidBits;
-    out.push_back(std::move(c));
-  }
-  return out;
-}
-
-const DeviceCaps& choose_device(const std::vector<DeviceCaps>& devices, const std::string& selector) {
-  auto list = [&] {
-    std::string s;
-    for (const auto& d : devices) s += (s.empty() ? "" : ", ") + std::to_string(d.index) + ": " + d.name;
-    return s.empty() ? std::string("none") : s;
-  };
-  std::vector<const DeviceCaps*> usable;
-  for (const auto& d : devices)
-    if (d.compute_queue_family != UINT32_MAX) usable.push_back(&d);
-  if (usable.empty()) throw DeviceUnsupported("no Vulkan device with a compute queue (devices: " + list() + ")");
-  if (!selector.empty()) {
-    bool numeric = std::all_of(selector.begin(), selector.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
-    for (const auto* d : usable) {
-      if (numeric ? std::to_string(d->index) == selector : lower(d->name).find(lower(selector)) != std::string::npos)
-        return *d;
-    }
-    throw DeviceUnsupported("no Vulkan device matches '" + selector + "' (devices: " + list() + ")");
-  }
-  const DeviceCaps* best = usable.front();
-  for (const auto* d : usable)
-    if (type_rank(d->type) > type_rank(best->type)) best = d;
-  return *best;
+  if (c.compute_queue_family != UINT32_MAX) c.timestamp_valid_bits = qfs[c.compute_queue_family].timestampValidBits;
+  return c;
 }
 
 }  // namespace longstream::vk

@@ -26,7 +26,7 @@ struct CooperativeMatrixShape {
 };
 
 // The start-up self-test of the real cooperative-matrix fragments (runtime/cooperative_matrix.hpp):
-// run by a Device that enabled VK_NV_cooperative_matrix, never by query_devices.
+// run by a Device that enabled VK_NV_cooperative_matrix, never by query_device.
 enum class FragmentSelfTestState { NotRun, Passed, Failed };
 
 struct DeviceCaps {
@@ -72,16 +72,14 @@ struct DeviceCaps {
   std::vector<MemoryHeapInfo> heaps;
 
   uint64_t device_local_bytes() const;
-  std::string type_name() const;
+  std::string type_name() const;  // "discrete GPU", "integrated GPU", "virtual GPU", "CPU", "other"
+  std::string type_word() const;  // "discrete", "integrated", "virtual", "cpu", "other"
   // Multi-line human-readable description (for `longstream devices`).
   std::string describe() const;
 };
 
-std::vector<DeviceCaps> query_devices(VkInstance instance);
-
-// Picks a device: `selector` (from --device or $LONGSTREAM_DEVICE) is an index or a
-// case-insensitive name substring; empty means discrete > integrated > virtual > CPU.
-// Throws DeviceUnsupported naming the available devices if nothing matches.
-const DeviceCaps& choose_device(const std::vector<DeviceCaps>& devices, const std::string& selector);
+// One physical device's capabilities (`index`: its place in the instance's enumeration);
+// runtime/device_catalog.hpp lists them all.
+DeviceCaps query_device(VkInstance instance, VkPhysicalDevice physical, uint32_t index);
 
 }  // namespace longstream::vk

@@ -8,48 +8,35 @@
 namespace longstream::vk {
 namespace {
 
-template <class E>
-struct Named {
-  const char* name;
-  E value;
-};
+// Kill-switch variables: true means "switch the feature off".
+constexpr KernelValue<bool> kFlag[] = {{"1", true},  {"true", true},   {"yes", true}, {"on", true},
+                                       {"0", false}, {"false", false}, {"no", false}, {"off", false}};
 
-constexpr std::array<Named<GemmKernel>, 5> kGemm{{{"regblock", GemmKernel::RegisterBlocked},
-                                                  {"regblock-nosubgroups", GemmKernel::RegisterBlockedNoSubgroups},
-                                                  {"tiled", GemmKernel::SharedTiled},
-                                                  {"coopmat", GemmKernel::CooperativeMatrix},
-                                                  {"coopmat-emulated", GemmKernel::CooperativeMatrixEmulated}}};
-constexpr std::array<Named<AttentionKernel>, 6> kAttention{{{"simple", AttentionKernel::Simple},
-                                                            {"lanes", AttentionKernel::Lanes},
-                                                            {"tiled", AttentionKernel::Tiled},
-                                                            {"tiled-nosubgroups", AttentionKernel::TiledNoSubgroups},
-                                                            {"flash", AttentionKernel::Flash},
-                                                            {"flash-emulated", AttentionKernel::FlashEmulated}}};
-constexpr std::array<Named<NormKernel>, 2> kNorm{{{"subgroup", NormKernel::Subgroup}, {"shared", NormKernel::Shared}}};
-constexpr std::array<Named<bool>, 2> kSwitch{{{"on", true}, {"off", false}}};
-// Environment kill-switches: true means "switch the feature off".
-constexpr std::array<Named<bool>, 8> kFlag{{{"1", true}, {"true", true}, {"yes", true}, {"on", true},
-                                            {"0", false}, {"false", false}, {"no", false}, {"off", false}}};
-
-template <class E, size_t N>
-std::string allowed(const std::array<Named<E>, N>& table) {
+template <class T>
+std::string allowed(std::span<const KernelValue<T>> values) {
   std::string s;
-  for (const auto& e : table) s += (s.empty() ? "" : ", ") + std::string(e.name);
+  for (const auto& e : values) s += (s.empty() ? "" : ", ") + std::string(e.name);
   return s;
 }
 
-template <class E, size_t N>
-E lookup(const std::array<Named<E>, N>& table, const std::string& value, const std::string& source) {
-  for (const auto& e : table)
+template <class T>
+T lookup(std::span<const KernelValue<T>> values, const std::string& value, const std::string& source) {
+  for (const auto& e : values)
     if (value == e.name) return e.value;
-  throw KernelPolicyError(source + ": unknown value '" + value + "' (allowed: " + allowed(table) + ")");
+  throw KernelPolicyError(source + ": unknown value '" + value + "' (allowed: " + allowed(values) + ")");
 }
 
-template <class E, size_t N>
-const char* name_of(const std::array<Named<E>, N>& table, E value) {
-  for (const auto& e : table)
+template <class T>
+const char* name_of(std::span<const KernelValue<T>> values, T value) {
+  for (const auto& e : values)
     if (e.value == value) return e.name;
   return "?";
+}
+
+std::string key_list() {
+  std::string s;
+  for_each_kernel_key([&](const auto& row, size_t) { s += (s.empty() ? "" : ", ") + std::string(row.key); });
+  return s;
 }
 
 bool subgroups_possible(const DeviceCaps& c) {
@@ -118,18 +105,47 @@ std::string source_of(const KernelOverrides& o) {
   return s.empty() ? "kernel policy" : s;
 }
 
+// The one validation: throws naming the setting the device cannot run. `source` names the
+// overrides that resolved `p` (messages "<source> (gemm=tiled): ..."); empty for a policy
+// set directly ("gemm=tiled: ...").
+KernelPolicy validated(const DeviceCaps& c, KernelPolicy p, const std::string& source) {
+  auto label = [&](const std::string& what) { return source.empty() ? what : source + " (" + what + ")"; };
+  auto refuse_switch = [&](const std::string& what, const std::string& problem) {
+    if (source.empty()) refuse(c, what, problem);
+    refuse(c, source, what + " " + problem);
+  };
+  if (p.subgroups && !subgroups_possible(c)) refuse_switch("subgroups=on", "needs subgroup arithmetic in compute shaders");
+  if (p.fp16 && !fp16_possible(c)) refuse_switch("f16=on", "needs shaderFloat16 and 16-bit storage buffers");
+  if (p.int64 && !int64_possible(c)) refuse_switch("int64=on", "needs shaderInt64");
+  if (p.cooperative_matrix) {
+    if (const std::string e = real_fragments_problem(c); !e.empty())
+      throw KernelPolicyError(label("coopmat=on") + ": " + c.name + " " + e);
+    if (!p.fp16) throw KernelPolicyError(label("coopmat=on") + ": needs f16, which f16=off switches off");
+  }
+  if (p.gemm == GemmKernel::CooperativeMatrix)
+    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(label("gemm=coopmat") + ": " + e);
+  if (p.attention == AttentionKernel::Flash)
+    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(label("attention=flash") + ": " + e);
+  if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, label(std::string("gemm=") + name_of<GemmKernel>(kGemmKernels, p.gemm)), e);
+  if (auto e = attention_problem(c, p); !e.empty())
+    refuse(c, label(std::string("attention=") + name_of<AttentionKernel>(kAttentionKernels, p.attention)), e);
+  if (auto e = norm_problem(c, p); !e.empty()) refuse(c, label(std::string("norm=") + name_of<NormKernel>(kNormKernels, p.norm)), e);
+  p.real_fragments = p.cooperative_matrix ? usable_fragment_shape(c) : std::nullopt;
+  return p;
+}
+
 }  // namespace
 
+FragmentShape KernelPolicy::fragments(bool emulated) const {
+  if (emulated) return emulated_fragment_shape();
+  if (!real_fragments) throw std::logic_error("a real cooperative-matrix kernel under a policy without the device's fragments");
+  return *real_fragments;
+}
+
 std::vector<std::pair<std::string, std::string>> KernelPolicy::fields() const {
-  return {{"gemm", name_of(kGemm, gemm)},
-          {"attention", name_of(kAttention, attention)},
-          {"norm", name_of(kNorm, norm)},
-          {"subgroups", subgroups ? "on" : "off"},
-          {"f16", fp16 ? "on" : "off"},
-          {"int64", int64 ? "on" : "off"},
-          {"coopmat", cooperative_matrix ? "on" : "off"},
-          {"fuse-qkv", fuse_qkv ? "on" : "off"},
-          {"fuse-ln", fuse_ln ? "on" : "off"}};
+  std::vector<std::pair<std::string, std::string>> out;
+  for_each_kernel_key([&](const auto& row, size_t) { out.emplace_back(row.key, name_of(row.values, this->*row.member)); });
+  return out;
 }
 
 std::string KernelPolicy::describe() const {
@@ -138,17 +154,22 @@ std::string KernelPolicy::describe() const {
   return s;
 }
 
+bool KernelOverrides::empty() const {
+  for (bool b : set_)
+    if (b) return false;
+  return true;
+}
+
+void KernelOverrides::apply_to(KernelPolicy& policy) const {
+  for_each_kernel_key([&](const auto& row, size_t i) {
+    if (set_[i]) policy.*row.member = values_.*row.member;
+  });
+}
+
 KernelOverrides KernelOverrides::then(const KernelOverrides& later) const {
   KernelOverrides o = *this;
-  if (later.gemm) o.gemm = later.gemm;
-  if (later.attention) o.attention = later.attention;
-  if (later.norm) o.norm = later.norm;
-  if (later.subgroups) o.subgroups = later.subgroups;
-  if (later.fp16) o.fp16 = later.fp16;
-  if (later.int64) o.int64 = later.int64;
-  if (later.cooperative_matrix) o.cooperative_matrix = later.cooperative_matrix;
-  if (later.fuse_qkv) o.fuse_qkv = later.fuse_qkv;
-  if (later.fuse_ln) o.fuse_ln = later.fuse_ln;
+  later.apply_to(o.values_);
+  for (size_t i = 0; i < kKernelKeyCount; ++i) o.set_[i] = o.set_[i] || later.set_[i];
   o.sources.insert(o.sources.end(), later.sources.begin(), later.sources.end());
   return o;
 }
@@ -160,20 +181,15 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
     const size_t end = std::min(text.find(',', at), text.size());
     const std::string item = text.substr(at, end - at);
     const size_t eq = item.find('=');
-    if (eq == std::string::npos)
-      throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv, fuse-ln)");
+    if (eq == std::string::npos) throw KernelPolicyError(source + ": '" + item + "' is not key=value (keys: " + key_list() + ")");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-    const std::string where = source + " " + key;
-    if (key == "gemm") o.gemm = lookup(kGemm, value, where);
-    else if (key == "attention") o.attention = lookup(kAttention, value, where);
-    else if (key == "norm") o.norm = lookup(kNorm, value, where);
-    else if (key == "subgroups") o.subgroups = lookup(kSwitch, value, where);
-    else if (key == "f16") o.fp16 = lookup(kSwitch, value, where);
-    else if (key == "int64") o.int64 = lookup(kSwitch, value, where);
-    else if (key == "coopmat") o.cooperative_matrix = lookup(kSwitch, value, where);
-    else if (key == "fuse-qkv") o.fuse_qkv = lookup(kSwitch, value, where);
-    else if (key == "fuse-ln") o.fuse_ln = lookup(kSwitch, value, where);
-    else throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: gemm, attention, norm, subgroups, f16, int64, coopmat, fuse-qkv, fuse-ln)");
+    bool known = false;
+    for_each_kernel_key([&](const auto& row, size_t) {
+      if (key != row.key) return;
+      known = true;
+      o.set(row.member, lookup(row.values, value, source + " " + key));
+    });
+    if (!known) throw KernelPolicyError(source + ": unknown key '" + key + "' (keys: " + key_list() + ")");
     at = end + 1;
   }
   if (!text.empty()) o.sources.push_back(source + " " + text);
@@ -182,40 +198,29 @@ KernelOverrides parse_kernel_overrides(const std::string& text, const std::strin
 
 KernelOverrides environment_kernel_overrides() {
   KernelOverrides o;
-  auto env = [&](const char* name) -> const char* {
-    const char* v = std::getenv(name);
-    if (v && *v) o.sources.push_back(std::string(name) + "=" + v);
-    return v && *v ? v : nullptr;
-  };
-  if (const char* v = env("LONGSTREAM_GEMM")) o.gemm = lookup(kGemm, v, "LONGSTREAM_GEMM");
-  if (const char* v = env("LONGSTREAM_ATTENTION")) o.attention = lookup(kAttention, v, "LONGSTREAM_ATTENTION");
-  if (const char* v = env("LONGSTREAM_NORM")) o.norm = lookup(kNorm, v, "LONGSTREAM_NORM");
-  if (const char* v = env("LONGSTREAM_NO_SUBGROUPS"); v && lookup(kFlag, v, "LONGSTREAM_NO_SUBGROUPS")) o.subgroups = false;
-  if (const char* v = env("LONGSTREAM_FORCE_FP32"); v && lookup(kFlag, v, "LONGSTREAM_FORCE_FP32")) o.fp16 = false;
-  if (const char* v = env("LONGSTREAM_NO_INT64"); v && lookup(kFlag, v, "LONGSTREAM_NO_INT64")) o.int64 = false;
-  if (const char* v = env("LONGSTREAM_NO_COOPMAT"); v && lookup(kFlag, v, "LONGSTREAM_NO_COOPMAT"))
-    o.cooperative_matrix = false;
-  if (const char* v = env("LONGSTREAM_NO_FUSE_QKV"); v && lookup(kFlag, v, "LONGSTREAM_NO_FUSE_QKV")) o.fuse_qkv = false;
-  if (const char* v = env("LONGSTREAM_FUSE_LN")) o.fuse_ln = lookup(kSwitch, v, "LONGSTREAM_FUSE_LN");
+  for_each_kernel_key([&](const auto& row, size_t) {
+    const char* v = std::getenv(row.variable);
+    if (!v || !*v) return;
+    o.sources.push_back(std::string(row.variable) + "=" + v);
+    if (row.kind == KernelVariable::Value) {
+      o.set(row.member, lookup(row.values, v, row.variable));
+    } else if constexpr (std::is_same_v<decltype(row.member), bool KernelPolicy::*>) {
+      if (lookup<bool>(kFlag, v, row.variable)) o.set(row.member, false);
+    }
+  });
   return o;
 }
 
 KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o) {
-  const std::string source = source_of(o);
+  // Defaults: the fastest family the device can run (never the emulated fragments), given
+  // the switches as overridden; then every override replaces its default.
   KernelPolicy p;
-  p.subgroups = o.subgroups.value_or(subgroups_possible(c));
-  if (p.subgroups && !subgroups_possible(c)) refuse(c, source, "subgroups=on needs subgroup arithmetic in compute shaders");
-  p.fp16 = o.fp16.value_or(fp16_possible(c));
-  if (p.fp16 && !fp16_possible(c)) refuse(c, source, "f16=on needs shaderFloat16 and 16-bit storage buffers");
-  p.int64 = o.int64.value_or(int64_possible(c));
-  if (p.int64 && !int64_possible(c)) refuse(c, source, "int64=on needs shaderInt64");
-  // Tensor cores where the device has usable NV shapes and passed the start-up self-test.
-  const std::string fragments = real_fragments_problem(c);
-  p.cooperative_matrix = o.cooperative_matrix.value_or(fragments.empty() && p.fp16);
-  if (p.cooperative_matrix && !fragments.empty()) throw KernelPolicyError(source + " (coopmat=on): " + c.name + " " + fragments);
-  if (p.cooperative_matrix && !p.fp16) throw KernelPolicyError(source + " (coopmat=on): needs f16, which f16=off switches off");
-
-  // Defaults: the fastest family the device can run (never the emulated fragments).
+  p.subgroups = o.get(&KernelPolicy::subgroups).value_or(subgroups_possible(c));
+  p.fp16 = o.get(&KernelPolicy::fp16).value_or(fp16_possible(c));
+  p.int64 = o.get(&KernelPolicy::int64).value_or(int64_possible(c));
+  // Tensor cores where the device has usable NV shapes and passed the start-up self-test
+  // (switched on where it cannot, validated() refuses it before any family).
+  p.cooperative_matrix = o.get(&KernelPolicy::cooperative_matrix).value_or(real_fragments_problem(c).empty() && p.fp16);
   const bool cpu = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   p.gemm = p.cooperative_matrix ? GemmKernel::CooperativeMatrix : cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
   if (p.gemm == GemmKernel::RegisterBlocked && !gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
@@ -225,52 +230,41 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
     p.attention = p.attention == AttentionKernel::Lanes ? AttentionKernel::Simple : AttentionKernel::TiledNoSubgroups;
   p.norm = NormKernel::Subgroup;
   if (!norm_problem(c, p).empty()) p.norm = NormKernel::Shared;
-
-  if (o.gemm) p.gemm = *o.gemm;
-  if (o.attention) p.attention = *o.attention;
-  if (o.norm) p.norm = *o.norm;
-  p.fuse_qkv = o.fuse_qkv.value_or(true);  // any device: the fused kernel needs nothing the separate ones do not
-  p.fuse_ln = o.fuse_ln.value_or(!cpu);     // did not pay on lavapipe (docs/performance.md)
-  if (p.gemm == GemmKernel::CooperativeMatrix)
-    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (gemm=coopmat): " + e);
-  if (p.attention == AttentionKernel::Flash)
-    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(source + " (attention=flash): " + e);
-  if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, source + " (gemm=" + name_of(kGemm, p.gemm) + ")", e);
-  if (auto e = attention_problem(c, p); !e.empty())
-    refuse(c, source + " (attention=" + name_of(kAttention, p.attention) + ")", e);
-  if (auto e = norm_problem(c, p); !e.empty()) refuse(c, source + " (norm=" + name_of(kNorm, p.norm) + ")", e);
-  return p;
+  p.fuse_qkv = true;  // any device: the fused kernel needs nothing the separate ones do not
+  p.fuse_ln = !cpu;   // did not pay on lavapipe (docs/performance.md)
+  o.apply_to(p);
+  return validated(c, p, source_of(o));
 }
 
-void check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) {
-  if (p.subgroups && !subgroups_possible(c)) refuse(c, "subgroups=on", "needs subgroup arithmetic in compute shaders");
-  if (p.fp16 && !fp16_possible(c)) refuse(c, "f16=on", "needs shaderFloat16 and 16-bit storage buffers");
-  if (p.int64 && !int64_possible(c)) refuse(c, "int64=on", "needs shaderInt64");
-  if (p.cooperative_matrix)
-    if (const std::string e = real_fragments_problem(c); !e.empty()) throw KernelPolicyError("coopmat=on: " + c.name + " " + e);
-  if (p.gemm == GemmKernel::CooperativeMatrix)
-    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError("gemm=coopmat: " + e);
-  if (p.attention == AttentionKernel::Flash)
-    if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError("attention=flash: " + e);
-  if (auto e = gemm_problem(c, p); !e.empty()) refuse(c, std::string("gemm=") + name_of(kGemm, p.gemm), e);
-  if (auto e = attention_problem(c, p); !e.empty()) refuse(c, std::string("attention=") + name_of(kAttention, p.attention), e);
-  if (auto e = norm_problem(c, p); !e.empty()) refuse(c, std::string("norm=") + name_of(kNorm, p.norm), e);
+KernelPolicy check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) { return validated(c, p, ""); }
+
+bool real_fragments_wanted(const DeviceCaps& c, const KernelOverrides& o) {
+  DeviceCaps tested = c;  // as if the self-test the answer leads to had passed
+  tested.cooperative_matrix_self_test = FragmentSelfTestState::Passed;
+  return o.get(&KernelPolicy::cooperative_matrix).value_or(true) && o.get(&KernelPolicy::fp16).value_or(true) &&
+         real_fragments_problem(tested).empty();
 }
 
 std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_values() {
-  auto names = [](const auto& table) {
-    std::vector<std::string> v;
-    for (const auto& e : table) v.push_back(e.name);
-    return v;
-  };
-  return {{"gemm", names(kGemm)},           {"attention", names(kAttention)}, {"norm", names(kNorm)},
-          {"subgroups", names(kSwitch)},    {"f16", names(kSwitch)},          {"int64", names(kSwitch)},
-          {"coopmat", names(kSwitch)},      {"fuse-qkv", names(kSwitch)},     {"fuse-ln", names(kSwitch)}};
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  for_each_kernel_key([&](const auto& row, size_t) {
+    std::vector<std::string> names;
+    for (const auto& e : row.values) names.push_back(e.name);
+    out.emplace_back(row.key, std::move(names));
+  });
+  return out;
 }
 
+// "gemm=...; attention=...; norm=...; subgroups, f16, ...=on|off": the on/off switches last, together.
 std::string kernel_override_help() {
-  return "gemm=" + allowed(kGemm) + "; attention=" + allowed(kAttention) + "; norm=" + allowed(kNorm) +
-         "; subgroups, f16, int64, coopmat, fuse-qkv, fuse-ln=on|off";
+  std::string families, switches;
+  for_each_kernel_key([&](const auto& row, size_t) {
+    if constexpr (std::is_same_v<decltype(row.member), bool KernelPolicy::*>)
+      switches += (switches.empty() ? "" : ", ") + std::string(row.key);
+    else
+      families += (families.empty() ? "" : "; ") + std::string(row.key) + "=" + allowed(row.values);
+  });
+  return families + "; " + switches + "=on|off";
 }
 
 }  // namespace longstream::vk

@@ -5,28 +5,26 @@
 // overrides from the environment and the command line replace them. The Device holds
 // the resolved policy; every Graph copies it; tests set it directly.
 //
-// Overrides, by key (`--kernels key=value,...`) and environment variable:
-//   gemm       LONGSTREAM_GEMM         regblock | regblock-nosubgroups | tiled | coopmat | coopmat-emulated
-//   attention  LONGSTREAM_ATTENTION    simple | lanes | tiled | tiled-nosubgroups | flash | flash-emulated
-//   norm       LONGSTREAM_NORM         subgroup | shared
-//   subgroups  LONGSTREAM_NO_SUBGROUPS on | off   (the variable is a flag: 1 = off)
-//   f16        LONGSTREAM_FORCE_FP32   on | off   (f16 storage for weights / K/V; 1 = off)
-//   int64      LONGSTREAM_NO_INT64     on | off   (64-bit integer loads in the CPU kernels; 1 = off)
-//   coopmat    LONGSTREAM_NO_COOPMAT   on | off   (the real cooperative-matrix kernels; 1 = off)
-//   fuse-qkv   LONGSTREAM_NO_FUSE_QKV  on | off   (QK-norm + RoPE + K/V cache append in one kernel; 1 = off)
-//   fuse-ln    LONGSTREAM_FUSE_LN      on | off   (LayerNorm fused into the next GEMM's x loads)
+// Overrides, by key (`--kernels key=value,...`) and environment variable: the table
+// kKernelKeys below (README's table describes each row).
 // gemm=coopmat (tensor cores, VK_NV_cooperative_matrix) is allowed, and the default, only
 // where the device lists a usable f16 shape and passed the start-up fragment self-test
 // (runtime/cooperative_matrix.hpp), with coopmat and f16 on. gemm=coopmat-emulated is the
 // same kernel on emulated fragments: any device with f16 and pinned subgroup shuffles,
 // never a default (it is how the tensor-core kernels are tested on CPU Vulkan).
 // An unknown key or value, or a kernel the device cannot run, is a KernelPolicyError.
+#include <array>
+#include <cstddef>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "runtime/cooperative_matrix.hpp"
 #include "runtime/device_info.hpp"
 
 namespace longstream::vk {
@@ -58,6 +56,13 @@ struct KernelPolicy {
   // the GEMMs stage x through shared memory; off on CPU devices, where it did not pay
   // (docs/performance.md, "Fusions").
   bool fuse_ln = false;
+  // Not a key: the device's real fragment shape where cooperative_matrix is on (set by
+  // resolve_kernel_policy and check_kernel_policy), so ops need not ask the device.
+  std::optional<FragmentShape> real_fragments;
+
+  // The fragments a cooperative-matrix kernel is built on: the emulation's shape, or the
+  // device's real one (std::logic_error where the policy has none).
+  FragmentShape fragments(bool emulated) const;
 
   // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=off"
   std::string describe() const;
@@ -66,15 +71,99 @@ struct KernelPolicy {
   bool operator==(const KernelPolicy&) const = default;
 };
 
-struct KernelOverrides {
-  std::optional<GemmKernel> gemm;
-  std::optional<AttentionKernel> attention;
-  std::optional<NormKernel> norm;
-  std::optional<bool> subgroups, fp16, int64, cooperative_matrix, fuse_qkv, fuse_ln;
-  std::vector<std::string> sources;  // where each override came from, for messages
+// ---- The keys ----------------------------------------------------------------------
+// One row per key drives parsing (--kernels), the environment, merging overrides, the
+// reports (fields(), describe()), the help text and the checks of the tests. Adding a key
+// is one row in kKernelKeys, its member in KernelPolicy with its default in
+// resolve_kernel_policy (and any refusal in its validation), and the kernel code.
 
+template <class T>
+struct KernelValue {
+  const char* name;
+  T value;
+};
+
+// How a key's variable is written: its value (LONGSTREAM_GEMM=tiled), or a kill switch
+// (LONGSTREAM_NO_SUBGROUPS=1|true|yes|on switches the key off; 0|false|no|off leaves it).
+enum class KernelVariable { Value, KillSwitch };
+
+template <class T>
+struct KernelKey {
+  const char* key;       // --kernels key
+  const char* variable;  // its environment variable
+  KernelVariable kind;
+  std::span<const KernelValue<T>> values;  // what the key accepts, in help order
+  T KernelPolicy::*member;
+};
+
+inline constexpr KernelValue<GemmKernel> kGemmKernels[] = {{"regblock", GemmKernel::RegisterBlocked},
+                                                           {"regblock-nosubgroups", GemmKernel::RegisterBlockedNoSubgroups},
+                                                           {"tiled", GemmKernel::SharedTiled},
+                                                           {"coopmat", GemmKernel::CooperativeMatrix},
+                                                           {"coopmat-emulated", GemmKernel::CooperativeMatrixEmulated}};
+inline constexpr KernelValue<AttentionKernel> kAttentionKernels[] = {{"simple", AttentionKernel::Simple},
+                                                                     {"lanes", AttentionKernel::Lanes},
+                                                                     {"tiled", AttentionKernel::Tiled},
+                                                                     {"tiled-nosubgroups", AttentionKernel::TiledNoSubgroups},
+                                                                     {"flash", AttentionKernel::Flash},
+                                                                     {"flash-emulated", AttentionKernel::FlashEmulated}};
+inline constexpr KernelValue<NormKernel> kNormKernels[] = {{"subgroup", NormKernel::Subgroup}, {"shared", NormKernel::Shared}};
+inline constexpr KernelValue<bool> kSwitch[] = {{"on", true}, {"off", false}};
+
+// In report order (describe(), fields(), the help text, the `devices --json` choices).
+inline constexpr std::tuple kKernelKeys{
+    KernelKey<GemmKernel>{"gemm", "LONGSTREAM_GEMM", KernelVariable::Value, kGemmKernels, &KernelPolicy::gemm},
+    KernelKey<AttentionKernel>{"attention", "LONGSTREAM_ATTENTION", KernelVariable::Value, kAttentionKernels,
+                               &KernelPolicy::attention},
+    KernelKey<NormKernel>{"norm", "LONGSTREAM_NORM", KernelVariable::Value, kNormKernels, &KernelPolicy::norm},
+    KernelKey<bool>{"subgroups", "LONGSTREAM_NO_SUBGROUPS", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::subgroups},
+    KernelKey<bool>{"f16", "LONGSTREAM_FORCE_FP32", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::fp16},
+    KernelKey<bool>{"int64", "LONGSTREAM_NO_INT64", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::int64},
+    KernelKey<bool>{"coopmat", "LONGSTREAM_NO_COOPMAT", KernelVariable::KillSwitch, kSwitch,
+                    &KernelPolicy::cooperative_matrix},
+    KernelKey<bool>{"fuse-qkv", "LONGSTREAM_NO_FUSE_QKV", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::fuse_qkv},
+    KernelKey<bool>{"fuse-ln", "LONGSTREAM_FUSE_LN", KernelVariable::Value, kSwitch, &KernelPolicy::fuse_ln},
+};
+inline constexpr size_t kKernelKeyCount = std::tuple_size_v<decltype(kKernelKeys)>;
+
+// Calls f(row, index) for every row, in order.
+template <class F>
+void for_each_kernel_key(F&& f) {
+  [&]<size_t... I>(std::index_sequence<I...>) { (f(std::get<I>(kKernelKeys), I), ...); }(
+      std::make_index_sequence<kKernelKeyCount>{});
+}
+
+// Some keys set (the rest keep the device's defaults), with where each came from.
+class KernelOverrides {
+ public:
+  template <class T>
+  std::optional<T> get(T KernelPolicy::*member) const {
+    std::optional<T> out;
+    for_each_kernel_key([&](const auto& row, size_t i) {
+      if constexpr (std::is_same_v<decltype(row.member), T KernelPolicy::*>)
+        if (row.member == member && set_[i]) out = values_.*member;
+    });
+    return out;
+  }
+  template <class T>
+  void set(T KernelPolicy::*member, T value) {
+    for_each_kernel_key([&](const auto& row, size_t i) {
+      if constexpr (std::is_same_v<decltype(row.member), T KernelPolicy::*>)
+        if (row.member == member) set_[i] = true;
+    });
+    values_.*member = value;
+  }
+  bool empty() const;
+  // Every key set here replaces that member of `policy`.
+  void apply_to(KernelPolicy& policy) const;
   // Later overrides win: environment.then(command_line).
   KernelOverrides then(const KernelOverrides& later) const;
+
+  std::vector<std::string> sources;  // where each override came from, for messages
+
+ private:
+  KernelPolicy values_;
+  std::array<bool, kKernelKeyCount> set_{};
 };
 
 class KernelPolicyError : public std::runtime_error {
@@ -84,15 +173,18 @@ class KernelPolicyError : public std::runtime_error {
 
 // "gemm=tiled,attention=lanes" (the --kernels value); `source` names it in errors.
 KernelOverrides parse_kernel_overrides(const std::string& text, const std::string& source = "--kernels");
-// LONGSTREAM_GEMM, LONGSTREAM_ATTENTION, LONGSTREAM_NORM, LONGSTREAM_NO_SUBGROUPS,
-// LONGSTREAM_FORCE_FP32, LONGSTREAM_NO_INT64, LONGSTREAM_NO_COOPMAT, LONGSTREAM_NO_FUSE_QKV, LONGSTREAM_FUSE_LN.
+// Every row's variable that is set and not empty.
 KernelOverrides environment_kernel_overrides();
 
 // The device's best policy with the overrides applied; throws KernelPolicyError naming
 // the override when the device cannot run what it asks for.
 KernelPolicy resolve_kernel_policy(const DeviceCaps& caps, const KernelOverrides& overrides = {});
-// Throws KernelPolicyError when the device cannot run `policy` (for policies set directly).
-void check_kernel_policy(const DeviceCaps& caps, const KernelPolicy& policy);
+// Throws KernelPolicyError when the device cannot run `policy` (for policies set directly);
+// returns it with the device's fragment shape filled in.
+KernelPolicy check_kernel_policy(const DeviceCaps& caps, const KernelPolicy& policy);
+// Whether a device should enable, and self-test, its real cooperative-matrix fragments: it
+// has them, and the overrides switch neither coopmat nor f16 off.
+bool real_fragments_wanted(const DeviceCaps& caps, const KernelOverrides& overrides);
 
 // What the keys accept, for help texts.
 std::string kernel_override_help();

@@ -8,8 +8,7 @@
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
 #include "runtime/cooperative_matrix.hpp"
-#include "runtime/device.hpp"
-#include "runtime/device_info.hpp"
+#include "runtime/device_catalog.hpp"
 #include "runtime/instance.hpp"
 #include "runtime/kernel_policy.hpp"
 
@@ -28,23 +27,6 @@ const char* self_test_state(vk::FragmentSelfTestState s) {
     case vk::FragmentSelfTestState::NotRun: break;
   }
   return "not run";
-}
-
-// The real cooperative-matrix fragments are self-tested when a device is created with them
-// enabled: do that for each device that could use them, so that its report and kernel
-// choices include the result (on devices without them nothing is created).
-vk::DeviceCaps with_fragment_self_test(const vk::DeviceCaps& d) {
-  if (!d.nv_cooperative_matrix || !vk::usable_fragment_shape(d)) return d;
-  try {
-    vk::DeviceOptions options;
-    options.selector = std::to_string(d.index);
-    vk::Device device(options);
-    return device.caps();
-  } catch (const std::exception& e) {
-    vk::DeviceCaps c = d;
-    c.cooperative_matrix_self_test_detail = std::string("could not create the device: ") + e.what();
-    return c;
-  }
 }
 
 // One device for --json: identity, the capabilities the kernel choice reads, the policy it
@@ -113,16 +95,13 @@ int run_devices(int argc, char** argv) {
     throw UsageError(e.what(), parser.usage());
   }
   vk::Instance instance;
-  auto devices = vk::query_devices(instance.handle());
-  for (auto& d : devices) d = with_fragment_self_test(d);
+  const vk::DeviceCatalog catalog(instance, vk::SelfTest::Run);
+  const auto& devices = catalog.devices();
   if (devices.empty()) {
     std::cerr << "longstream devices: no Vulkan devices found (Debian: apt-get install mesa-vulkan-drivers)\n";
     return 1;
   }
-  std::string selector = args.get("--device");
-  if (selector.empty())
-    if (const char* env = std::getenv("LONGSTREAM_DEVICE")) selector = env;
-  const auto& chosen = vk::choose_device(devices, selector);
+  const auto& chosen = catalog.select(args.get("--device"));
   if (args.has("--json")) {
     nlohmann::ordered_json out;
     out["selected"] = chosen.index;

@@ -17,7 +17,7 @@
 #include "cli/dataset/dataset_layout.hpp"
 #include "cli/dataset/dataset_split.hpp"
 #include "cli/dataset/sequence_status.hpp"
-#include "runtime/device_info.hpp"
+#include "runtime/device_catalog.hpp"
 #include "runtime/instance.hpp"
 
 namespace longstream::cli {
@@ -110,7 +110,7 @@ Options parse(int argc, char** argv) {
 
 size_t vulkan_device_count() {
   vk::Instance instance;
-  return vk::query_devices(instance.handle()).size();
+  return vk::DeviceCatalog(instance).devices().size();
 }
 
 // SIGINT / SIGTERM (Ctrl-C, a scheduler's cancel) go on to the workers: they stop, are

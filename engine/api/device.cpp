@@ -3,29 +3,17 @@
 #include <algorithm>
 
 #include "engine/api/api_state.hpp"
-#include "runtime/cooperative_matrix.hpp"
-#include "runtime/instance.hpp"
+#include "runtime/device_catalog.hpp"
 #include "runtime/kernel_policy.hpp"
-#include "runtime/vk_error.hpp"
 
 namespace longstream {
 namespace {
-
-const char* type_word(VkPhysicalDeviceType type) {
-  switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete";
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated";
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual";
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
-    default: return "other";
-  }
-}
 
 DeviceInfo info_of(const vk::DeviceCaps& caps) {
   DeviceInfo info;
   info.index = int(caps.index);
   info.name = caps.name;
-  info.type = type_word(caps.type);
+  info.type = caps.type_word();
   info.driver = caps.driver_name + (caps.driver_info.empty() ? "" : " " + caps.driver_info);
   for (const auto& heap : caps.heaps)
     if (heap.device_local) info.memory_bytes = std::max(info.memory_bytes, heap.size);
@@ -65,22 +53,16 @@ DeviceInfo Device::info() const {
 
 std::string Device::kernel_policy() const { return state_->ctx.device().kernel_policy().describe(); }
 
-// Capabilities only: no device is created (the cooperative-matrix self-test has not run).
+// As `longstream devices` lists them: devices that could use real cooperative-matrix
+// fragments are created to self-test them, so `cooperative_matrix` is the default policy's.
 std::vector<DeviceInfo> list_devices() {
   try {
-    std::unique_ptr<vk::Instance> instance;
-    try {
-      instance = std::make_unique<vk::Instance>();
-    } catch (const vk::VulkanError& e) {
-      // No Vulkan driver at all: no devices, not an error.
-      if (e.result() == VK_ERROR_INCOMPATIBLE_DRIVER || e.result() == VK_ERROR_INITIALIZATION_FAILED) return {};
-      throw;
-    }
     std::vector<DeviceInfo> out;
-    for (const auto& caps : vk::query_devices(instance->handle())) {
+    for (const auto& caps : vk::list_devices(vk::SelfTest::Run)) {
+      const vk::KernelPolicy policy = vk::resolve_kernel_policy(caps);
       DeviceInfo info = info_of(caps);
-      info.f16 = vk::resolve_kernel_policy(caps).fp16;
-      info.cooperative_matrix = caps.nv_cooperative_matrix && vk::usable_fragment_shape(caps).has_value();
+      info.f16 = policy.fp16;
+      info.cooperative_matrix = policy.cooperative_matrix;
       out.push_back(std::move(info));
     }
     return out;

@@ -16,9 +16,8 @@ Model Model::load(const Device& device, const ModelOptions& options) {
                                                  "(random_config), not both");
   vk::Context& ctx = device.state()->ctx;
   const bool f16 = options.weights == Precision::F16;
-  if (f16 && !ctx.device().use_fp16())
-    throw DeviceError("model: f16 weights: " + ctx.device().fp16_unavailable() + "; use Precision::F32");
   try {
+    if (f16) ctx.device().require_fp16("f16 weights", "Precision::F32");
     model::WeightSource source{options.path, options.random_config, options.seed};
     model::LoadedWeights loaded = model::load_weights(ctx, source, f16 ? graph::DType::F16 : graph::DType::F32);
     auto state = std::make_shared<State>(State{device, std::move(loaded.weights), ""});

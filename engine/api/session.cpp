@@ -109,8 +109,12 @@ Session::Session(const Model& model, const SessionOptions& options) {
     throw InvalidArgument("session: long_side must be at least " + std::to_string(preprocess::kPatchSize) + ", got " +
                           std::to_string(options.long_side));
   const vk::Device& device = model.device().state()->ctx.device();
-  if (o.kv_dtype == graph::DType::F16 && o.mode == stream::SessionMode::Streaming && !device.use_fp16())
-    throw DeviceError("session: f16 K/V caches: " + device.fp16_unavailable() + "; use Precision::F32");
+  try {
+    if (o.kv_dtype == graph::DType::F16 && o.mode == stream::SessionMode::Streaming)
+      device.require_fp16("f16 K/V caches", "Precision::F32");
+  } catch (...) {
+    api::rethrow_translated("session");
+  }
   state_ = std::make_unique<State>(State{model, o, options.long_side, nullptr, {}, false, ""});
 }
 

@@ -2,25 +2,14 @@
 
 #include <algorithm>
 #include <numeric>
-#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "graph/workgroups.hpp"
-#include "runtime/cooperative_matrix.hpp"
 #include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
 namespace {
-
-// The fragments' shape: the one the cooperative-matrix GEMM and the start-up self-test use
-// (runtime/cooperative_matrix.hpp), real or emulated.
-void fragment_shape(const vk::DeviceCaps& caps, bool emulated, FlashTiling& t) {
-  const std::optional<vk::FragmentShape> real = vk::usable_fragment_shape(caps);
-  if (!emulated && !real) throw std::invalid_argument("attention=flash: " + caps.name + " offers no usable f16 cooperative-matrix shape");
-  const vk::FragmentShape f = emulated ? vk::emulated_fragment_shape() : *real;
-  t.m = f.m, t.n = f.n, t.k = f.k;
-}
 
 uint32_t round_up(uint32_t v, uint32_t to) { return (v + to - 1) / to * to; }
 
@@ -36,9 +25,9 @@ uint32_t shared_bytes(const FlashTiling& t) {
 
 }  // namespace
 
-FlashTiling flash_tiling(const vk::DeviceCaps& caps, uint32_t head_dim, bool emulated) {
+FlashTiling flash_tiling(const vk::DeviceCaps& caps, const vk::FragmentShape& fragments, uint32_t head_dim) {
   FlashTiling t;
-  fragment_shape(caps, emulated, t);
+  t.m = fragments.m, t.n = fragments.n, t.k = fragments.k;
   t.lanes = caps.subgroup_size;
   const uint32_t side = std::lcm(t.n, t.k);
   t.padded_dim = round_up(head_dim, side);
@@ -58,7 +47,8 @@ FlashTiling flash_tiling(const vk::DeviceCaps& caps, uint32_t head_dim, bool emu
 void set_flash_attention_kernel(const Graph& g, uint32_t head_dim, uint32_t mask, int64_t queries, int64_t heads,
                                 bool kv_f16, bool emulated, Node& node) {
   const auto& caps = g.device().caps();
-  const FlashTiling t = flash_tiling(caps, head_dim, emulated);
+  // The fragments the cooperative-matrix GEMM and the start-up self-test use, real or emulated.
+  const FlashTiling t = flash_tiling(caps, g.policy().fragments(emulated), head_dim);
   const uint32_t wg = t.subgroups * t.lanes;
   // Lanes are pinned to the size the fragments were built for (every lane of a full subgroup).
   node.pipeline = vk::pipeline_key<shaders::attention_flash>(

@@ -18,8 +18,9 @@ struct FlashTiling {
   uint32_t shared_bytes = 0;        // shared memory the kernel declares
 };
 
-// Throws std::invalid_argument when the head dimension cannot fit the device's shared memory.
-FlashTiling flash_tiling(const vk::DeviceCaps& caps, uint32_t head_dim, bool emulated);
+// Tiles for fragments of `fragments`' shape (the policy's, real or emulated). Throws
+// std::invalid_argument when the head dimension cannot fit the device's shared memory.
+FlashTiling flash_tiling(const vk::DeviceCaps& caps, const vk::FragmentShape& fragments, uint32_t head_dim);
 
 // Sets node.pipeline and node.groups for `queries` x `heads` (the push block is the
 // attention family's, filled by the caller).

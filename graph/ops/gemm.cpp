@@ -1,11 +1,9 @@
 #include "graph/ops/gemm.hpp"
 
 #include <algorithm>
-#include <optional>
 #include <stdexcept>
 
 #include "graph/workgroups.hpp"
-#include "runtime/cooperative_matrix.hpp"
 #include "runtime/device.hpp"
 
 namespace longstream::graph::ops {
@@ -52,9 +50,7 @@ void gemm(Graph& g, const GemmArgs& a) {
     // GPU has run it yet.
     const bool emulated = kernel == vk::GemmKernel::CooperativeMatrixEmulated;
     const auto& caps = g.device().caps();
-    const std::optional<vk::FragmentShape> real = vk::usable_fragment_shape(caps);
-    if (!emulated && !real) throw std::logic_error("gemm=coopmat on a device without a usable fragment shape");
-    const vk::FragmentShape f = emulated ? vk::emulated_fragment_shape() : *real;
+    const vk::FragmentShape f = g.policy().fragments(emulated);
     const uint32_t lanes = caps.subgroup_size, sgm = 2, sgn = 2;
     const uint32_t wm = std::max(1u, 32 / f.m), wn = std::max(1u, 32 / f.n), bk = std::max(32u, f.k);
     const uint32_t bm = sgm * wm * f.m, bn = sgn * wn * f.n, wg = sgm * sgn * lanes;

@@ -352,49 +352,47 @@ TEST(FlashTiling, FitsTheSharedMemory) {
   caps.subgroup_size = 32;
   caps.max_shared_memory = 64 * 1024;
   caps.max_workgroup_invocations = 1024;
-  auto t = ops::flash_tiling(caps, 64, true);
+  auto t = ops::flash_tiling(caps, vk::emulated_fragment_shape(), 64);
   EXPECT_EQ(t.padded_dim, 64u);
   EXPECT_EQ(t.tile_keys, 32u);
   EXPECT_EQ(t.subgroups, 4u);
   // 2·64·64 (Q) + 4·32·64 (K, V) + 6·64·32 (S, P) + 12·64 + 8·32 bytes.
   EXPECT_EQ(t.shared_bytes, 8192u + 8192u + 12288u + 768u + 256u);
-  EXPECT_EQ(ops::flash_tiling(caps, 20, true).padded_dim, 32u);
-  EXPECT_EQ(ops::flash_tiling(caps, 4, true).padded_dim, 16u);
+  EXPECT_EQ(ops::flash_tiling(caps, vk::emulated_fragment_shape(), 20).padded_dim, 32u);
+  EXPECT_EQ(ops::flash_tiling(caps, vk::emulated_fragment_shape(), 4).padded_dim, 16u);
   // Head dim 128: 46,080 bytes at 4 fragments fits 48 KiB; a 32 KiB device takes 2.
-  EXPECT_EQ(ops::flash_tiling(caps, 128, true).subgroups, 4u);
+  EXPECT_EQ(ops::flash_tiling(caps, vk::emulated_fragment_shape(), 128).subgroups, 4u);
   caps.max_shared_memory = 32 * 1024;
-  EXPECT_EQ(ops::flash_tiling(caps, 128, true).subgroups, 2u);
-  EXPECT_LE(ops::flash_tiling(caps, 128, true).shared_bytes, 32u * 1024);
+  EXPECT_EQ(ops::flash_tiling(caps, vk::emulated_fragment_shape(), 128).subgroups, 2u);
+  EXPECT_LE(ops::flash_tiling(caps, vk::emulated_fragment_shape(), 128).shared_bytes, 32u * 1024);
   // Workgroup-size limit: 64 invocations allow 2 subgroups of 32.
   caps.max_shared_memory = 64 * 1024;
   caps.max_workgroup_invocations = 64;
-  EXPECT_EQ(ops::flash_tiling(caps, 64, true).subgroups, 2u);
+  EXPECT_EQ(ops::flash_tiling(caps, vk::emulated_fragment_shape(), 64).subgroups, 2u);
   caps.max_shared_memory = 8 * 1024;
   try {
-    ops::flash_tiling(caps, 256, true);
+    ops::flash_tiling(caps, vk::emulated_fragment_shape(), 256);
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("head_dim 256 needs"), std::string::npos) << e.what();
   }
 }
 
-// The real fragments take the device's NV f16 shape, 16x16x16 where listed.
-TEST(FlashTiling, RealFragmentsUseTheDevicesShape) {
+// The real fragments take the policy's shape (the device's NV f16 shape: KernelPolicy tests).
+TEST(FlashTiling, RealFragmentsUseThePolicysShape) {
   vk::DeviceCaps caps;
   caps.name = "test device";
   caps.subgroup_size = 32;
   caps.max_shared_memory = 48 * 1024;
   caps.max_workgroup_invocations = 1024;
-  EXPECT_THROW(ops::flash_tiling(caps, 64, false), std::invalid_argument);  // no extension
-  caps.nv_cooperative_matrix = true;
-  EXPECT_THROW(ops::flash_tiling(caps, 64, false), std::invalid_argument);  // no shapes listed
-  caps.cooperative_matrix_shapes.push_back({16, 8, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"});
-  auto t = ops::flash_tiling(caps, 20, false);
+  vk::KernelPolicy policy;
+  EXPECT_THROW(policy.fragments(false), std::logic_error);  // coopmat off: no real fragments
+  policy.real_fragments = vk::FragmentShape{16, 8, 16};
+  auto t = ops::flash_tiling(caps, policy.fragments(false), 20);
   EXPECT_EQ(t.m, 16u);
   EXPECT_EQ(t.n, 8u);
   EXPECT_EQ(t.padded_dim, 32u);  // a multiple of n = 8 and k = 16
-  caps.cooperative_matrix_shapes.push_back({16, 16, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"});
-  EXPECT_EQ(ops::flash_tiling(caps, 20, false).n, 16u);
+  EXPECT_EQ(ops::flash_tiling(caps, policy.fragments(true), 20).n, 16u);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "runtime/device_info.hpp"
+#include "runtime/device_catalog.hpp"
 #include "runtime/vk_error.hpp"
 #include "tests/support/device_fixture.hpp"
 

@@ -2,7 +2,13 @@
 // and refusals that name what is allowed or what the device lacks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <iterator>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include "runtime/kernel_policy.hpp"
 
@@ -112,7 +118,7 @@ TEST(KernelPolicy, TheQkvFusionIsOnEverywhereAndASwitch) {
   EXPECT_NE(error_of(lavapipe_like(), "fuse-qkv=maybe").find("fuse-qkv: unknown value 'maybe' (allowed: on, off)"),
             std::string::npos);
   setenv("LONGSTREAM_NO_FUSE_QKV", "1", 1);
-  EXPECT_EQ(environment_kernel_overrides().fuse_qkv, false);
+  EXPECT_EQ(environment_kernel_overrides().get(&KernelPolicy::fuse_qkv), false);
   unsetenv("LONGSTREAM_NO_FUSE_QKV");
 }
 
@@ -122,7 +128,7 @@ TEST(KernelPolicy, TheLayerNormFusionIsTheGpuDefaultAndASwitch) {
   EXPECT_TRUE(resolve_kernel_policy(lavapipe_like(), parse_kernel_overrides("fuse-ln=on")).fuse_ln);
   EXPECT_FALSE(resolve_kernel_policy(gpu_like(), parse_kernel_overrides("fuse-ln=off")).fuse_ln);
   setenv("LONGSTREAM_FUSE_LN", "on", 1);
-  EXPECT_EQ(environment_kernel_overrides().fuse_ln, true);
+  EXPECT_EQ(environment_kernel_overrides().get(&KernelPolicy::fuse_ln), true);
   setenv("LONGSTREAM_FUSE_LN", "sometimes", 1);
   EXPECT_THROW(environment_kernel_overrides(), KernelPolicyError);
   unsetenv("LONGSTREAM_FUSE_LN");
@@ -172,7 +178,7 @@ TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) 
   setenv("LONGSTREAM_NO_COOPMAT", "1", 1);
   const KernelOverrides env = environment_kernel_overrides();
   unsetenv("LONGSTREAM_NO_COOPMAT");
-  EXPECT_EQ(env.cooperative_matrix, false);
+  EXPECT_EQ(env.get(&KernelPolicy::cooperative_matrix), false);
   EXPECT_EQ(resolve_kernel_policy(passed, env).gemm, GemmKernel::SharedTiled);
   EXPECT_EQ(error_of(passed, "coopmat=off,gemm=coopmat"),
             "--kernels coopmat=off,gemm=coopmat (gemm=coopmat): cooperative matrices are switched off (coopmat=off or "
@@ -199,6 +205,25 @@ TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) 
   EXPECT_THROW(check_kernel_policy(failed, p), KernelPolicyError);
   p.cooperative_matrix = false;
   EXPECT_THROW(check_kernel_policy(passed, p), KernelPolicyError);  // gemm=coopmat with coopmat=off
+}
+
+// The fragment shape is part of the policy: the device's NV f16 shape (16x16x16 where
+// listed) while coopmat is on, none otherwise; the emulation's shape is fixed.
+TEST(KernelPolicy, TheRealFragmentShapeIsPartOfThePolicy) {
+  DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
+  EXPECT_EQ(resolve_kernel_policy(passed).real_fragments, (FragmentShape{16, 16, 16}));
+  EXPECT_EQ(resolve_kernel_policy(passed).fragments(false), (FragmentShape{16, 16, 16}));
+  EXPECT_FALSE(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).real_fragments);
+  EXPECT_FALSE(resolve_kernel_policy(lavapipe_like()).real_fragments);
+  EXPECT_THROW(resolve_kernel_policy(lavapipe_like()).fragments(false), std::logic_error);
+  EXPECT_EQ(resolve_kernel_policy(lavapipe_like()).fragments(true), emulated_fragment_shape());
+  passed.cooperative_matrix_shapes = {{16, 8, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"}};
+  EXPECT_EQ(resolve_kernel_policy(passed).real_fragments, (FragmentShape{16, 8, 16}));
+  KernelPolicy set = resolve_kernel_policy(passed);
+  set.real_fragments.reset();
+  EXPECT_EQ(check_kernel_policy(passed, set).real_fragments, (FragmentShape{16, 8, 16}));
+  passed.cooperative_matrix_shapes.clear();  // no usable shape: the real kernels are refused
+  EXPECT_NE(error_of(passed, "coopmat=on").find("lists no f16*f16+f32->f32 subgroup shape"), std::string::npos);
 }
 
 TEST(KernelPolicy, EmulatedCooperativeMatrixGemmRunsWhereF16AndPinnedShufflesAre) {
@@ -257,9 +282,9 @@ TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
   setenv("LONGSTREAM_NO_SUBGROUPS", "1", 1);
   setenv("LONGSTREAM_NO_INT64", "yes", 1);
   auto o = environment_kernel_overrides();
-  EXPECT_EQ(o.gemm, GemmKernel::SharedTiled);
-  EXPECT_EQ(o.subgroups, false);
-  EXPECT_EQ(o.int64, false);
+  EXPECT_EQ(o.get(&KernelPolicy::gemm), GemmKernel::SharedTiled);
+  EXPECT_EQ(o.get(&KernelPolicy::subgroups), false);
+  EXPECT_EQ(o.get(&KernelPolicy::int64), false);
   setenv("LONGSTREAM_ATTENTION", "fast", 1);
   try {
     environment_kernel_overrides();
@@ -276,8 +301,59 @@ TEST(KernelPolicy, EnvironmentOverridesAreValidated) {
        {"LONGSTREAM_GEMM", "LONGSTREAM_NO_SUBGROUPS", "LONGSTREAM_NO_INT64", "LONGSTREAM_ATTENTION", "LONGSTREAM_FORCE_FP32"})
     unsetenv(v);
   auto none = environment_kernel_overrides();
-  EXPECT_FALSE(none.gemm || none.attention || none.norm || none.subgroups || none.fp16 || none.int64 ||
-               none.cooperative_matrix || none.fuse_qkv || none.fuse_ln);
+  EXPECT_TRUE(none.empty());
+}
+
+// Every row of the key table, every value: --kernels parses it, the policy reports it in
+// describe() and fields(), the row's variable sets it, and the help and README name it.
+TEST(KernelPolicy, EveryTableRowRoundTrips) {
+  std::ifstream readme_file(std::string(LONGSTREAM_SOURCE_DIR) + "/README.md");
+  std::stringstream readme;
+  readme << readme_file.rdbuf();
+  const std::string help = kernel_override_help();
+  EXPECT_EQ(help,
+            "gemm=regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated; attention=simple, lanes, tiled, "
+            "tiled-nosubgroups, flash, flash-emulated; norm=subgroup, shared; subgroups, f16, int64, coopmat, fuse-qkv, "
+            "fuse-ln=on|off");
+  size_t readme_at = 0;
+  for_each_kernel_key([&](const auto& row, size_t index) {
+    const std::string key = row.key;
+    SCOPED_TRACE(key);
+    EXPECT_EQ(kernel_override_values().at(index).first, key);
+    EXPECT_NE(help.find(key), std::string::npos);
+    // README's table lists the rows in table order, each with its variable.
+    const size_t line = readme.str().find("| `" + key + "` | `" + row.variable, readme_at);
+    EXPECT_NE(line, std::string::npos);
+    if (line != std::string::npos) readme_at = line;
+    for (const auto& value : row.values) {
+      const std::string setting = key + "=" + value.name;
+      const KernelOverrides o = parse_kernel_overrides(setting);
+      EXPECT_EQ(o.get(row.member), value.value) << setting;
+      KernelPolicy p;
+      o.apply_to(p);
+      EXPECT_EQ(p.*row.member, value.value) << setting;
+      std::istringstream described(p.describe());
+      std::vector<std::string> words{std::istream_iterator<std::string>(described), {}};
+      EXPECT_NE(std::find(words.begin(), words.end(), setting), words.end()) << p.describe();
+      EXPECT_EQ(p.fields().at(index), std::make_pair(key, std::string(value.name)));
+      if (row.kind == KernelVariable::Value) {
+        setenv(row.variable, value.name, 1);
+        EXPECT_EQ(environment_kernel_overrides().get(row.member), value.value) << row.variable;
+      }
+    }
+    if constexpr (std::is_same_v<decltype(row.member), bool KernelPolicy::*>)
+      if (row.kind == KernelVariable::KillSwitch) {
+        setenv(row.variable, "1", 1);
+        EXPECT_EQ(environment_kernel_overrides().get(row.member), false) << row.variable << "=1 switches it off";
+        setenv(row.variable, "0", 1);
+        EXPECT_TRUE(environment_kernel_overrides().empty()) << row.variable << "=0 leaves the default";
+      }
+    setenv(row.variable, "bogus", 1);
+    EXPECT_THROW(environment_kernel_overrides(), KernelPolicyError) << row.variable;
+    unsetenv(row.variable);
+    EXPECT_THROW(parse_kernel_overrides(key + "=bogus"), KernelPolicyError);
+  });
+  EXPECT_TRUE(environment_kernel_overrides().empty());
 }
 
 }  // namespace
