@@ -136,6 +136,7 @@ void for_each_kernel_key(F&& f) {
 // Some keys set (the rest keep the device's defaults), with where each came from.
 class KernelOverrides {
  public:
+  // The value a key's member is overridden with, if that key is set.
   template <class T>
   std::optional<T> get(T KernelPolicy::*member) const {
     std::optional<T> out;
@@ -145,6 +146,7 @@ class KernelOverrides {
     });
     return out;
   }
+  // Sets the key whose row names `member`.
   template <class T>
   void set(T KernelPolicy::*member, T value) {
     for_each_kernel_key([&](const auto& row, size_t i) {
