@@ -7,14 +7,12 @@
 // own index for w2c files); fewer than 3 pairs is an error. ATE after Umeyama Sim(3)
 // (SE(3) with --no-scale); RPE over consecutive matched frames (delta 1) after the
 // same alignment. Points: the predicted merged clouds mapped with the pose alignment,
-// then Chamfer / F1 as the official chamfer_and_f1.
+// then Chamfer / F1 as the official chamfer_and_f1. The evaluation itself is
+// engine/eval/run_evaluation.* (shared with `eval --dataset`); this file reads the options
+// and writes the report, the plot and the JSON.
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
-#include <iostream>
-#include <map>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -22,70 +20,15 @@
 #include "cli/args.hpp"
 #include "cli/command_registry.hpp"
 #include "cli/dataset/eval_dataset_command.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
 #include "cli/outputs/trajectory_plot.hpp"
-#include "engine/eval/point_cloud_metrics.hpp"
-#include "engine/eval/trajectory_files.hpp"
-#include "engine/eval/trajectory_metrics.hpp"
+#include "engine/eval/point_cloud_file.hpp"
+#include "engine/eval/run_evaluation.hpp"
 
 namespace longstream::cli {
 
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
-
-// Number of values on the first data line: 8 tum, 12 kitti, 13 w2c.
-eval::TrajectoryFormat detect_format(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open ground truth " + path);
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream ls(line);
-    size_t n = 0;
-    std::string tok;
-    while (ls >> tok) ++n;
-    if (n == 8) return eval::TrajectoryFormat::Tum;
-    if (n == 12) return eval::TrajectoryFormat::Kitti;
-    if (n == 13) return eval::TrajectoryFormat::W2C;
-    throw std::runtime_error(path + ": cannot tell the format from " + std::to_string(n) +
-                             " values per line; pass --gt-format kitti|tum|w2c");
-  }
-  throw std::runtime_error("ground truth " + path + " has no poses");
-}
-
-std::vector<eval::Point3d> read_cloud(const std::string& path) {
-  const std::string ext = fs::path(path).extension().string();
-  if (ext == ".npy") {
-    const NpyArray a = read_npy(path);
-    if (a.values.size() % 3 != 0 || (!a.shape.empty() && a.shape.back() != 3))
-      throw std::runtime_error(path + ": expected an N x 3 array");
-    std::vector<eval::Point3d> out(a.values.size() / 3);
-    for (size_t i = 0; i < out.size(); ++i) out[i] = {a.values[3 * i], a.values[3 * i + 1], a.values[3 * i + 2]};
-    return out;
-  }
-  if (ext == ".ply") return eval::to_points3d(read_ply(path).xyz);
-  throw std::runtime_error(path + ": point clouds must be .ply or .npy");
-}
-
-json stats_json(const eval::ErrorStats& s, const std::string& prefix) {
-  return {{prefix + "rmse", s.rmse}, {prefix + "mean", s.mean}, {prefix + "median", s.median}, {prefix + "max", s.max}};
-}
-
-json similarity_json(const eval::AteResult& ate) {
-  const auto& R = ate.alignment.R;
-  return {{"ate_rmse", ate.error.rmse},
-          {"ate_mean", ate.error.mean},
-          {"ate_median", ate.error.median},
-          {"num_pose_pairs", ate.error.count},
-          {"align_scale", ate.align_scale},
-          {"sim3_scale", ate.alignment.scale},
-          {"sim3_rotation", {{R[0], R[1], R[2]}, {R[3], R[4], R[5]}, {R[6], R[7], R[8]}}},
-          {"sim3_translation", {ate.alignment.t[0], ate.alignment.t[1], ate.alignment.t[2]}}};
-}
 
 int run_eval(int argc, char** argv) {
   for (int i = 0; i < argc; ++i)
@@ -112,12 +55,11 @@ int run_eval(int argc, char** argv) {
   const ParsedArgs a = p.parse(argc, argv);
 
   const std::string pred_dir = a.get("--pred");
-  const std::string pred_path = (fs::path(pred_dir) / "poses" / "abs_pose.txt").string();
-  if (!fs::exists(pred_path)) throw std::runtime_error("no predicted poses: " + pred_path + " does not exist");
   const std::string gt_path = a.get("--gt");
   eval::TrajectoryFormat gt_format;
   try {
-    gt_format = a.has("--gt-format") ? eval::parse_trajectory_format(a.get("--gt-format")) : detect_format(gt_path);
+    gt_format = a.has("--gt-format") ? eval::parse_trajectory_format(a.get("--gt-format"))
+                                     : eval::detect_trajectory_format(gt_path);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what(), p.usage());
   }
@@ -132,83 +74,37 @@ int run_eval(int argc, char** argv) {
     if (!(*voxel > 0)) throw UsageError("--voxel-size must be > 0", p.usage());
   }
 
-  const auto pred = eval::read_trajectory(pred_path, eval::TrajectoryFormat::W2C);
-  const auto gt = eval::read_trajectory(gt_path, gt_format);
-  std::map<int64_t, const eval::TrajectoryEntry*> gt_by_index;
-  for (const auto& e : gt) gt_by_index[e.index] = &e;
-  std::vector<eval::PoseC2W> pred_poses, gt_poses;
-  std::vector<eval::Vec3d> pred_centres, gt_centres;
-  for (const auto& e : pred) {
-    auto it = gt_by_index.find(e.index);
-    if (it == gt_by_index.end()) continue;
-    pred_poses.push_back(e.c2w);
-    gt_poses.push_back(it->second->c2w);
-    pred_centres.push_back(e.c2w.position);
-    gt_centres.push_back(it->second->c2w.position);
-  }
-  if (pred_centres.size() < 3)
-    throw std::runtime_error("only " + std::to_string(pred_centres.size()) + " predicted frames (of " +
-                             std::to_string(pred.size()) + ") have ground truth; at least 3 are needed");
-
-  const eval::AteResult ate = eval::absolute_trajectory_error(pred_centres, gt_centres, align_scale);
-  const eval::RpeResult rpe = eval::relative_pose_error(pred_poses, gt_poses, ate.alignment);
-  json pose = similarity_json(ate);
-  pose["ate_max"] = ate.error.max;
-  pose.update(stats_json(rpe.translation, "rpe_trans_"));
-  pose.update(stats_json(rpe.rotation_deg, "rpe_rot_deg_"));
-  pose["rpe_delta_frames"] = rpe.delta;
-  pose["rpe_num_pairs"] = rpe.translation.count;
-  json result = {{"pred", pred_dir}, {"gt", gt_path}, {"pose", pose}};
-
-  std::printf("poses: %zu matched of %zu predicted\n", pred_centres.size(), pred.size());
+  eval::Evaluation evaluation;
+  const auto& pose = evaluation.pose.emplace(eval::evaluate_run_trajectory(pred_dir, gt_path, gt_format, align_scale));
+  const eval::AteResult& ate = pose.ate;
+  std::printf("poses: %zu matched of %zu predicted\n", pose.pred_centres.size(), pose.num_predicted);
   std::printf("ATE (%s): rmse %.6g  mean %.6g  median %.6g  (scale %.6g)\n", align_scale ? "Sim(3)" : "SE(3)",
               ate.error.rmse, ate.error.mean, ate.error.median, ate.alignment.scale);
-  std::printf("RPE (delta 1): trans rmse %.6g  rot rmse %.6g deg\n", rpe.translation.rmse, rpe.rotation_deg.rmse);
+  std::printf("RPE (delta 1): trans rmse %.6g  rot rmse %.6g deg\n", pose.rpe->translation.rmse,
+              pose.rpe->rotation_deg.rmse);
 
   if (a.has("--gt-points")) {
-    const auto gt_cloud = read_cloud(a.get("--gt-points"));
-    json clouds = json::object();
-    for (const auto& [branch, seed] : {std::pair<std::string, uint64_t>{"point_head", 0}, {"dpt_unproj", 1}}) {
-      std::string path;
-      for (const char* ext : {".npy", ".ply"}) {
-        const fs::path candidate = fs::path(pred_dir) / "points" / (branch + "_full" + ext);
-        if (fs::exists(candidate)) {
-          path = candidate.string();
-          break;
-        }
-      }
-      if (path.empty()) continue;
-      auto cloud = read_cloud(path);
-      for (auto& q : cloud) q = ate.alignment.apply(q);
-      eval::PointCloudOptions opt;
-      opt.threshold = threshold;
-      if (max_points > 0) opt.max_points = size_t(max_points);
-      opt.voxel_size = voxel;
-      opt.seed = seed;
-      const auto m = eval::chamfer_and_f1(cloud, gt_cloud, opt);
-      if (!m) continue;
-      clouds[branch] = {{"cd", m->cd},
-                        {"acc", m->acc},
-                        {"comp", m->comp},
-                        {"precision", m->precision},
-                        {"recall", m->recall},
-                        {"f1", m->f1},
-                        {"f1_threshold", m->threshold},
-                        {"num_pred_points", m->num_pred},
-                        {"num_gt_points", m->num_gt}};
-      std::printf("%s: chamfer %.6g (acc %.6g, comp %.6g)  F1@%g %.4f\n", branch.c_str(), m->cd, m->acc, m->comp,
-                  threshold, m->f1);
-    }
-    if (clouds.empty())
+    const auto gt_cloud = eval::read_point_cloud(a.get("--gt-points"));
+    eval::PointCloudOptions opt;
+    opt.threshold = threshold;
+    if (max_points > 0) opt.max_points = size_t(max_points);
+    opt.voxel_size = voxel;
+    evaluation.pointcloud = eval::evaluate_run_clouds(pred_dir, gt_cloud, ate.alignment, opt);
+    if (evaluation.pointcloud.empty())
       throw std::runtime_error("--gt-points given but " + pred_dir +
                                "/points has no usable point_head_full / dpt_unproj_full cloud");
-    result["pointcloud"] = clouds;
+    for (const auto& [branch, m] : evaluation.pointcloud)
+      std::printf("%s: chamfer %.6g (acc %.6g, comp %.6g)  F1@%g %.4f\n", branch.c_str(), m.cd, m.acc, m.comp,
+                  threshold, m.f1);
   }
 
+  // Sorted keys (a plain json object), as this command has always written them.
+  json result = {{"pred", pred_dir}, {"gt", gt_path}};
+  result.update(json(eval::to_json(evaluation, eval::EvaluationKeys::Extended)));
   if (a.has("--plot")) {
     TrajectoryPlot plot;
-    plot.ground_truth = gt_centres;
-    for (const auto& c : pred_centres) plot.prediction.push_back(ate.alignment.apply(c));
+    plot.ground_truth = pose.gt_centres;
+    plot.prediction = pose.aligned_prediction();
     char title[128];
     std::snprintf(title, sizeof(title), "ATE RMSE %.4g (%s-aligned)", ate.error.rmse, align_scale ? "Sim3" : "SE3");
     plot.title = title;

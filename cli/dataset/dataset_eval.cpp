@@ -5,15 +5,10 @@
 
 #include "cli/dataset/camera_yaml.hpp"
 #include "cli/dataset/gt_maps.hpp"
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
 #include "cli/outputs/trajectory_plot.hpp"
 #include "engine/eval/camera_centre.hpp"
-#include "engine/eval/depth_metrics.hpp"
 #include "engine/eval/gt_point_cloud.hpp"
-#include "engine/eval/point_cloud_metrics.hpp"
-#include "engine/eval/trajectory_files.hpp"
-#include "engine/eval/trajectory_metrics.hpp"
+#include "engine/eval/run_evaluation.hpp"
 
 namespace longstream::cli {
 
@@ -33,44 +28,11 @@ std::string pred_depth_file(const std::string& pred_seq_dir, size_t i) {
   return (fs::path(pred_seq_dir) / "depth" / "dpt" / name).string();
 }
 
-// The official order of candidates: .npy, then .ply (.npz is not read here).
-std::optional<std::string> pred_cloud_file(const std::string& pred_seq_dir, const std::string& branch) {
-  for (const char* ext : {".npy", ".ply"}) {
-    const std::string p = (fs::path(pred_seq_dir) / "points" / (branch + "_full" + ext)).string();
-    if (is_file(p)) return p;
-  }
-  return std::nullopt;
-}
-
-// Read as float32 (as official), then float64.
-std::vector<eval::Point3d> read_pred_cloud(const std::string& path) {
-  std::vector<float> xyz;
-  try {
-    if (fs::path(path).extension() == ".npy") {
-      const NpyArray a = read_npy(path);
-      if (a.shape.size() != 2 || a.shape[1] != 3) throw DatasetError(path + ": expected an N x 3 array");
-      xyz.assign(a.values.begin(), a.values.end());
-    } else {
-      xyz = read_ply(path).xyz;
-    }
-  } catch (const DatasetError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
-    throw DatasetError(e.what());
-  }
-  return eval::to_points3d(xyz);
-}
-
 // The sky mask of one image when its file exists, at `grid` (nearest resize if needed).
 std::optional<eval::Map2D<uint8_t>> sky_mask(const std::string& pred_seq_dir, const SequenceFrames& f, size_t i) {
   const std::string path = sky_mask_file(pred_seq_dir, f.image_dir, f.images[i]);
   if (!is_file(path)) return std::nullopt;
   return read_grey_mask(path);
-}
-
-ordered_json matrix_json(const eval::Mat3d& R) {
-  return ordered_json::array({ordered_json::array({R[0], R[1], R[2]}), ordered_json::array({R[3], R[4], R[5]}),
-                              ordered_json::array({R[6], R[7], R[8]})});
 }
 
 }  // namespace
@@ -91,11 +53,13 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
   const bool has_gt_pose = !cameras.empty();
 
   // Poses: predicted frame i <-> image i <-> its GT key.
-  std::optional<eval::AteResult> ate;
-  std::vector<eval::Vec3d> pred_centres, gt_centres;
-  const std::string pose_file = (fs::path(pred_seq_dir) / "poses" / "abs_pose.txt").string();
+  eval::Evaluation evaluation;
+  const std::string pose_file = eval::run_pose_file(pred_seq_dir);
   if (has_gt_pose && is_file(pose_file)) {
-    for (const auto& e : eval::read_trajectory(pose_file, eval::TrajectoryFormat::W2C)) {
+    eval::PoseEvaluation pose;
+    const auto predicted = eval::read_trajectory(pose_file, eval::TrajectoryFormat::W2C);
+    pose.num_predicted = predicted.size();
+    for (const auto& e : predicted) {
       if (e.index < 0 || size_t(e.index) >= n) continue;
       const auto it = cameras.find(frames.keys[size_t(e.index)]);
       if (it == cameras.end()) continue;
@@ -103,16 +67,19 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
       const auto g = eval::camera_centre_true_inverse(it->second.R, it->second.t);
       if (!p) throw DatasetError(pose_file + ": frame " + std::to_string(e.index) + " has a singular rotation");
       if (!g) throw DatasetError(camera_files->extri + ": Rot_" + it->first + " is singular");
-      pred_centres.push_back(*p);
-      gt_centres.push_back(*g);
+      pose.pred_centres.push_back(*p);
+      pose.gt_centres.push_back(*g);
     }
     size_t with_gt = 0;
     for (const auto& key : frames.keys) with_gt += cameras.count(key);
     note(n - with_gt, n, "have no GT pose in " + camera_files->extri);
-    if (pred_centres.size() < 3)
-      if (notes) notes->push_back("only " + std::to_string(pred_centres.size()) +
+    if (pose.pred_centres.size() < 3)
+      if (notes) notes->push_back("only " + std::to_string(pose.pred_centres.size()) +
                                   " predicted poses match GT (3 needed): no pose or point-cloud metrics");
-    if (pred_centres.size() >= 3) ate = eval::absolute_trajectory_error(pred_centres, gt_centres, s.align_scale);
+    if (pose.pred_centres.size() >= 3) {
+      pose.ate = eval::absolute_trajectory_error(pose.pred_centres, pose.gt_centres, s.align_scale);
+      evaluation.pose = std::move(pose);
+    }
   }
 
   // Video depth: GT and mask onto the prediction's grid, pooled over frames.
@@ -135,14 +102,13 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
     if (mask) mask_on_grid = eval::prepare_map_for_eval(*mask, s.size, grid, s.patch_size);
     depth.add_frame(pred, gt, mask_on_grid ? &*mask_on_grid : nullptr);
   }
-  const auto video_dpt = depth.result();
+  evaluation.video_dpt = depth.result();
   if (depth_root) note(no_gt_depth, n, "have no GT depth (.exr) in " + *depth_root);
   note(no_pred_depth, n, "with GT depth have no predicted depth in " + pred_seq_dir + "/depth/dpt");
 
   // Point clouds: GT from GT depth at its own resolution; predictions aligned with the
   // trajectory's similarity. Needs the pose alignment.
-  ordered_json clouds = ordered_json::object();
-  if (ate) {
+  if (const auto& pose = evaluation.pose) {
     eval::GtCloudBuilder gt_cloud((s.point_eval_max_points * s.point_eval_oversample_factor) / n);
     for (size_t i = 0; i < n; ++i) {
       const auto it = cameras.find(frames.keys[i]);
@@ -156,29 +122,15 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
       gt_cloud.add_frame(eval::depth_to_world_points(gt, mask ? &*mask : nullptr, cam));
     }
     const auto gt_points = eval::to_points3d(gt_cloud.points());
-    for (const auto& [branch, seed] : {std::pair<std::string, uint64_t>{"point_head", 0}, {"dpt_unproj", 1}}) {
-      const auto file = pred_cloud_file(pred_seq_dir, branch);
-      if (!file || gt_points.empty()) continue;
-      auto pred = read_pred_cloud(*file);
-      for (auto& p : pred) p = ate->alignment.apply(p);
-      eval::PointCloudOptions o;
-      o.threshold = s.point_f1_threshold;
-      o.max_points = s.point_eval_max_points;
-      o.voxel_size = s.point_eval_voxel_size;
-      o.seed = seed;  // its ground truth: seed + 1, as official
-      const auto m = eval::chamfer_and_f1(pred, gt_points, o);
-      if (!m) continue;
-      clouds[branch] = {{"cd", m->cd},
-                        {"acc", m->acc},
-                        {"comp", m->comp},
-                        {"f1", m->f1},
-                        {"f1_threshold", m->threshold},
-                        {"num_pred_points", m->num_pred},
-                        {"num_gt_points", m->num_gt}};
-    }
+    eval::PointCloudOptions o;
+    o.threshold = s.point_f1_threshold;
+    o.max_points = s.point_eval_max_points;
+    o.voxel_size = s.point_eval_voxel_size;
+    if (!gt_points.empty())
+      evaluation.pointcloud = eval::evaluate_run_clouds(pred_seq_dir, gt_points, pose->ate.alignment, o);
   }
 
-  const bool has_gt_depth = video_dpt.has_value() || !clouds.empty();
+  const bool has_gt_depth = evaluation.video_dpt.has_value() || !evaluation.pointcloud.empty();
   ordered_json out;
   out["sequence"] = seq.name;
   out["output_dir"] = pred_seq_dir;
@@ -189,35 +141,21 @@ ordered_json evaluate_dataset_sequence(const DatasetSequence& seq, const std::st
     out["skipped"] = "missing_gt";
     return out;
   }
-  if (ate) {
-    const auto& a = ate->alignment;
-    out["pose"] = {{"ate_rmse", ate->error.rmse},
-                   {"ate_mean", ate->error.mean},
-                   {"ate_median", ate->error.median},
-                   {"num_pose_pairs", ate->error.count},
-                   {"align_scale", ate->align_scale},
-                   {"sim3_rotation", matrix_json(a.R)},
-                   {"sim3_translation", ordered_json::array({a.t[0], a.t[1], a.t[2]})},
-                   {"traj_3d_plot", plot_path}};
+  out.update(eval::to_json(evaluation, eval::EvaluationKeys::Official));
+  if (const auto& pose = evaluation.pose) {
+    out["pose"]["traj_3d_plot"] = plot_path;
     if (!plot_path.empty()) {
       TrajectoryPlot plot;
-      plot.ground_truth = gt_centres;
-      for (const auto& c : pred_centres) plot.prediction.push_back(a.apply(c));
+      plot.ground_truth = pose->gt_centres;
+      plot.prediction = pose->aligned_prediction();
       char title[128];
-      std::snprintf(title, sizeof title, "%s: ATE RMSE %.4g (%s-aligned)", seq.name.c_str(), ate->error.rmse,
+      std::snprintf(title, sizeof title, "%s: ATE RMSE %.4g (%s-aligned)", seq.name.c_str(), pose->ate.error.rmse,
                     s.align_scale ? "Sim3" : "SE3");
       plot.title = title;
       fs::create_directories(fs::path(plot_path).parent_path());
       write_trajectory_plot(plot_path, plot);
     }
   }
-  if (video_dpt)
-    out["video_dpt"] = {{"abs_rel", video_dpt->abs_rel},
-                        {"rel_delta", video_dpt->rel_delta},
-                        {"rel_delta_threshold", video_dpt->threshold},
-                        {"num_valid_pixels", video_dpt->num_valid_pixels},
-                        {"num_frames", video_dpt->num_frames}};
-  if (!clouds.empty()) out["pointcloud"] = clouds;
   return out;
 }
 

@@ -1,24 +1,21 @@
 #pragma once
 // NumPy .npy files (format version 1.0 written; 1.0-3.0 read), little-endian,
-// C order. Written arrays are float32 ('<f4'), readable by numpy.load.
+// C order. Written arrays are float32 ('<f4'), readable by numpy.load. The reader is the
+// evaluation's (engine/eval/npy_reader.hpp), named here for the CLI's readers too.
 #include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "engine/eval/npy_reader.hpp"
+
 namespace longstream::cli {
+
+using eval::NpyArray;
+using eval::read_npy;
 
 // Throws std::runtime_error naming the path on any I/O problem.
 void write_npy_f32(const std::string& path, const std::vector<int64_t>& shape, std::span<const float> values);
-
-struct NpyArray {
-  std::string descr;             // e.g. "<f4"
-  std::vector<int64_t> shape;
-  std::vector<double> values;    // converted from '<f4' or '<f8'
-};
-
-// Reads a float32 or float64 array; anything else is an error naming the file.
-NpyArray read_npy(const std::string& path);
 
 // The header block (magic through the padding newline) for a float32 array.
 std::string npy_header_f32(const std::vector<int64_t>& shape);

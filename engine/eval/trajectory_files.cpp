@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -45,21 +46,45 @@ PoseC2W from_w2c(const double* r, const double* t) {
   return c;
 }
 
-}  // namespace
-
-std::vector<TrajectoryEntry> read_trajectory(const std::string& path, TrajectoryFormat format) {
+// Calls `use(values, where)` for each data line (blank lines and '#' comments skipped)
+// while it returns true; `where` is "path:line".
+void for_each_data_line(const std::string& path,
+                        const std::function<bool(const std::vector<double>&, const std::string&)>& use) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open trajectory file " + path);
-  std::vector<TrajectoryEntry> out;
   std::string line;
   int line_no = 0;
-  int64_t row = 0;
   while (std::getline(in, line)) {
     ++line_no;
     size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     const std::string where = path + ":" + std::to_string(line_no);
-    const auto v = parse_numbers(line, where);
+    if (!use(parse_numbers(line, where), where)) return;
+  }
+}
+
+}  // namespace
+
+TrajectoryFormat detect_trajectory_format(const std::string& path) {
+  size_t count = 0;
+  std::string where;
+  for_each_data_line(path, [&](const std::vector<double>& v, const std::string& at) {
+    count = v.size();
+    where = at;
+    return false;
+  });
+  if (where.empty()) throw std::runtime_error("trajectory file " + path + " has no poses");
+  if (count == 8) return TrajectoryFormat::Tum;
+  if (count == 12) return TrajectoryFormat::Kitti;
+  if (count == 13) return TrajectoryFormat::W2C;
+  throw std::runtime_error(where + ": cannot tell the trajectory format from " + std::to_string(count) +
+                           " values (8: tum, 12: kitti, 13: w2c)");
+}
+
+std::vector<TrajectoryEntry> read_trajectory(const std::string& path, TrajectoryFormat format) {
+  std::vector<TrajectoryEntry> out;
+  int64_t row = 0;
+  for_each_data_line(path, [&](const std::vector<double>& v, const std::string& where) {
     TrajectoryEntry e;
     e.index = row;
     e.timestamp = double(row);
@@ -109,7 +134,8 @@ std::vector<TrajectoryEntry> read_trajectory(const std::string& path, Trajectory
       if (!std::isfinite(x)) throw std::runtime_error(where + ": non-finite value");
     out.push_back(e);
     ++row;
-  }
+    return true;
+  });
   return out;
 }
 

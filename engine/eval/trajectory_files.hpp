@@ -19,6 +19,10 @@ enum class TrajectoryFormat { W2C, Kitti, Tum };
 // "w2c" | "kitti" | "tum"; throws std::invalid_argument otherwise.
 TrajectoryFormat parse_trajectory_format(const std::string& name);
 
+// The format told from the number of values on the first data line: 8 tum, 12 kitti,
+// 13 w2c. Throws std::runtime_error naming the file for any other count or no data line.
+TrajectoryFormat detect_trajectory_format(const std::string& path);
+
 struct TrajectoryEntry {
   int64_t index = 0;     // frame index used for matching
   double timestamp = 0;  // TUM timestamp, else the index

@@ -26,8 +26,8 @@ set(model_config_sources ${src}/weights/model_config.cpp ${src}/weights/model_co
 set(calibration_sources ${src}/pose/calibration_file.cpp ${src}/preprocess/intrinsics_mapping.cpp)
 set(eval_input_sources ${src}/eval/trajectory_files.cpp ${src}/pose/rotation.cpp ${src}/eval/eval_grid.cpp
                        ${src}/eval/depth_metrics.cpp ${src}/eval/gt_point_cloud.cpp ${src}/eval/point_cloud_metrics.cpp
-                       ${src}/eval/kd_tree.cpp ${src}/random/numpy_generator.cpp
-                       ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
+                       ${src}/eval/kd_tree.cpp ${src}/random/numpy_generator.cpp ${src}/eval/ply_reader.cpp
+                       ${src}/eval/npy_reader.cpp)
 
 # Instrumented parser objects (no libFuzzer main: -fsanitize=fuzzer-no-link).
 function(longstream_fuzz_objects name)

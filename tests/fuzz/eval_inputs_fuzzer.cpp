@@ -16,11 +16,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "cli/outputs/npy_file.hpp"
-#include "cli/outputs/ply_file.hpp"
 #include "engine/eval/depth_metrics.hpp"
 #include "engine/eval/eval_grid.hpp"
 #include "engine/eval/gt_point_cloud.hpp"
+#include "engine/eval/npy_reader.hpp"
+#include "engine/eval/ply_reader.hpp"
 #include "engine/eval/point_cloud_metrics.hpp"
 #include "engine/eval/trajectory_files.hpp"
 #include "tests/fuzz/fuzz_targets.hpp"
@@ -53,7 +53,7 @@ std::string scratch_file(const uint8_t* data, size_t size) {
 // threshold, mask on/off, GT budget, voxel size), then a predicted depth .npy. The GT map
 // and the intrinsics take their values from the prediction's, cycled, NaN/inf included.
 bool dataset_maps(const uint8_t* h, const uint8_t* data, size_t size) {
-  const cli::NpyArray a = cli::read_npy(scratch_file(data, size));
+  const eval::NpyArray a = eval::read_npy(scratch_file(data, size));
   // As read_depth_npy: 2-D, bounded (a fuzzer's npy is small anyway).
   if (a.shape.size() != 2 || a.shape[0] <= 0 || a.shape[1] <= 0 || a.shape[0] > 512 || a.shape[1] > 512) return false;
   eval::Map2D<float> pred{int(a.shape[0]), int(a.shape[1]), {}};
@@ -118,14 +118,14 @@ bool eval_inputs(const uint8_t* data, size_t size) {
           if (!std::isfinite(x)) throw InvariantError("trajectory entry with a non-finite position");
       }
     } else if (kind == 3) {
-      const cli::PlyCloud cloud = cli::read_ply(scratch_file(data, size));
+      const eval::PlyCloud cloud = eval::read_ply(scratch_file(data, size));
       if (cloud.xyz.size() % 3 || (!cloud.rgb.empty() && cloud.rgb.size() != cloud.xyz.size()))
         throw InvariantError("PLY cloud with inconsistent xyz/rgb sizes");
     } else if (kind == 5) {
       if (size < 8) return false;
       return dataset_maps(data, data + 8, size - 8);
     } else {
-      const cli::NpyArray a = cli::read_npy(scratch_file(data, size));
+      const eval::NpyArray a = eval::read_npy(scratch_file(data, size));
       size_t count = 1;
       for (int64_t d : a.shape) count *= static_cast<size_t>(d);
       if (count != a.values.size()) throw InvariantError("npy array whose values do not match its shape");
