@@ -101,7 +101,9 @@ ordered_json to_json(const Evaluation& evaluation, EvaluationKeys keys) {
   return j;
 }
 
-std::string run_pose_file(const std::string& run_dir) { return (fs::path(run_dir) / "poses" / "abs_pose.txt").string(); }
+std::string run_pose_file(const std::string& run_dir) {
+  return (fs::path(run_dir) / "poses" / "abs_pose.txt").string();
+}
 
 PoseEvaluation evaluate_run_trajectory(const std::string& run_dir, const std::string& gt_path,
                                        TrajectoryFormat gt_format, bool align_scale) {

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -20,33 +19,17 @@ namespace {
 namespace fs = std::filesystem;
 using namespace longstream::eval;
 
-// Rotation by `a` radians about axis 1 (y) or 2 (z), row-major.
-Mat3d rotation(int axis, double a) {
+// Rotation by `a` radians about z, row-major (so that rotations compose by adding angles).
+Mat3d rotation_z(double a) {
   const double c = std::cos(a), s = std::sin(a);
-  if (axis == 1) return {c, 0, s, 0, 1, 0, -s, 0, c};
   return {c, -s, 0, s, c, 0, 0, 0, 1};
 }
 
-Mat3d mul(const Mat3d& a, const Mat3d& b) {
-  Mat3d m{};
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      for (int k = 0; k < 3; ++k) m[3 * r + c] += a[3 * r + k] * b[3 * k + c];
-  return m;
-}
-
-Mat3d transpose(const Mat3d& a) { return {a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]}; }
-
-Vec3d times(const Mat3d& a, const Vec3d& v) {
-  return {a[0] * v[0] + a[1] * v[1] + a[2] * v[2], a[3] * v[0] + a[4] * v[1] + a[5] * v[2],
-          a[6] * v[0] + a[7] * v[1] + a[8] * v[2]};
-}
-
-// A run folder whose 5 predicted cameras (abs_pose.txt, w2c) turn about y along a curve,
+// A run folder whose 5 predicted cameras (abs_pose.txt, w2c) turn about z along a curve,
 // and a KITTI GT (c2w) of the first 4 of them mapped by gt = 2 Rz(0.5) p + (1, -2, 3).
 struct TrajectoryCase {
   std::string run_dir, gt_path;
-  Similarity truth{2.0, rotation(2, 0.5), {1, -2, 3}};
+  Similarity truth{2.0, rotation_z(0.5), {1, -2, 3}};
 };
 
 TrajectoryCase write_trajectory_case(const std::string& label) {
@@ -60,17 +43,18 @@ TrajectoryCase write_trajectory_case(const std::string& label) {
   gt << std::setprecision(17);
   for (int i = 0; i < 5; ++i) {
     const Vec3d centre{0.3 * i, 0.1 * i * i, 1.0 - 0.2 * i};
-    const Mat3d c2w = rotation(1, 0.2 * i);
-    const Mat3d w2c = transpose(c2w);
-    const Vec3d w2c_t = times(w2c, {-centre[0], -centre[1], -centre[2]});
+    const Mat3d w2c = rotation_z(-0.2 * i);
+    const Vec3d w2c_t = Similarity{-1.0, w2c, {0, 0, 0}}.apply(centre);  // -R c
     pred << i;
     for (double v : w2c) pred << ' ' << v;
     for (double v : w2c_t) pred << ' ' << v;
     pred << '\n';
     if (i == 4) continue;  // a predicted frame without ground truth
-    const Mat3d gt_rot = mul(t.truth.R, c2w);
+    const Mat3d gt_rot = rotation_z(0.5 + 0.2 * i);
     const Vec3d gt_centre = t.truth.apply(centre);
-    for (int r = 0; r < 3; ++r) gt << gt_rot[3 * r] << ' ' << gt_rot[3 * r + 1] << ' ' << gt_rot[3 * r + 2] << ' ' << gt_centre[r] << (r < 2 ? ' ' : '\n');
+    for (int r = 0; r < 3; ++r)
+      gt << gt_rot[3 * r] << ' ' << gt_rot[3 * r + 1] << ' ' << gt_rot[3 * r + 2] << ' ' << gt_centre[r]
+         << (r < 2 ? ' ' : '\n');
   }
   return t;
 }
@@ -179,7 +163,8 @@ TEST(RunEvaluation, ReadsPointCloudFiles) {
   ASSERT_EQ(grid.size(), 4u);
   EXPECT_EQ(grid[3], (Point3d{9, 10, 11}));
   EXPECT_EQ(read_point_cloud(dir + "/c.ply"), (std::vector<Point3d>{{0.5, -1, 2}, {3, 4, 5}}));
-  for (const char* bad : {"square.npy", "c.txt", "missing.ply"}) EXPECT_THROW(read_point_cloud(dir + "/" + bad), std::runtime_error) << bad;
+  for (const char* bad : {"square.npy", "c.txt", "missing.ply"})
+    EXPECT_THROW(read_point_cloud(dir + "/" + bad), std::runtime_error) << bad;
 }
 
 TEST(RunEvaluation, CloudsAreAlignedAndMeasuredPerBranch) {
@@ -196,7 +181,8 @@ TEST(RunEvaluation, CloudsAreAlignedAndMeasuredPerBranch) {
   // GT: the square mapped by x -> 2 x + (0, 0, 1), in float64.
   const Similarity alignment{2.0, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 1}};
   std::vector<Point3d> gt;
-  for (size_t i = 0; i < square.size(); i += 3) gt.push_back(alignment.apply({square[i], square[i + 1], square[i + 2]}));
+  for (size_t i = 0; i < square.size(); i += 3)
+    gt.push_back(alignment.apply({square[i], square[i + 1], square[i + 2]}));
 
   PointCloudOptions options;
   options.threshold = 0.5;
