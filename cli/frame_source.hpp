@@ -39,6 +39,9 @@ struct Frame {
   // takes the frame, since files are decoded ahead): the start of its latency.
   std::chrono::steady_clock::time_point captured_at{};
   double capture_unix_s = 0;  // the same moment as seconds since 1970 (for result lines)
+  // Live sources that reconnected: how long the source was silent before this frame (the
+  // gaps since the frame handed out before it, summed); unset without a reconnect.
+  std::optional<double> gap_before_s;
   int source_width = 0;     // decoded (EXIF-oriented) size
   int source_height = 0;
   preprocess::RgbImage rgb;  // the final model input, 8-bit RGB (what --save-inputs writes)

@@ -14,6 +14,7 @@ double Progress::elapsed_s() const {
 }
 
 void Progress::update(size_t done) {
+  attempt_ = 0;  // frames again
   if (quiet_) return;
   auto now = std::chrono::steady_clock::now();
   double since = std::chrono::duration<double>(now - last_print_).count();
@@ -22,7 +23,15 @@ void Progress::update(size_t done) {
   print(done, false);
 }
 
+void Progress::reconnecting(size_t attempt, size_t done) {
+  attempt_ = attempt;
+  if (quiet_) return;
+  last_print_ = std::chrono::steady_clock::now();
+  print(done, false);
+}
+
 void Progress::finish(size_t done) {
+  attempt_ = 0;
   if (quiet_ || (!tty_ && done == last_done_ && done > 0)) return;  // that line is already out
   print(done, true);
 }
@@ -37,7 +46,8 @@ void Progress::print(size_t done, bool final) {
   if (dropped_) n += std::snprintf(line + n, sizeof line - size_t(n), " (%zu dropped)", *dropped_);
   n += std::snprintf(line + n, sizeof line - size_t(n), ", %.2f FPS, %.1f s", fps, t);
   if (total_ && !final && fps > 0 && *total_ > done)
-    std::snprintf(line + n, sizeof line - size_t(n), ", ETA %.0f s", double(*total_ - done) / fps);
+    n += std::snprintf(line + n, sizeof line - size_t(n), ", ETA %.0f s", double(*total_ - done) / fps);
+  if (attempt_) std::snprintf(line + n, sizeof line - size_t(n), ", reconnecting (attempt %zu)", attempt_);
   if (tty_) std::fprintf(stderr, "\r%s\033[K%s", line, final ? "\n" : "");
   else std::fprintf(stderr, "%s\n", line);
   std::fflush(stderr);

@@ -16,6 +16,9 @@ class Progress {
   double elapsed_s() const;
   // Live sources: frames dropped so far, shown on the line.
   void set_dropped(size_t dropped) { dropped_ = dropped; }
+  // A live source is being reopened: the line says "reconnecting (attempt N)" at once,
+  // until the next update().
+  void reconnecting(size_t attempt, size_t done);
 
  private:
   void print(size_t done, bool final);
@@ -24,6 +27,7 @@ class Progress {
   bool quiet_, tty_;
   size_t last_done_ = 0;
   std::optional<size_t> dropped_;
+  size_t attempt_ = 0;  // reconnect attempt shown, 0: none
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 

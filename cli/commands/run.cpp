@@ -20,6 +20,7 @@
 #include "cli/live_source.hpp"
 #include "cli/model_loading.hpp"
 #include "cli/outputs/frame_times_file.hpp"
+#include "cli/outputs/gap_summary.hpp"
 #include "cli/outputs/image_files.hpp"
 #include "engine/preprocess/model_input_rgb8.hpp"
 #include "cli/outputs/result_line.hpp"
@@ -50,6 +51,7 @@ struct PendingFrame {
   double capture_unix_s = 0;
   std::vector<uint8_t> rgb;
   UserFrameInputs user;
+  std::optional<double> gap_before_s;
 };
 
 // --frame-files auto|yes|no: per-frame PNG / NPY / PLY files; auto = yes for files, no for
@@ -106,6 +108,11 @@ int run_run(int argc, char** argv) {
       .flag("--no-drop", "live sources: process every frame (queued) instead of always the newest; files never drop")
       .option("--stall-timeout", "S", "live sources: stop when no frame came for S seconds (0 = wait forever)", false,
               "10")
+      .option("--reconnect-after", "S", "live sources: a stream silent for S seconds has dropped: reopen it", false,
+              "2")
+      .flag("--no-reconnect", "live sources: end the run when the stream ends or breaks (no reopening)")
+      .option("--gap-keyframe", "S", "live sources: after a reconnect gap longer than S seconds the next frame\n"
+              "      is a keyframe", false, "1")
       .option("--results", "-|FILE", "write one JSON line per frame the moment it is done (- = standard output;\n"
               "      a FIFO is written into; an existing file is replaced only with --overwrite)")
       .option("--frame-files", "auto|yes|no",
@@ -138,6 +145,11 @@ int run_run(int argc, char** argv) {
   const bool frame_files = want_frame_files(args, live, parser.usage());
   const double stall_timeout = args.get_double("--stall-timeout", 10);
   if (!(stall_timeout >= 0)) throw UsageError("--stall-timeout must be >= 0", parser.usage());
+  const bool reconnect = live && !args.has("--no-reconnect");
+  const double reconnect_after = args.get_double("--reconnect-after", 2);
+  if (!(reconnect_after > 0)) throw UsageError("--reconnect-after must be > 0", parser.usage());
+  const double gap_keyframe = args.get_double("--gap-keyframe", 1);
+  if (!(gap_keyframe >= 0)) throw UsageError("--gap-keyframe must be >= 0", parser.usage());
   if (fs::exists(out_dir) && !fs::is_empty(out_dir) && !args.has("--overwrite"))
     throw std::runtime_error("output folder " + out_dir + " is not empty (use --overwrite to replace its outputs)");
   if (args.has("--results")) ResultsStream::check_target(args.get("--results"), args.has("--overwrite"));
@@ -168,6 +180,8 @@ int run_run(int argc, char** argv) {
     lo.max_frames = so.max_frames;
     lo.drop = !args.has("--no-drop");
     lo.stall_timeout_s = stall_timeout;
+    lo.reconnect = reconnect;
+    lo.reconnect_after_s = reconnect_after;
     source = open_live_source(input, lo);
   } else {
     source = prefetching(open_frame_source(input, so));
@@ -232,6 +246,7 @@ int run_run(int argc, char** argv) {
   LatencyStats latency;
   size_t done = 0;
   double gpu_ms = 0;
+  on_reconnect_attempt(*source, [&](size_t attempt) { progress.reconnecting(attempt, done); });
   auto emit = [&](const std::vector<stream::StreamFrame>& frames) {
     for (const auto& f : frames) {
       auto it = pending.find(f.index);
@@ -254,6 +269,7 @@ int run_run(int argc, char** argv) {
         line.width = int(geo.width);
         line.height = int(geo.height);
         line.scale = f.scale;
+        line.gap_before_s = meta.gap_before_s;
         results.write(result_line(line));
       }
       const pose::FrameResult result = to_result(f, std::move(meta), geo);
@@ -288,7 +304,9 @@ int run_run(int argc, char** argv) {
     pending[int64_t(frame->index)] = {frame->name,        frame->timestamp,
                                       frame->source_index, frame->captured_at,
                                       frame->capture_unix_s, preprocess::rgb8_from_model_input(frame->chw, int(H), int(W)),
-                                      user.for_frame(*frame, int(W), int(H))};
+                                      user.for_frame(*frame, int(W), int(H)), frame->gap_before_s};
+    // The scene may have moved while the source was silent (docs/streaming.md).
+    if (frame->gap_before_s && *frame->gap_before_s > gap_keyframe) session->force_next_keyframe();
     emit(session->push(frame->chw));
     if (stop.requested()) break;
     try {
@@ -345,6 +363,9 @@ int run_run(int argc, char** argv) {
                          {"max_frames", so.max_frames},
                          {"drop", live && !args.has("--no-drop")},
                          {"stall_timeout_s", stall_timeout},
+                         {"reconnect", reconnect},
+                         {"reconnect_after_s", reconnect_after},
+                         {"gap_keyframe_s", gap_keyframe},
                          {"frame_files", frame_files},
                          {"model_input", {{"height", H}, {"width", W}}}};
   user.describe(summary, filter);
@@ -355,6 +376,7 @@ int run_run(int argc, char** argv) {
   const auto stats = source->capture_stats();
   summary["frames_captured"] = stats ? stats->captured : done;
   summary["frames_dropped"] = stats ? stats->dropped : 0;
+  if (reconnect) add_gap_summary(summary, source_gaps(*source));
   summary["latency_ms"] = latency.to_json();
   summary["timings"] = {{"wall_s", wall}, {"fps", wall > 0 ? double(done) / wall : 0.0}, {"gpu_ms_total", gpu_ms}};
   if (results.lines() || !results.ok())

@@ -8,22 +8,24 @@ nlohmann::ordered_json result_line(const ResultLineFields& f) {
   for (int r = 0; r < 3; ++r)
     m.push_back({c2w.R[3 * r], c2w.R[3 * r + 1], c2w.R[3 * r + 2], c2w.position[r]});
   m.push_back({0.0, 0.0, 0.0, 1.0});
-  return {{"frame", f.frame},
-          {"source_frame", f.source_frame},
-          {"name", f.name},
-          {"timestamp", f.timestamp},
-          {"capture_time", f.capture_time},
-          {"latency_ms", f.latency_ms},
-          {"keyframe", f.keyframe},
-          {"c2w", m},
-          {"intrinsics",
-           {{"fx", f.intrinsics.fx},
-            {"fy", f.intrinsics.fy},
-            {"cx", f.intrinsics.cx},
-            {"cy", f.intrinsics.cy},
-            {"width", f.width},
-            {"height", f.height}}},
-          {"scale", f.scale}};
+  nlohmann::ordered_json line = {{"frame", f.frame},
+                                  {"source_frame", f.source_frame},
+                                  {"name", f.name},
+                                  {"timestamp", f.timestamp},
+                                  {"capture_time", f.capture_time},
+                                  {"latency_ms", f.latency_ms},
+                                  {"keyframe", f.keyframe},
+                                  {"c2w", m},
+                                  {"intrinsics",
+                                   {{"fx", f.intrinsics.fx},
+                                    {"fy", f.intrinsics.fy},
+                                    {"cx", f.intrinsics.cx},
+                                    {"cy", f.intrinsics.cy},
+                                    {"width", f.width},
+                                    {"height", f.height}}},
+                                  {"scale", f.scale}};
+  if (f.gap_before_s) line["gap_before_s"] = *f.gap_before_s;
+  return line;
 }
 
 }  // namespace longstream::cli

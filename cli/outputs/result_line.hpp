@@ -6,9 +6,12 @@
 //    "c2w": [[r00, r01, r02, tx], [..], [..], [0, 0, 0, 1]],
 //    "intrinsics": {"fx": .., "fy": .., "cx": .., "cy": .., "width": W, "height": H},
 //    "scale": 1.0}
+// plus "gap_before_s": 6.3 (last) on the first frame after a live source reconnected:
+// how long the source was silent before it.
 // c2w is the camera-to-world motion derived in float64 from the float32 w2c, as in
 // poses/trajectory_tum.txt.
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -29,6 +32,7 @@ struct ResultLineFields {
   pose::Intrinsics intrinsics;
   int width = 0, height = 0;  // model input
   float scale = 0;
+  std::optional<double> gap_before_s;  // Frame::gap_before_s
 };
 
 // Keys in the order above.

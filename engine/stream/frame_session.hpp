@@ -69,6 +69,13 @@ class FrameSession {
   virtual std::vector<StreamFrame> finish() = 0;
 
   int64_t frames_pushed() const { return pushed_; }
+  // Makes the next frame pushed a keyframe, whatever the fixed schedule says (a live
+  // source's reconnect after a long gap, docs/streaming.md "Gaps in a live stream"); the
+  // frames after it reference it. Streaming: it counts towards the next refresh like any
+  // keyframe. Batch: it is a keyframe inside its chunk; the chunks stay where they were.
+  void force_next_keyframe() { schedule_.force_keyframe(pushed_); }
+  // Fixed stride plus the forced keyframes (what a checkpoint saves).
+  const pose::KeyframeSchedule& schedule() const { return schedule_; }
   const model::FrameGeometry& geometry() const { return geo_; }
   const SessionOptions& options() const { return options_; }
   // Device memory the session holds: caches and its recordings' activations.

@@ -14,9 +14,11 @@
 #include <sstream>
 
 #include "cli/outputs/ply_file.hpp"
+#include "tests/cli/live_run_checks.hpp"
 #include "tests/support/cli_process.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/json_lines.hpp"
 #include "tests/support/mjpeg_server.hpp"
 
 namespace longstream::testing {
@@ -24,26 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-std::vector<std::string> run_args(const std::string& url, const std::string& out, std::vector<std::string> extra) {
-  std::vector<std::string> a{"run",  "--model", golden_path("tiny_weights.safetensors"), "--input", url, "--output",
-                             out,    "--size",  "70", "--mode", "streaming", "--keyframe-stride", "4", "--refresh", "3",
-                             "--quiet"};
-  a.insert(a.end(), extra.begin(), extra.end());
-  return a;
-}
-
-std::vector<nlohmann::json> read_lines(const std::string& path) {
-  std::vector<nlohmann::json> lines;
-  std::istringstream in(read_text(path));
-  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
-  return lines;
-}
-
-size_t count_lines(const std::string& path) {
-  const std::string t = read_text(path);
-  return size_t(std::count(t.begin(), t.end(), '\n'));
-}
 
 // The number of frames OpenCV decodes from an MP4 (0 when it cannot open it).
 int video_frames(const std::string& path) {
@@ -66,38 +48,6 @@ void expect_ply_consistent(const std::string& path) {
   EXPECT_EQ(cli::read_ply(path).size(), n) << path;
 }
 
-void expect_no_validation_messages(const std::string& err) {
-  EXPECT_EQ(err.find("[vulkan validation]"), std::string::npos) << err;
-}
-
-// Each result line: the documented fields, c2w matching poses/trajectory_kitti.txt, and a
-// latency that is also in the summary's statistics.
-void expect_lines_match_outputs(const std::vector<nlohmann::json>& lines, const std::string& out) {
-  std::istringstream kitti(read_text(out + "/poses/trajectory_kitti.txt"));
-  for (size_t i = 0; i < lines.size(); ++i) {
-    const auto& j = lines[i];
-    EXPECT_EQ(j["frame"], i);
-    for (const char* key : {"source_frame", "name", "timestamp", "capture_time", "latency_ms", "keyframe", "c2w",
-                            "intrinsics", "scale"})
-      EXPECT_TRUE(j.contains(key)) << key;
-    EXPECT_GT(j["latency_ms"].get<double>(), 0);
-    EXPECT_EQ(j["intrinsics"]["width"], 70);
-    EXPECT_EQ(j["c2w"][3], nlohmann::json::parse("[0.0, 0.0, 0.0, 1.0]"));
-    std::string row;
-    ASSERT_TRUE(std::getline(kitti, row));
-    std::istringstream vals(row);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) {
-        double v = 0;
-        vals >> v;
-        EXPECT_NEAR(j["c2w"][r][c].get<double>(), v, 1e-9 * (1 + std::abs(v))) << "frame " << i;
-      }
-    if (i) {
-      EXPECT_GT(j["source_frame"].get<size_t>(), lines[i - 1]["source_frame"].get<size_t>());
-    }
-  }
-}
-
 TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
   const std::string dir = temp_dir("run_live_drop");
   MjpegServer server({.fps = 60, .frames = 0});
@@ -106,7 +56,7 @@ TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
   ASSERT_EQ(p.wait(), 0) << p.err();
   expect_no_validation_messages(p.err());
   const auto summary = nlohmann::json::parse(read_text(dir + "/out/summary.json"));
-  const auto lines = read_lines(dir + "/r.jsonl");
+  const auto lines = read_json_lines(dir + "/r.jsonl");
   EXPECT_EQ(summary["frames"], 6);
   ASSERT_EQ(lines.size(), 6u);
   expect_lines_match_outputs(lines, dir + "/out");
@@ -133,11 +83,13 @@ TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
   expect_ply_consistent(dir + "/out/points/point_head_full.ply");
 }
 
+// (--no-reconnect: the end of the stream ends the run, as before reconnecting existed.)
 TEST_F(DeviceTest, RunLiveNoDropProcessesEveryFrameUntilTheStreamEnds) {
   const std::string dir = temp_dir("run_live_nodrop");
   MjpegServer server({.fps = 60, .frames = 8});
   // Result lines on standard output: nothing else goes there.
-  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--no-drop", "--results", "-"}), dir);
+  CliProcess p("cli/longstream", run_args(server.url(), dir + "/out", {"--no-drop", "--no-reconnect", "--results", "-"}),
+               dir);
   ASSERT_EQ(p.wait(), 0) << p.err();
   expect_no_validation_messages(p.err());
   EXPECT_NE(p.err().find("the stream ended after 8 frames"), std::string::npos) << p.err();
@@ -146,8 +98,12 @@ TEST_F(DeviceTest, RunLiveNoDropProcessesEveryFrameUntilTheStreamEnds) {
   EXPECT_EQ(summary["frames_dropped"], 0);
   EXPECT_EQ(summary["frames_captured"], 8);
   EXPECT_EQ(summary["stop_reason"], "source ended: the stream ended");
-  const auto lines = read_lines(dir + "/stdout.txt");
+  EXPECT_EQ(summary["settings"]["reconnect"], false);
+  EXPECT_FALSE(summary.contains("reconnects"));
+  EXPECT_EQ(server.connections(), 1);
+  const auto lines = read_json_lines(dir + "/stdout.txt");
   ASSERT_EQ(lines.size(), 8u);
+  for (const auto& l : lines) EXPECT_FALSE(l.contains("gap_before_s"));
   for (size_t i = 0; i < 8; ++i) EXPECT_EQ(lines[i]["source_frame"], i);
   expect_lines_match_outputs(lines, dir + "/out");
 }
@@ -171,7 +127,7 @@ TEST_F(DeviceTest, RunLiveStopsCleanlyOnSigint) {
   EXPECT_EQ(summary["stop_reason"], "interrupted by SIGINT");
   const int frames = summary["frames"];
   EXPECT_GE(frames, 3);
-  const auto lines = read_lines(dir + "/r.jsonl");
+  const auto lines = read_json_lines(dir + "/r.jsonl");
   EXPECT_EQ(int(lines.size()), frames);
   expect_lines_match_outputs(lines, dir + "/out");
   EXPECT_EQ(int(count_lines(dir + "/out/poses/abs_pose.txt")), frames + 1);  // + header
@@ -209,7 +165,7 @@ TEST_F(DeviceTest, RunOnFilesStopsCleanlyOnSigint) {
   const int frames = summary["frames"];
   EXPECT_GE(frames, 3);
   EXPECT_LT(frames, 200);
-  const auto lines = read_lines(dir + "/r.jsonl");
+  const auto lines = read_json_lines(dir + "/r.jsonl");
   ASSERT_EQ(int(lines.size()), frames);
   expect_lines_match_outputs(lines, dir + "/out");
   for (int i = 0; i < frames; ++i) EXPECT_EQ(lines[size_t(i)]["source_frame"], i);
@@ -244,13 +200,13 @@ TEST_F(DeviceTest, RunLiveSecondSignalAbortsAtOnce) {
   EXPECT_NE(p.err().find("aborted by a second signal"), std::string::npos) << p.err();
 }
 
-// The source dies mid-stream (connection cut in the middle of a frame) or stalls: the run
-// ends with its outputs and says why.
+// The source dies mid-stream (connection cut in the middle of a frame) or stalls: without
+// reconnecting, the run ends with its outputs and says why.
 TEST_F(DeviceTest, RunLiveSourceThatDiesOrStallsStillWritesTheOutputs) {
   const std::string dir = temp_dir("run_live_dies");
   {
     MjpegServer server({.fps = 60, .frames = 5, .cut_mid_frame = true});
-    CliProcess p("cli/longstream", run_args(server.url(), dir + "/cut", {"--no-drop"}), dir);
+    CliProcess p("cli/longstream", run_args(server.url(), dir + "/cut", {"--no-drop", "--no-reconnect"}), dir);
     ASSERT_EQ(p.wait(), 0) << p.err();
     EXPECT_NE(p.err().find(server.url() + ": the stream ended after"), std::string::npos) << p.err();
     const auto summary = nlohmann::json::parse(read_text(dir + "/cut/summary.json"));
@@ -260,7 +216,8 @@ TEST_F(DeviceTest, RunLiveSourceThatDiesOrStallsStillWritesTheOutputs) {
   }
   {
     MjpegServer server({.fps = 60, .frames = 4, .stall_at_end = true});
-    CliProcess p("cli/longstream", run_args(server.url(), dir + "/stall", {"--no-drop", "--stall-timeout", "1"}), dir);
+    CliProcess p("cli/longstream",
+                 run_args(server.url(), dir + "/stall", {"--no-drop", "--no-reconnect", "--stall-timeout", "1"}), dir);
     ASSERT_EQ(p.wait(), 3) << p.err();
     EXPECT_NE(p.err().find("no frame for 1 s, stopping (--stall-timeout)"), std::string::npos) << p.err();
     const auto summary = nlohmann::json::parse(read_text(dir + "/stall/summary.json"));

@@ -1,5 +1,6 @@
 // The session interface both procedures share: what push/finish return when, the
 // queries the bench reads, and one validation of the settings.
+#include <cmath>
 #include <stdexcept>
 
 #include "engine/stream/frame_session.hpp"
@@ -52,6 +53,48 @@ TEST_F(DeviceTest, StreamingSessionReturnsEveryFrameAtOnce) {
   EXPECT_EQ(session->cached_tokens(), 2 * session->geometry().tokens);
   o.refresh = 1;
   EXPECT_THROW(stream::make_session(ctx(), weights, 28, 42, o), std::invalid_argument);
+}
+
+// force_next_keyframe (a live source's reconnect after a long gap) in both procedures: the
+// frame is a keyframe, the frames after it reference it, the schedule records it, and its
+// poses differ from the unforced run's only from that frame on.
+TEST_F(DeviceTest, AForcedKeyframeIsReferencedInBothProcedures) {
+  auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
+  model::DeviceWeights weights(ctx(), set, graph::DType::F32);
+  for (auto mode : {stream::SessionMode::Streaming, stream::SessionMode::BatchRefresh}) {
+    stream::SessionOptions o;
+    o.mode = mode;
+    o.keyframe_stride = 4;
+    o.refresh = 2;  // streaming: a refresh at every keyframe; batch: chunks of 5 frames
+    o.dense_outputs = false;
+    auto run = [&](bool force) {
+      auto session = stream::make_session(ctx(), weights, 28, 42, o);
+      std::vector<stream::StreamFrame> frames;
+      for (int i = 0; i < 7; ++i) {
+        std::vector<float> image(size_t(3 * 28 * 42), 0.1f + 0.1f * float(i));
+        if (force && i == 2) session->force_next_keyframe();
+        for (auto& f : session->push(image)) frames.push_back(std::move(f));
+      }
+      for (auto& f : session->finish()) frames.push_back(std::move(f));
+      EXPECT_EQ(session->schedule().forced(), force ? std::vector<int64_t>{2} : std::vector<int64_t>{});
+      return frames;
+    };
+    const auto fixed = run(false), forced = run(true);
+    ASSERT_EQ(forced.size(), 7u);
+    ASSERT_EQ(fixed.size(), 7u);
+    std::vector<int64_t> refs;
+    std::vector<bool> keyframes;
+    for (const auto& f : forced) {
+      refs.push_back(f.reference);
+      keyframes.push_back(f.is_keyframe);
+    }
+    EXPECT_EQ(keyframes, (std::vector<bool>{true, false, true, false, true, false, false}));
+    EXPECT_EQ(refs, (std::vector<int64_t>{0, 0, 0, 2, 2, 4, 4}));
+    for (size_t i = 0; i < 2; ++i) EXPECT_EQ(forced[i].rel_pose_enc, fixed[i].rel_pose_enc) << "frame " << i;
+    EXPECT_NE(forced[3].rel_pose_enc, fixed[3].rel_pose_enc);  // referenced to frame 2, not 0
+    for (const auto& f : forced)
+      for (float v : f.abs_pose_enc) EXPECT_TRUE(std::isfinite(v));
+  }
 }
 
 TEST(SessionSettings, InvalidOnesAreNamedByTheirOption) {

@@ -26,7 +26,8 @@ class CliProcess {
  public:
   CliProcess(const std::string& binary, const std::vector<std::string>& args, const std::string& dir)
       : out_(dir + "/stdout.txt"), err_(dir + "/stderr.txt") {
-    std::vector<std::string> argv_s{std::string(LONGSTREAM_BINARY_DIR) + "/" + binary};
+    // A built tool by its path in the build tree, or any program by its absolute path.
+    std::vector<std::string> argv_s{binary.rfind('/', 0) == 0 ? binary : std::string(LONGSTREAM_BINARY_DIR) + "/" + binary};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : argv_s) argv.push_back(a.data());

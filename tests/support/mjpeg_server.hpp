@@ -4,7 +4,8 @@
 // rate, as IP cameras and `ffmpeg -f mpjpeg -listen 1` do. It serves one client at a time,
 // each from frame 0, until `frames` were sent (then closes: the stream ends), optionally
 // going silent instead (a stalled stream) or cutting the connection in the middle of a
-// frame (a source that dies). Stops and joins in its destructor.
+// frame (a source that dies). Stops and joins in its destructor; a new server on port()
+// is the same source restarted.
 //
 //   MjpegServer server({.fps = 60, .frames = 0});   // 0 = stream until stopped
 //   run("--input " + server.url());
@@ -30,8 +31,10 @@ struct MjpegServerOptions {
   double fps = 30;
   size_t frames = 0;           // frames per connection; 0 = until the server stops
   bool stall_at_end = false;   // after `frames`: keep the connection open and send nothing
+                               // (until the client closes it; then serve the next client)
   bool cut_mid_frame = false;  // after `frames`: send half of one more frame, then close
   int width = 70, height = 56;
+  int port = 0;                // 0: an ephemeral port; else this one (a server restarted on the same port)
 };
 
 class MjpegServer {
@@ -44,9 +47,9 @@ class MjpegServer {
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    addr.sin_port = 0;
+    addr.sin_port = htons(uint16_t(o.port));
     if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(listen_fd_, 4) != 0)
-      throw std::runtime_error("cannot listen on 127.0.0.1");
+      throw std::runtime_error("cannot listen on 127.0.0.1:" + std::to_string(o.port));
     socklen_t len = sizeof addr;
     ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len);
     port_ = ntohs(addr.sin_port);
@@ -61,6 +64,7 @@ class MjpegServer {
   MjpegServer& operator=(const MjpegServer&) = delete;
 
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/stream.mjpg"; }
+  int port() const { return port_; }
   size_t frames_sent() const { return sent_; }  // complete frames, all connections
   int connections() const { return connections_; }
 
@@ -100,6 +104,15 @@ class MjpegServer {
     while (!stop_ && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 
+  // Silent, the connection open, until the client closes it (or the server stops).
+  void wait_until_client_leaves(int fd) {
+    char buf[256];
+    while (!stop_) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 20) > 0 && ::recv(fd, buf, sizeof buf, 0) <= 0) return;
+    }
+  }
+
   void serve_client(int fd) {
     // Read (and ignore) the request head.
     char buf[4096];
@@ -127,7 +140,7 @@ class MjpegServer {
           send_text(fd, head);
           send_all(fd, reinterpret_cast<const char*>(jpeg.data()), jpeg.size() / 2);
         } else if (o_.stall_at_end) {
-          while (!stop_) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          wait_until_client_leaves(fd);
         }
         break;
       }
