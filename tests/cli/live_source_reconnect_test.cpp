@@ -46,7 +46,7 @@ TEST(LiveSourceReconnect, AStreamThatEndsIsReopenedAndItsFramesGoOn) {
     EXPECT_EQ(f->source_index, i);  // captured frames are numbered across connections
     EXPECT_EQ(f->name, "frame_00000" + std::to_string(i));
     EXPECT_EQ(f->gap_before_s.has_value(), i == 4 || i == 8) << "frame " << i;
-    if (f->gap_before_s) EXPECT_GT(*f->gap_before_s, 0.04);  // at least the first backoff
+    EXPECT_GT(f->gap_before_s.value_or(1), 0.04);  // at least the first backoff
   }
   EXPECT_GE(server.connections(), 3);
   const auto gaps = cli::source_gaps(*source);
