@@ -17,7 +17,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
@@ -40,7 +42,9 @@ struct MjpegServerOptions {
 class MjpegServer {
  public:
   explicit MjpegServer(MjpegServerOptions o) : o_(o) {
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    // CLOEXEC: a process the test starts must not inherit the listener (it would keep the
+    // port, and accept connections into its queue, after this server stopped).
+    listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (listen_fd_ < 0) throw std::runtime_error("socket() failed");
     int one = 1;
     ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -49,7 +53,7 @@ class MjpegServer {
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     addr.sin_port = htons(uint16_t(o.port));
     if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(listen_fd_, 4) != 0)
-      throw std::runtime_error("cannot listen on 127.0.0.1:" + std::to_string(o.port));
+      throw std::runtime_error("cannot listen on 127.0.0.1:" + std::to_string(o.port) + ": " + std::strerror(errno));
     socklen_t len = sizeof addr;
     ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len);
     port_ = ntohs(addr.sin_port);
@@ -95,7 +99,7 @@ class MjpegServer {
   int accept_client() {
     while (!stop_) {
       pollfd p{listen_fd_, POLLIN, 0};
-      if (::poll(&p, 1, 50) > 0) return ::accept(listen_fd_, nullptr, nullptr);
+      if (::poll(&p, 1, 50) > 0) return ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
     }
     return -1;
   }

@@ -54,7 +54,7 @@ inline std::string missing_ffmpeg() {
 // A port that was free a moment ago (bound, noted, released): for servers that must be
 // told their port in advance.
 inline int free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
