@@ -439,13 +439,14 @@ std::unique_ptr<FrameSource> open_live_source(const std::string& input, const Li
   if (!camera && !cv::videoio_registry::hasBackend(cv::CAP_FFMPEG))
     throw FrameSourceError(input + ": cannot open network streams: this OpenCV has no FFmpeg back end");
   // The back ends' own open/read timeouts follow --stall-timeout (their defaults are 30 s);
-  // reconnecting, a read gives up after --reconnect-after, and so does a reopen.
-  const double read_s = o.reconnect ? o.reconnect_after_s : o.stall_timeout_s;
+  // reconnecting, a read gives up after --reconnect-after. An open (a reopen too) ends as
+  // soon as the source answers; next() reports the stall on time whatever it waits for.
+  const std::vector<int> params =
+      timeout_params(o.stall_timeout_s, o.reconnect ? o.reconnect_after_s : o.stall_timeout_s);
   auto shared = std::make_shared<Shared>();
-  if (std::string why = open_capture(shared->cap, input, timeout_params(o.stall_timeout_s, read_s)); !why.empty())
+  if (std::string why = open_capture(shared->cap, input, params); !why.empty())
     throw FrameSourceError(input + ": " + why);
-  const std::vector<int> reopen_params = timeout_params(o.reconnect_after_s, read_s);
-  Opener reopen = [input, reopen_params](cv::VideoCapture& cap) { return open_capture(cap, input, reopen_params); };
+  Opener reopen = [input, params](cv::VideoCapture& cap) { return open_capture(cap, input, params); };
   return std::make_unique<LiveSource>(input, camera ? "camera" : "stream", std::move(shared), o, std::move(reopen));
 }
 

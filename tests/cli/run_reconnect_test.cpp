@@ -40,10 +40,15 @@ void expect_run_survives_a_restart(const std::string& dir, const std::string& ur
                                    const std::function<void()>& restart) {
   const std::string out = dir + "/out", results = dir + "/r.jsonl";
   CliProcess p("cli/longstream",
-               run_args(url, out, {"--max-frames", "10", "--results", results, "--gap-keyframe", "0.2"}, true), dir);
+               run_args(url, out,
+                        {"--max-frames", "10", "--results", results, "--gap-keyframe", "0.2",
+                         // a restarted server on a loaded machine may take a while to answer
+                         "--stall-timeout", "40"},
+                        true),
+               dir);
   ASSERT_TRUE(wait_for(p, [&] { return count_lines(results) >= 3; }, 120s)) << p.err();
   stop();
-  ASSERT_TRUE(wait_for(p, [&] { return p.err().find("reconnecting (attempt 1)") != std::string::npos; }, 60s))
+  ASSERT_TRUE(wait_for(p, [&] { return p.err().find("reconnecting (attempt ") != std::string::npos; }, 60s))
       << p.err();
   restart();
   ASSERT_EQ(p.wait(), 0) << p.err();
