@@ -58,6 +58,11 @@ io::ArgParser run_parser() {
       .flag("--no-drop", "live sources: process every frame (queued) instead of always the newest; files never drop")
       .option("--stall-timeout", "S", "live sources: stop when no frame came for S seconds (0 = wait forever)", false,
               "10")
+      .option("--reconnect-after", "S", "live sources: a stream silent for S seconds has dropped: reopen it", false,
+              "2")
+      .flag("--no-reconnect", "live sources: end the run when the stream ends or breaks (no reopening)")
+      .option("--gap-keyframe", "S", "live sources: after a reconnect gap longer than S seconds the next frame\n"
+              "      is a keyframe", false, "1")
       .option("--results", "-|FILE", "write one JSON line per frame the moment it is done (- = standard output;\n"
               "      a FIFO is written into; an existing file is replaced only with --overwrite)")
       .option("--frame-files", "auto|yes|no",
@@ -93,6 +98,11 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
   s.frame_files = want_frame_files(args, s.live, usage);
   s.stall_timeout_s = args.get_double("--stall-timeout", 10);
   if (!(s.stall_timeout_s >= 0)) throw io::UsageError("--stall-timeout must be >= 0", usage);
+  s.reconnect = s.live && !args.has("--no-reconnect");
+  s.reconnect_after_s = args.get_double("--reconnect-after", 2);
+  if (!(s.reconnect_after_s > 0)) throw io::UsageError("--reconnect-after must be > 0", usage);
+  s.gap_keyframe_s = args.get_double("--gap-keyframe", 1);
+  if (!(s.gap_keyframe_s >= 0)) throw io::UsageError("--gap-keyframe must be >= 0", usage);
   if (fs::exists(s.out_dir) && !fs::is_empty(s.out_dir) && !s.overwrite)
     throw std::runtime_error("output folder " + s.out_dir + " is not empty (use --overwrite to replace its outputs)");
   if (args.has("--results")) {

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/model_loading.hpp"
+#include "cli/run/gap_summary.hpp"
 #include "cli/run/finished_frame.hpp"
 #include "cli/run/run_outputs.hpp"
 #include "cli/run/run_summary.hpp"
@@ -33,6 +34,8 @@ std::unique_ptr<io::FrameSource> open_source(const RunSettings& s) {
   lo.drop = s.drop;
   lo.stall_timeout_s = s.stall_timeout_s;
   lo.stop_requested = stop_requested;
+  lo.reconnect = s.reconnect;
+  lo.reconnect_after_s = s.reconnect_after_s;
   return io::open_live_source(s.input, lo);
 }
 
@@ -51,6 +54,7 @@ FrameTag tag_for(io::Frame& frame, UserInputs& user, int height, int width) {
   r.timestamp = frame.timestamp;
   r.source_index = frame.source_index;
   r.capture_unix_s = frame.capture_unix_s;
+  r.gap_before_s = frame.gap_before_s;
   r.height = height;
   r.width = width;
   r.rgb = preprocess::rgb8_from_model_input(frame.chw, height, width);
@@ -97,6 +101,7 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   // From here on a signal stops the run cleanly: everything below is written.
   StopSignal stop;
   RunOutputs outputs(s, view_scene, source->frame_count());
+  io::on_reconnect_attempt(*source, [&](size_t attempt) { outputs.reconnecting(attempt); });
   auto emit = [&](std::vector<Session::Finished>&& finished) {
     for (auto& f : finished) {
       const double ms = ms_since(f.tag.captured_at);
@@ -113,6 +118,8 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
     if (!s.live) io::stamp_capture_time(*frame);
     if (s.save_inputs) save_input(s, *frame);
     FrameTag tag = tag_for(*frame, user, H, W);
+    // The scene may have moved while the source was silent (docs/streaming.md).
+    if (frame->gap_before_s && *frame->gap_before_s > s.gap_keyframe_s) session.session().force_next_keyframe();
     emit(session.push(frame->chw, std::move(tag)));
     if (stop.requested()) break;
     try {
@@ -153,6 +160,7 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   const auto stats = source->capture_stats();
   summary["frames_captured"] = stats ? stats->captured : outputs.frames();
   summary["frames_dropped"] = stats ? stats->dropped : 0;
+  if (s.reconnect) add_gap_summary(summary, io::source_gaps(*source));
   user.describe(summary, s.outputs.point_filter);
   outputs.finish(summary);
   if (view_server) view_server->stop();  // the pages got the end event

@@ -29,6 +29,8 @@ void RunOutputs::add(const io::FrameResult& r, double ms, double gpu_ms, std::op
   progress_.update(++done_);
 }
 
+void RunOutputs::reconnecting(size_t attempt) { progress_.reconnecting(attempt, done_); }
+
 void RunOutputs::close_streams() {
   progress_.finish(done_);
   results_.close();

@@ -29,6 +29,8 @@ class RunOutputs {
 
   // `dropped`: frames a live source dropped so far (for the progress line and the viewer).
   void add(const io::FrameResult& result, double latency_ms, double gpu_ms, std::optional<size_t> dropped);
+  // The progress line says "reconnecting (attempt N)" until the next frame.
+  void reconnecting(size_t attempt);
   // After the last frame: the progress line's last word, the results and frame-time files.
   void close_streams();
   // Fills summary's figures of these outputs ("frames", "latency_ms", "timings", "results"),

@@ -23,6 +23,9 @@ struct RunSettings {
   bool save_inputs = false;  // inputs/frame_%06d.png
   bool drop = true;          // live sources: always the newest frame (--no-drop: every frame)
   double stall_timeout_s = 10;
+  bool reconnect = false;        // live sources: reopen a stream that dropped (--no-reconnect: off)
+  double reconnect_after_s = 2;  // a live source silent this long has dropped
+  double gap_keyframe_s = 1;     // after a longer gap the next frame is a keyframe
   io::FrameSourceOptions source;
   io::DeviceChoice device;
   model::WeightSource weights;

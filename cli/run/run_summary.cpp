@@ -28,6 +28,9 @@ nlohmann::json run_summary(const RunSettings& s, const vk::Device& device, const
                          {"max_frames", s.source.max_frames},
                          {"drop", s.live && s.drop},
                          {"stall_timeout_s", s.stall_timeout_s},
+                         {"reconnect", s.reconnect},
+                         {"reconnect_after_s", s.reconnect_after_s},
+                         {"gap_keyframe_s", s.gap_keyframe_s},
                          {"frame_files", s.frame_files},
                          {"model_input", {{"height", int64_t(height)}, {"width", int64_t(width)}}}};
   return summary;

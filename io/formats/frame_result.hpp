@@ -19,6 +19,7 @@ struct FrameResult {
   double timestamp = 0;       // seconds (video) or the frame index; TUM trajectory column
   size_t source_index = 0;    // the frame's number in the source (file list order, captured order)
   double capture_unix_s = 0;  // when it was captured (live) or taken by the run (files), seconds since 1970
+  std::optional<double> gap_before_s;  // live: the source was silent this long before this frame
 
   int height = 0, width = 0;  // model-input size H x W
   int source_width = 0, source_height = 0;  // decoded original image size (0: unknown)
