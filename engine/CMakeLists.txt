@@ -13,7 +13,7 @@ file(GLOB_RECURSE device_sources CONFIGURE_DEPENDS model/*.cpp stream/*.cpp)
 if(device_sources)
   add_library(longstream_engine STATIC ${device_sources})
   target_link_libraries(longstream_engine PUBLIC longstream_host longstream_graph
-                        PRIVATE longstream_warnings)
+                        PRIVATE longstream_float16 longstream_warnings)
 else()
   add_library(longstream_engine INTERFACE)
   target_link_libraries(longstream_engine INTERFACE longstream_host longstream_graph)

@@ -43,11 +43,12 @@ endfunction()
 longstream_test_suite(host_tests host longstream_test_support longstream_op_reference longstream_float16)
 # The fuzzers' entry functions, replayed on tests/fuzz/seeds and tests/fuzz/regressions
 # (tests/host/fuzz_regression_test.cpp) in the ordinary build.
-# (The eval readers' point-cloud half lives in cli/outputs; its two files need only the
-# standard library.)
+# (The eval readers' point-cloud half lives in cli/outputs, the checkpoint container in
+# engine/stream; their files need only the standard library and longstream_host.)
 target_sources(host_tests PRIVATE fuzz/safetensors_header_fuzzer.cpp fuzz/torch_pickle_fuzzer.cpp
                fuzz/torch_checkpoint_fuzzer.cpp fuzz/model_config_fuzzer.cpp fuzz/eval_inputs_fuzzer.cpp
-               fuzz/calibration_file_fuzzer.cpp
+               fuzz/calibration_file_fuzzer.cpp fuzz/checkpoint_file_fuzzer.cpp
+               ${PROJECT_SOURCE_DIR}/engine/stream/checkpoint_file.cpp
                ${PROJECT_SOURCE_DIR}/cli/outputs/ply_file.cpp ${PROJECT_SOURCE_DIR}/cli/outputs/npy_file.cpp)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference longstream_float16)

@@ -2,8 +2,17 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace longstream::pose {
+
+PoseChain::PoseChain(std::vector<Mat3> rotations, std::vector<Vec3> translations, std::vector<PoseEncoding> encodings)
+    : rotations_(std::move(rotations)), translations_(std::move(translations)), encodings_(std::move(encodings)) {
+  if (rotations_.size() != translations_.size() || rotations_.size() != encodings_.size())
+    throw std::invalid_argument("pose chain: " + std::to_string(rotations_.size()) + " rotations, " +
+                                std::to_string(translations_.size()) + " translations and " +
+                                std::to_string(encodings_.size()) + " encodings");
+}
 
 PoseEncoding PoseChain::add(const PoseEncoding& rel, int64_t reference) {
   const int64_t s = static_cast<int64_t>(size());

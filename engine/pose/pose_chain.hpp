@@ -20,6 +20,12 @@ namespace longstream::pose {
 
 class PoseChain {
  public:
+  PoseChain() = default;
+  // A chain continued from its saved state (checkpoints): per frame the composed
+  // rotation, translation and encoding, as the accessors below return them. Throws
+  // std::invalid_argument when the three differ in length.
+  PoseChain(std::vector<Mat3> rotations, std::vector<Vec3> translations, std::vector<PoseEncoding> encodings);
+
   // Adds the next frame (index size()). `reference` is the global index of its
   // reference frame: ignored for frame 0, otherwise must be in [0, size()).
   // Throws std::invalid_argument otherwise.
@@ -28,6 +34,8 @@ class PoseChain {
   size_t size() const { return rotations_.size(); }
   const PoseEncoding& absolute(size_t frame) const { return encodings_.at(frame); }
   const std::vector<PoseEncoding>& absolutes() const { return encodings_; }
+  const std::vector<Mat3>& rotations() const { return rotations_; }
+  const std::vector<Vec3>& translations() const { return translations_; }
 
  private:
   std::vector<Mat3> rotations_;

@@ -29,6 +29,10 @@ class BatchRefreshSession final : public FrameSession {
   // The recording of the last chunk run (its timings, for profiling); null before any.
   const graph::CompiledGraph* last_graph() const override { return last_ ? &last_->compiled() : nullptr; }
 
+ protected:
+  void write_state(CheckpointFile& file) const override;  // definitions in session_checkpoint.cpp
+  void read_state(const CheckpointFile& file) override;
+
  private:
   std::vector<StreamFrame> run_chunk();
   model::BatchForward& forward_for(int64_t frames);

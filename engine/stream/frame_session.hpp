@@ -22,6 +22,9 @@
 
 namespace longstream::stream {
 
+struct CheckpointFile;
+class SessionCheckpoint;
+
 enum class SessionMode { Streaming, BatchRefresh };  // official streaming_refresh / batch_refresh
 enum class AttentionMode { Causal, Window };
 
@@ -71,6 +74,8 @@ class FrameSession {
   int64_t frames_pushed() const { return pushed_; }
   const model::FrameGeometry& geometry() const { return geo_; }
   const SessionOptions& options() const { return options_; }
+  vk::Context& context() const { return ctx_; }
+  const model::DeviceWeights& weights() const { return weights_; }
   // Device memory the session holds: caches and its recordings' activations.
   virtual uint64_t device_bytes() const = 0;
   // Aggregator cache occupancy in tokens (0 without caches).
@@ -88,6 +93,13 @@ class FrameSession {
   // Fills abs_pose_enc, w2c and intrinsics from rel_pose_enc along the keyframe chain
   // (frames in index order).
   void compose_pose(StreamFrame& frame);
+
+  // Checkpoints (engine/stream/session_checkpoint.*): each kind adds its sections after
+  // the base's (counters, schedule, pose chain); read_state runs on a fresh session made
+  // with the checkpoint's options and throws CheckpointError for state it cannot hold.
+  friend class SessionCheckpoint;
+  virtual void write_state(CheckpointFile& file) const;
+  virtual void read_state(const CheckpointFile& file);
 
   vk::Context& ctx_;
   const model::DeviceWeights& weights_;

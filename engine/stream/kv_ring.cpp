@@ -42,6 +42,19 @@ void KvRingState::trim(int64_t threshold, int64_t keep_first, int64_t keep_last)
   len_ = keep_last;
 }
 
+void KvRingState::restore(const Occupancy& o) {
+  const bool head_ok = ring_rows_ == 0 ? o.head == 0 : (o.head >= 0 && o.head < ring_rows_);
+  if (o.anchor_len < 0 || o.anchor_len > anchor_rows_ || !head_ok || o.len < 0 || o.len > ring_rows_ ||
+      (o.anchor_len == 0 && o.len > 0))
+    throw std::invalid_argument("KV ring occupancy (anchor " + std::to_string(o.anchor_len) + ", head " +
+                                std::to_string(o.head) + ", length " + std::to_string(o.len) +
+                                ") does not fit rings of " + std::to_string(anchor_rows_) + " + " +
+                                std::to_string(ring_rows_) + " rows");
+  anchor_len_ = o.anchor_len;
+  head_ = o.head;
+  len_ = o.len;
+}
+
 void KvRingState::clear() {
   anchor_len_ = 0;
   head_ = 0;

@@ -29,6 +29,14 @@ class KvRingState {
   void trim(int64_t threshold, int64_t keep_first, int64_t keep_last);
   void clear();
 
+  // The occupancy, for checkpoints; restore() throws std::invalid_argument for one
+  // these capacities cannot hold.
+  struct Occupancy {
+    int64_t anchor_len = 0, head = 0, len = 0;
+  };
+  Occupancy occupancy() const { return {anchor_len_, head_, len_}; }
+  void restore(const Occupancy& o);
+
  private:
   int64_t anchor_rows_ = 0, ring_rows_ = 0;
   int64_t anchor_len_ = 0;   // valid rows of the anchor region

@@ -32,6 +32,10 @@ class StreamSession final : public FrameSession {
   // The frame recording (a refresh's re-feed of the keyframe is not in its timings).
   const graph::CompiledGraph* last_graph() const override { return frame_graph(); }
 
+ protected:
+  void write_state(CheckpointFile& file) const override;  // definitions in session_checkpoint.cpp
+  void read_state(const CheckpointFile& file) override;
+
  private:
   struct Recording;
   void run_call(Recording& rec, std::span<const float> image, bool keyframe, int64_t local_ref);

@@ -23,6 +23,7 @@ set(convert_sources ${src}/convert/zip_archive.cpp ${src}/convert/crc32.cpp ${sr
                     ${src}/convert/pickle_value.cpp ${src}/convert/torch_checkpoint.cpp)
 set(model_config_sources ${src}/weights/model_config.cpp ${src}/weights/model_config_fields.cpp
                          ${src}/weights/config_object.cpp)
+set(checkpoint_sources ${src}/stream/checkpoint_file.cpp ${src}/convert/crc32.cpp)
 set(calibration_sources ${src}/pose/calibration_file.cpp ${src}/preprocess/intrinsics_mapping.cpp)
 set(eval_input_sources ${src}/eval/trajectory_files.cpp ${src}/pose/rotation.cpp ${src}/eval/eval_grid.cpp
                        ${src}/eval/depth_metrics.cpp ${src}/eval/gt_point_cloud.cpp ${src}/eval/point_cloud_metrics.cpp
@@ -42,6 +43,7 @@ longstream_fuzz_objects(longstream_fuzz_convert ${convert_sources})
 longstream_fuzz_objects(longstream_fuzz_model_config ${model_config_sources})
 longstream_fuzz_objects(longstream_fuzz_eval_inputs ${eval_input_sources})
 longstream_fuzz_objects(longstream_fuzz_calibration ${calibration_sources})
+longstream_fuzz_objects(longstream_fuzz_checkpoint ${checkpoint_sources})
 
 # longstream_fuzzer(<name> <object libraries>...): <name>_fuzzer from <name>_fuzzer.cpp,
 # whose entry function longstream::fuzz::<name> fuzz_main.cpp drives.
@@ -65,6 +67,7 @@ longstream_fuzzer(torch_checkpoint longstream_fuzz_convert longstream_fuzz_weigh
 longstream_fuzzer(model_config longstream_fuzz_model_config longstream_fuzz_weights)
 longstream_fuzzer(eval_inputs longstream_fuzz_eval_inputs)
 longstream_fuzzer(calibration_file longstream_fuzz_calibration)
+longstream_fuzzer(checkpoint_file longstream_fuzz_checkpoint)
 
 get_property(all_fuzzers GLOBAL PROPERTY longstream_fuzzers)
 add_custom_target(fuzzers DEPENDS ${all_fuzzers})

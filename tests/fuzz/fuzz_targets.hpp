@@ -5,7 +5,7 @@
 //
 // Contract of every entry: it returns true when the parser accepted the input, false
 // when the parser rejected it with its own documented error type (CheckpointError,
-// SafetensorsError, ConfigError, CalibrationError; std::runtime_error for the eval readers). It throws
+// SafetensorsError, ConfigError, CalibrationError, CheckpointError; std::runtime_error for the eval readers). It throws
 // InvariantError when the parser accepted the input but broke one of its guarantees (a
 // view outside the input, a round trip that changes the value, ...). Anything else
 // escaping -- another exception type, a crash, a sanitizer report, a leak -- is a bug
@@ -35,5 +35,8 @@ bool eval_inputs(const uint8_t* data, size_t size);
 // --calibration files (pose::parse_calibration) and the --intrinsics list, then the
 // plausibility check and the mapping to model pixels. Errors: CalibrationError.
 bool calibration_file(const uint8_t* data, size_t size);
+// Session checkpoints' container (stream::decode_checkpoint), as given and with its
+// CRC-32 made right. Errors: stream::CheckpointError.
+bool checkpoint_file(const uint8_t* data, size_t size);
 
 }  // namespace longstream::fuzz

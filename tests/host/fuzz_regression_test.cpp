@@ -39,6 +39,7 @@ const std::vector<Target>& targets() {
       {"model_config", model_config},
       {"eval_inputs", eval_inputs},
       {"calibration_file", calibration_file},
+      {"checkpoint_file", checkpoint_file},
   };
   return list;
 }
