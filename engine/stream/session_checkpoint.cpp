@@ -290,9 +290,9 @@ std::string identity_difference(const CheckpointIdentity& file, const Checkpoint
   auto mode = [](const SessionOptions& o) { return o.mode == SessionMode::Streaming ? "streaming" : "batch"; };
   auto attention = [](const SessionOptions& o) { return o.attention == AttentionMode::Window ? "window" : "causal"; };
   auto on_off = [](bool v) { return v ? "on" : "off"; };
-  auto size = [](const CheckpointIdentity& id) { return std::to_string(id.width) + "x" + std::to_string(id.height); };
+  auto size = [](const CheckpointIdentity& id) { return std::to_string(id.height) + "x" + std::to_string(id.width); };  // as --input-size
   auto differs = [](const std::string& what, const std::string& in_file, const std::string& in_here) {
-    return "the checkpoint was written with " + what + " " + in_file + ", this session has " + in_here;
+    return "the checkpoint was written with " + what + " " + in_file + ", this session has " + what + " " + in_here;
   };
   if (a.mode != b.mode) return differs("--mode", mode(a), mode(b));
   if (a.attention != b.attention) return differs("--attention", attention(a), attention(b));
