@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include "engine/stream/checkpoint_file.hpp"
 #include "engine/weights/model_config.hpp"
 #include "engine/weights/safetensors.hpp"
 #include "tests/host/convert_test_archive.hpp"
@@ -480,6 +481,24 @@ std::vector<FuzzSeed> eval_input_seeds() {
 
 }  // namespace
 
+namespace {
+
+// A session checkpoint's container with sections shaped like a streaming session's.
+std::string checkpoint_sections() {
+  stream::CheckpointFile file;
+  stream::ByteWriter counters, rings;
+  counters.put<int64_t>(3);
+  file.add("counters", counters.take());
+  file.add("schedule", std::string(8, '\2'));
+  const float rows[4] = {0.5f, -1.0f, 2.0f, 0.0f};
+  rings.put_array(rows, 4);
+  file.add("pose_rings", rings.take());
+  file.add("empty", "");
+  return stream::encode_checkpoint(file);
+}
+
+}  // namespace
+
 std::vector<FuzzSeed> generated_fuzz_seeds() {
   std::vector<FuzzSeed> seeds;
   for (const Checkpoint& c :
@@ -491,6 +510,7 @@ std::vector<FuzzSeed> generated_fuzz_seeds() {
   seeds.push_back({"model_config", "released.json", weights::ModelConfig::released().to_json()});
   seeds.push_back({"model_config", "with_provenance.json", config_with_provenance()});
   for (FuzzSeed& s : eval_input_seeds()) seeds.push_back(std::move(s));
+  seeds.push_back({"checkpoint_file", "session_sections.ckpt", checkpoint_sections()});
   return seeds;
 }
 
