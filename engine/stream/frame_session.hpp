@@ -74,8 +74,6 @@ class FrameSession {
   int64_t frames_pushed() const { return pushed_; }
   const model::FrameGeometry& geometry() const { return geo_; }
   const SessionOptions& options() const { return options_; }
-  vk::Context& context() const { return ctx_; }
-  const model::DeviceWeights& weights() const { return weights_; }
   // Device memory the session holds: caches and its recordings' activations.
   virtual uint64_t device_bytes() const = 0;
   // Aggregator cache occupancy in tokens (0 without caches).

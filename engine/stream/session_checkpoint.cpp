@@ -13,13 +13,6 @@
 
 namespace longstream::stream {
 
-// The one door into the sessions' protected state.
-class SessionCheckpoint {
- public:
-  static void write(const FrameSession& s, CheckpointFile& file) { s.write_state(file); }
-  static void read(FrameSession& s, const CheckpointFile& file) { s.read_state(file); }
-};
-
 namespace {
 
 // --- identity: options, size, model -------------------------------------------------
@@ -160,6 +153,19 @@ void read_occupancy(KvRingState& ring, ByteReader& r) {
 
 }  // namespace
 
+// The one door into the sessions' protected state.
+class SessionCheckpoint {
+ public:
+  static CheckpointFile write(const FrameSession& s) {
+    CheckpointFile file;
+    write_identity({s.options_, s.geo_.height, s.geo_.width}, file);
+    write_model(s.ctx_, s.weights_, file);
+    s.write_state(file);
+    return file;
+  }
+  static void read(FrameSession& s, const CheckpointFile& file) { s.read_state(file); }
+};
+
 // --- the sessions' state --------------------------------------------------------------
 
 void FrameSession::write_state(CheckpointFile& file) const {
@@ -251,13 +257,7 @@ void BatchRefreshSession::read_state(const CheckpointFile& file) {
 
 // --- files -----------------------------------------------------------------------------
 
-CheckpointFile checkpoint_of(const FrameSession& session) {
-  CheckpointFile file;
-  write_identity({session.options(), session.geometry().height, session.geometry().width}, file);
-  write_model(session.context(), session.weights(), file);
-  SessionCheckpoint::write(session, file);
-  return file;
-}
+CheckpointFile checkpoint_of(const FrameSession& session) { return SessionCheckpoint::write(session); }
 
 void save_checkpoint(const FrameSession& session, std::ostream& out) { write_checkpoint(out, checkpoint_of(session)); }
 
