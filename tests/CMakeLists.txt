@@ -43,10 +43,12 @@ endfunction()
 longstream_test_suite(host_tests host longstream_test_support longstream_op_reference longstream_float16)
 # The fuzzers' entry functions, replayed on tests/fuzz/seeds and tests/fuzz/regressions
 # (tests/host/fuzz_regression_test.cpp) in the ordinary build.
-# (The eval readers' point-cloud half is io/formats: plain C++.)
+# (The eval readers' point-cloud half is io/formats, plain C++; the checkpoint container in
+# engine/stream needs only the standard library and longstream_host.)
 target_sources(host_tests PRIVATE fuzz/safetensors_header_fuzzer.cpp fuzz/torch_pickle_fuzzer.cpp
                fuzz/torch_checkpoint_fuzzer.cpp fuzz/model_config_fuzzer.cpp fuzz/eval_inputs_fuzzer.cpp
-               fuzz/calibration_file_fuzzer.cpp)
+               fuzz/calibration_file_fuzzer.cpp fuzz/checkpoint_file_fuzzer.cpp
+               ${PROJECT_SOURCE_DIR}/engine/stream/checkpoint_file.cpp)
 target_link_libraries(host_tests PRIVATE longstream_formats)
 longstream_test_suite(runtime_tests runtime longstream_runtime)
 longstream_test_suite(op_tests ops longstream_graph longstream_op_reference longstream_float16)

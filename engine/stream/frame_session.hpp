@@ -22,6 +22,9 @@
 
 namespace longstream::stream {
 
+struct CheckpointFile;
+class SessionCheckpoint;
+
 enum class SessionMode { Streaming, BatchRefresh };  // official streaming_refresh / batch_refresh
 enum class AttentionMode { Causal, Window };
 
@@ -95,6 +98,13 @@ class FrameSession {
   // Fills abs_pose_enc, w2c and intrinsics from rel_pose_enc along the keyframe chain
   // (frames in index order).
   void compose_pose(StreamFrame& frame);
+
+  // Checkpoints (engine/stream/session_checkpoint.*): each kind adds its sections after
+  // the base's (counters, schedule, pose chain); read_state runs on a fresh session made
+  // with the checkpoint's options and throws CheckpointError for state it cannot hold.
+  friend class SessionCheckpoint;
+  virtual void write_state(CheckpointFile& file) const;
+  virtual void read_state(const CheckpointFile& file);
 
   vk::Context& ctx_;
   const model::DeviceWeights& weights_;
