@@ -13,6 +13,7 @@ class LatencyStats {
  public:
   void add(double ms) { values_.push_back(ms); }
   size_t count() const { return values_.size(); }
+  const std::vector<double>& values() const { return values_; }
   // p in [0, 100]; 0 when empty.
   double percentile(double p) const;
   double max() const;

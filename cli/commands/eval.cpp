@@ -102,7 +102,7 @@ int run_eval(int argc, char** argv) {
   json result = {{"pred", pred_dir}, {"gt", gt_path}};
   result.update(json(eval::to_json(evaluation, eval::EvaluationKeys::Extended)));
   if (a.has("--plot")) {
-    TrajectoryPlot plot;
+    io::TrajectoryPlot plot;
     plot.ground_truth = pose.gt_centres;
     plot.prediction = pose.aligned_prediction();
     char title[128];

@@ -11,6 +11,7 @@
 #include "cli/dataset/run_dataset_command.hpp"
 #include "cli/export_options.hpp"
 #include "cli/model_loading.hpp"
+#include "cli/run/resume_options.hpp"
 #include "cli/run/run_loop.hpp"
 #include "cli/user_frame_inputs.hpp"
 #include "cli/viewer/view_options.hpp"
@@ -71,6 +72,10 @@ io::ArgParser run_parser() {
       .flag("--no-videos", "do not write the MP4 previews (images/rgb.mp4, depth/dpt_plasma.mp4)")
       .flag("--save-inputs", "also write each preprocessed frame as inputs/frame_%06d.png")
       .flag("--overwrite", "replace the outputs in a non-empty output folder (and an existing --results file)")
+      .option("--checkpoint-every", "N", "write OUT/checkpoint.lsvk every N frames (0 = never; default: after each\n"
+              "      keyframe refresh, at most every 30 s), so that --resume can continue the run", false, "refresh")
+      .option("--resume", "OUT", "continue the run whose output folder is OUT from its checkpoint, with its options\n"
+              "      (after a kill, a power cut, a stall or a full disk)")
       .flag("--quiet", "no progress line")
       .option("--view", "[PORT]", "serve the live viewer page while the run goes (default port " +
               std::to_string(viewer::kDefaultPort) + ", 0 = any free port;\n      the URL is printed)")
@@ -84,8 +89,10 @@ io::ArgParser run_parser() {
 }
 
 // The settings the options give; the user's per-frame inputs (files read here) into `user`.
-RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, std::optional<UserInputs>& user) {
+RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, std::optional<UserInputs>& user,
+                         std::optional<RunCheckpoint> resume) {
   RunSettings s;
+  s.resume = std::move(resume);
   s.device = io::device_choice(args);
   s.quiet = args.has("--quiet");
   if (args.has("--model") == args.has("--random-weights"))
@@ -103,11 +110,11 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
   if (!(s.reconnect_after_s > 0)) throw io::UsageError("--reconnect-after must be > 0", usage);
   s.gap_keyframe_s = args.get_double("--gap-keyframe", 1);
   if (!(s.gap_keyframe_s >= 0)) throw io::UsageError("--gap-keyframe must be >= 0", usage);
-  if (fs::exists(s.out_dir) && !fs::is_empty(s.out_dir) && !s.overwrite)
+  if (!s.resume && fs::exists(s.out_dir) && !fs::is_empty(s.out_dir) && !s.overwrite)
     throw std::runtime_error("output folder " + s.out_dir + " is not empty (use --overwrite to replace its outputs)");
   if (args.has("--results")) {
     s.results = args.get("--results");
-    io::ResultsStream::check_target(*s.results, s.overwrite);
+    io::ResultsStream::check_target(*s.results, s.overwrite || s.resume);
   }
   s.session = io::session_options(args);
   s.session.kv_dtype = s.device.kv_dtype;
@@ -137,8 +144,17 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
     }
   }
 
+  const std::string every = args.get("--checkpoint-every", "refresh");
+  if (every != "refresh") {
+    s.checkpoint_every = args.get_int("--checkpoint-every", 0);
+    if (s.checkpoint_every < 0) throw io::UsageError("--checkpoint-every must be >= 0 (0 = no checkpoints)", usage);
+  }
+  // A resumed run writes into its folder again: from its checkpoint on, or from the start
+  // when it was killed before the first one.
+  if (s.resume && s.resume->has_session && !s.live) s.source.skip = size_t(s.resume->record.frames_done);
+
   io::OutputOptions& oo = s.outputs;
-  oo.overwrite = s.overwrite;
+  oo.overwrite = s.overwrite || s.resume;
   oo.save_depth = oo.save_depth_previews = s.session.dense_outputs && s.frame_files;
   oo.save_images = s.frame_files;
   oo.save_frame_points = s.session.dense_outputs && s.frame_files && !args.has("--no-frame-points");
@@ -157,11 +173,23 @@ int run_run(int argc, char** argv) {
   io::ArgParser parser = run_parser();
   // --view's port is optional (viewer::with_view_port).
   std::vector<std::string> arg_text = viewer::with_view_port(argc, argv);
+  std::optional<RunCheckpoint> resume;
+  const std::optional<std::string> resume_folder = take_resume_folder(arg_text, parser.usage());
+  if (resume_folder) {
+    resume = read_run_checkpoint(*resume_folder);
+    arg_text = resumed_arguments(parser, resume->record.args, arg_text);
+  }
   std::vector<char*> arg_ptrs;
   for (auto& a : arg_text) arg_ptrs.push_back(a.data());
   io::ParsedArgs args = parser.parse(int(arg_ptrs.size()), arg_ptrs.data());
   std::optional<UserInputs> user;
-  const RunSettings settings = run_settings(args, parser.usage(), user);
+  RunSettings settings = run_settings(args, parser.usage(), user, std::move(resume));
+  settings.args = std::move(arg_text);
+  std::error_code ec;
+  if (resume_folder && !fs::equivalent(*resume_folder, settings.out_dir, ec))
+    throw io::UsageError("--resume " + *resume_folder + ": the run's output folder is " + settings.out_dir +
+                             " (resume it there, or move it back)",
+                         parser.usage());
   return run_sequence(settings, *user);
 }
 

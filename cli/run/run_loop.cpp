@@ -5,6 +5,7 @@
 
 #include "cli/model_loading.hpp"
 #include "cli/run/gap_summary.hpp"
+#include "cli/run/crash_point.hpp"
 #include "cli/run/finished_frame.hpp"
 #include "cli/run/run_outputs.hpp"
 #include "cli/run/run_summary.hpp"
@@ -12,6 +13,7 @@
 #include "cli/viewer/scene_json.hpp"
 #include "cli/viewer/three_js.hpp"
 #include "engine/preprocess/model_input_rgb8.hpp"
+#include "engine/stream/session_checkpoint.hpp"
 #include "engine/stream/tagged_session.hpp"
 #include "io/sources/live_source.hpp"
 #include "io/writers/image_files.hpp"
@@ -86,6 +88,8 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   io::check_dtypes_supported(ctx.device(), s.device);
   LoadedModel model = load_model(ctx, s.weights, s.device.weights_dtype, s.quiet);
 
+  // A resumed run continues its checkpoint's session; it may have no frame left to do.
+  const RunCheckpoint* resumed = s.resume && s.resume->has_session ? &*s.resume : nullptr;
   std::optional<io::Frame> frame;
   try {
     frame = source->next();
@@ -93,15 +97,28 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
     std::cerr << "longstream run: " << e.what() << "; nothing was processed\n";
     return kExitStalled;
   }
-  if (!frame) throw std::runtime_error(s.input + ": no frames");
-  const int H = frame->rgb.height, W = frame->rgb.width;
-  Session session(stream::make_session(ctx, *model.weights, H, W, s.session));
-  source->take_newer(*frame);  // live: the session's start took a while
+  if (!frame && !resumed) throw std::runtime_error(s.input + ": no frames");
+  const int H = resumed ? int(resumed->record.height) : frame->rgb.height;
+  const int W = resumed ? int(resumed->record.width) : frame->rgb.width;
+  if (resumed && frame && (frame->rgb.height != H || frame->rgb.width != W))
+    throw std::runtime_error(s.input + ": frame " + std::to_string(frame->index) + " is " +
+                             std::to_string(frame->rgb.height) + "x" + std::to_string(frame->rgb.width) +
+                             " after preprocessing, the checkpoint's frames are " + std::to_string(H) + "x" +
+                             std::to_string(W));
+  Session session(resumed ? stream::restore_session(ctx, *model.weights, resumed->file,
+                                                    stream::CheckpointIdentity{s.session, H, W})
+                          : stream::make_session(ctx, *model.weights, H, W, s.session));
+  if (frame) source->take_newer(*frame);  // live: the session's start took a while
+  // A live source counts from 0 again after a resume; the run's frame numbers go on.
+  const size_t index_offset = resumed && s.live ? size_t(resumed->record.frames_done) : 0;
 
   // From here on a signal stops the run cleanly: everything below is written.
   StopSignal stop;
-  RunOutputs outputs(s, view_scene, source->frame_count());
+  RunOutputs outputs(s, view_scene, source->frame_count(), resumed ? &resumed->outputs : nullptr);
   io::on_reconnect_attempt(*source, [&](size_t attempt) { outputs.reconnecting(attempt); });
+  RunRecord record{s.args, session.session().frames_pushed(), H, W, s.resume ? s.resume->record.resumes + 1 : 0};
+  CheckpointSchedule checkpoints(s.checkpoint_every, s.session);
+  if (s.checkpoint_every != 0 && !resumed) write_run_record(s.out_dir, record);
   auto emit = [&](std::vector<Session::Finished>&& finished) {
     for (auto& f : finished) {
       const double ms = ms_since(f.tag.captured_at);
@@ -110,9 +127,16 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
       outputs.add(finished_result(std::move(f.frame), std::move(f.tag)), ms, gpu_ms,
                   stats ? std::optional<size_t>(stats->dropped) : std::nullopt);
     }
+    record.frames_done = session.session().frames_pushed();
+    if (session.pending() == 0 && checkpoints.due(record.frames_done)) {
+      write_run_checkpoint(s.out_dir, record, session.session(), outputs.save());
+      checkpoints.written(record.frames_done);
+    }
   };
+  const CrashPoint crash;  // testing: a kill -9 at a chosen frame
   RunEnd end;
   while (frame) {
+    frame->index += index_offset;
     // A file's frame was decoded ahead (prefetching, during the model load for the first
     // ones): its latency starts when the loop takes it. A live frame's starts at capture.
     if (!s.live) io::stamp_capture_time(*frame);
@@ -120,7 +144,9 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
     FrameTag tag = tag_for(*frame, user, H, W);
     // The scene may have moved while the source was silent (docs/streaming.md).
     if (frame->gap_before_s && *frame->gap_before_s > s.gap_keyframe_s) session.session().force_next_keyframe();
-    emit(session.push(frame->chw, std::move(tag)));
+    auto finished = session.push(frame->chw, std::move(tag));
+    crash.at(frame->index);
+    emit(std::move(finished));
     if (stop.requested()) break;
     try {
       frame = source->next();
@@ -161,8 +187,11 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   summary["frames_captured"] = stats ? stats->captured : outputs.frames();
   summary["frames_dropped"] = stats ? stats->dropped : 0;
   if (s.reconnect) add_gap_summary(summary, io::source_gaps(*source));
+  if (record.resumes) summary["resumes"] = record.resumes;
   user.describe(summary, s.outputs.point_filter);
   outputs.finish(summary);
+  // A file run that reached the end of its input has nothing left to resume.
+  if (!s.live && !interrupted && end.exit_code == 0) std::filesystem::remove(checkpoint_path(s.out_dir));
   if (view_server) view_server->stop();  // the pages got the end event
   if (!s.quiet) print_final_line(s.out_dir, outputs, stats);
   return end.exit_code;

@@ -1,18 +1,47 @@
 #include "cli/run/run_outputs.hpp"
 
 #include <filesystem>
+#include <sstream>
 
 #include "io/formats/result_line.hpp"
+#include "io/formats/writer_state.hpp"
 
 namespace longstream::cli {
 
 RunOutputs::RunOutputs(const RunSettings& s, std::shared_ptr<viewer::LiveScene> view_scene,
-                       std::optional<size_t> frame_count)
+                       std::optional<size_t> frame_count, const std::string* state)
     : view_scene_(std::move(view_scene)), progress_("longstream run", frame_count, s.quiet) {
-  writer_.open(s.out_dir, s.outputs);
+  const std::string frame_times = (std::filesystem::path(s.out_dir) / "poses" / "frame_times.txt").string();
+  if (state) {
+    std::istringstream in(*state);
+    io::StateIn header(in);
+    header.tag("RUNO");
+    done_ = header.get<uint64_t>();
+    gpu_ms_ = header.get<double>();
+    for (double ms : header.vec<double>()) latency_.add(ms);
+    writer_.resume(s.out_dir, s.outputs, in);
+    frame_times_.restore(frame_times, in);
+    if (s.results) results_.restore(*s.results, in);
+    progress_.update(done_);
+  } else {
+    writer_.open(s.out_dir, s.outputs);
+    frame_times_.open(frame_times);
+    if (s.results) results_.open(*s.results, s.overwrite || s.resume.has_value());
+  }
   if (s.save_inputs) std::filesystem::create_directories(std::filesystem::path(s.out_dir) / "inputs");
-  frame_times_.open((std::filesystem::path(s.out_dir) / "poses" / "frame_times.txt").string());
-  if (s.results) results_.open(*s.results, s.overwrite);
+}
+
+std::string RunOutputs::save() {
+  std::ostringstream out;
+  io::StateOut header(out);
+  header.tag("RUNO");
+  header.put<uint64_t>(done_);
+  header.put<double>(gpu_ms_);
+  header.vec(latency_.values());
+  writer_.save(out);
+  frame_times_.save(out);
+  if (results_.is_open()) results_.save(out);
+  return out.str();
 }
 
 void RunOutputs::add(const io::FrameResult& r, double ms, double gpu_ms, std::optional<size_t> dropped) {

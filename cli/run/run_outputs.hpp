@@ -23,9 +23,13 @@ namespace longstream::cli {
 
 class RunOutputs {
  public:
-  // Opens the run folder, frame_times.txt and the results target.
+  // Opens the run folder, frame_times.txt and the results target; with `state` (what
+  // save() wrote) continues them where a killed run's checkpoint left them instead.
   RunOutputs(const RunSettings& settings, std::shared_ptr<viewer::LiveScene> view_scene,
-             std::optional<size_t> frame_count);
+             std::optional<size_t> frame_count, const std::string* state = nullptr);
+
+  // The state a checkpoint keeps (closes the videos' current segments).
+  std::string save();
 
   // `dropped`: frames a live source dropped so far (for the progress line and the viewer).
   void add(const io::FrameResult& result, double latency_ms, double gpu_ms, std::optional<size_t> dropped);

@@ -3,7 +3,9 @@
 // device work; the run loop (run_loop.hpp) reads only this.
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "cli/run/run_checkpoint.hpp"
 #include "cli/viewer/viewer_server.hpp"
 #include "engine/model/weight_source.hpp"
 #include "engine/stream/frame_session.hpp"
@@ -30,9 +32,13 @@ struct RunSettings {
   io::DeviceChoice device;
   model::WeightSource weights;
   stream::SessionOptions session;
-  io::OutputOptions outputs;                    // all but overwrite-independent defaults, filled
+  io::OutputOptions outputs;                    // what the run folder gets
   std::optional<std::string> results;           // --results target
   std::optional<viewer::ServerOptions> view;    // --view
+  // Checkpoints (run_checkpoint.hpp): every N frames; -1 the default cadence; 0 none.
+  int64_t checkpoint_every = -1;
+  std::vector<std::string> args;   // the options as given, for the checkpoint's record
+  std::optional<RunCheckpoint> resume;  // --resume: the checkpoint the run continues
 };
 
 }  // namespace longstream::cli

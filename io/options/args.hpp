@@ -38,6 +38,8 @@ class ParsedArgs {
   long long get_int(const std::string& name, long long fallback) const;
   double get_double(const std::string& name, double fallback) const;
   const std::vector<std::string>& positional() const { return positional_; }
+  // Every option given, with its value ("" for flags).
+  const std::map<std::string, std::string>& values() const { return values_; }
   // The command's usage line, for usage errors raised after parsing.
   const std::string& usage() const { return usage_; }
 

@@ -128,8 +128,8 @@ class ImageFileSource final : public FrameSource {
     size_t source_index;  // position in the file list before stride
   };
 
-  ImageFileSource(std::vector<Entry> entries, int size, std::string label)
-      : files_(std::move(entries)), size_(size), label_(std::move(label)) {}
+  ImageFileSource(std::vector<Entry> entries, int size, std::string label, size_t skip)
+      : files_(std::move(entries)), size_(size), label_(std::move(label)), pos_(skip) {}
 
   std::optional<Frame> next() override {
     if (pos_ >= files_.size()) return std::nullopt;
@@ -174,11 +174,14 @@ class VideoSource final : public FrameSource {
 
   std::optional<Frame> next() override {
     if (done_ || (options_.max_frames && produced_ >= options_.max_frames)) return std::nullopt;
-    // Skip to the next kept frame; grab() avoids the colour conversion.
-    while (frame_number_ % options_.stride != 0) {
-      if (!cap_.grab()) return finish();
+    // A resumed run's frames: passed over, their timestamps kept for the fallback's order.
+    while (produced_ < options_.skip) {
+      if (!next_kept_frame() || !cap_.grab()) return finish();
+      timestamp_seconds();
       ++frame_number_;
+      ++produced_;
     }
+    if (!next_kept_frame()) return finish();
     cv::Mat bgr;
     bool ok = false;
     try {
@@ -217,6 +220,15 @@ class VideoSource final : public FrameSource {
   }
 
  private:
+  // Skips to the next kept frame (grab() avoids the colour conversion); false at the end.
+  bool next_kept_frame() {
+    while (frame_number_ % options_.stride != 0) {
+      if (!cap_.grab()) return false;
+      ++frame_number_;
+    }
+    return true;
+  }
+
   std::optional<Frame> finish() {
     done_ = true;
     if (produced_ == 0) throw FrameSourceError(path_ + ": the video has no decodable frames");
@@ -409,7 +421,7 @@ std::unique_ptr<FrameSource> open_image_files(std::vector<std::string> files, co
     entries.push_back({files[i], i});
   }
   if (entries.empty()) throw FrameSourceError(label + ": no images");
-  return std::make_unique<ImageFileSource>(std::move(entries), o.size, std::move(label));
+  return std::make_unique<ImageFileSource>(std::move(entries), o.size, std::move(label), o.skip);
 }
 
 std::unique_ptr<FrameSource> open_image_folder(const std::string& input, const FrameSourceOptions& o) {

@@ -53,6 +53,7 @@ struct FrameSourceOptions {
   size_t stride = 1;                        // keep every stride-th frame (>= 1)
   size_t max_frames = 0;                    // 0: no limit
   std::string camera;                       // generalizable layout only: images/<camera>/
+  size_t skip = 0;  // pass over the first `skip` frames (a resumed run did them); indices keep counting
 };
 
 // What a live source's capture thread saw (files: nullopt).

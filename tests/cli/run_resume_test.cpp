@@ -1,0 +1,180 @@
+// `longstream run --resume`: a run killed at a chosen frame (LONGSTREAM_CRASH_AT_FRAME: a
+// SIGKILL of its own, as kill -9 would) and resumed from its checkpoint writes the same
+// outputs as a run never interrupted: every file byte for byte, summary.json and
+// frame_times.txt without their timing fields, the videos complete.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "tests/support/cli_runner.hpp"
+#include "tests/support/golden.hpp"
+
+namespace longstream::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_frames(const std::string& dir, int n) {
+  fs::create_directories(dir);
+  for (int f = 0; f < n; ++f) {
+    cv::Mat img(56, 70, CV_8UC3);
+    for (int y = 0; y < 56; ++y)
+      for (int x = 0; x < 70; ++x)
+        img.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(128 + 100 * std::sin(0.2 * x + 0.3 * f)),
+                                            uint8_t(128 + 90 * std::cos(0.15 * y - 0.2 * f)),
+                                            uint8_t((x * 3 + y * 2 + f * 7) % 256));
+    char name[32];
+    std::snprintf(name, sizeof name, "img_%03d.png", f);
+    cv::imwrite(dir + "/" + name, img);
+  }
+}
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// summary.json without what differs between any two runs (timings) or says it was resumed.
+nlohmann::json comparable_summary(const fs::path& p) {
+  nlohmann::json j = nlohmann::json::parse(bytes(p));
+  for (const char* key : {"timings", "latency_ms", "resumes"}) j.erase(key);
+  return j;
+}
+
+// frame_times.txt without the capture time and latency columns.
+std::string frame_columns(const fs::path& p) {
+  std::istringstream in(bytes(p));
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string a, b, c;
+    ls >> a >> b >> c;
+    out += a + " " + b + " " + c + "\n";
+  }
+  return out;
+}
+
+size_t video_frames(const fs::path& p) {
+  cv::VideoCapture cap(p.string());
+  size_t n = 0;
+  for (cv::Mat m; cap.read(m);) ++n;
+  return n;
+}
+
+void expect_same_outputs(const fs::path& want, const fs::path& got, size_t frames) {
+  std::vector<std::string> a, b;
+  for (const auto& e : fs::recursive_directory_iterator(want))
+    if (e.is_regular_file()) a.push_back(fs::relative(e.path(), want).string());
+  for (const auto& e : fs::recursive_directory_iterator(got))
+    if (e.is_regular_file()) b.push_back(fs::relative(e.path(), got).string());
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  ASSERT_EQ(a, b) << "the two runs wrote other files";
+  for (const auto& rel : a) {
+    if (rel.ends_with("stdout.txt") || rel.ends_with("stderr.txt")) continue;
+    if (rel == "summary.json") {
+      EXPECT_EQ(comparable_summary(want / rel), comparable_summary(got / rel));
+    } else if (rel.ends_with("frame_times.txt")) {
+      EXPECT_EQ(frame_columns(want / rel), frame_columns(got / rel)) << rel;
+    } else if (rel.ends_with(".mp4")) {
+      EXPECT_EQ(video_frames(got / rel), frames) << rel;
+    } else {
+      EXPECT_TRUE(bytes(want / rel) == bytes(got / rel)) << rel << " differs";
+    }
+  }
+}
+
+struct ResumeCase {
+  const char* name;
+  const char* options;
+  int frames;
+  std::vector<int> crash_at;  // one killed run and its resume per entry
+};
+
+class RunResume : public ::testing::TestWithParam<ResumeCase> {};
+
+// Killed before the first checkpoint, just after one, during a refresh (streaming) or a
+// chunk (batch); resumed each time.
+TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
+  const ResumeCase& c = GetParam();
+  const std::string dir = temp_dir(std::string("run_resume_") + c.name);
+  write_frames(dir + "/frames", c.frames);
+  const std::string base = "run --model " + golden_path("tiny_weights.safetensors") + " --input " + dir +
+                           "/frames --size 70 --quiet --checkpoint-every 3 " + c.options;
+  auto whole = run_longstream(base + " --output " + dir + "/whole --results " + dir + "/whole.jsonl", dir);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_FALSE(fs::exists(dir + "/whole/checkpoint.lsvk")) << "a finished file run keeps no checkpoint";
+  for (int crash : c.crash_at) {
+    SCOPED_TRACE("killed at frame " + std::to_string(crash));
+    const std::string out = dir + "/resumed_" + std::to_string(crash);
+    ::setenv("LONGSTREAM_CRASH_AT_FRAME", std::to_string(crash).c_str(), 1);
+    auto killed = run_longstream(base + " --output " + out + " --results " + out + ".jsonl", dir);
+    ::unsetenv("LONGSTREAM_CRASH_AT_FRAME");
+    ASSERT_NE(killed.code, 0) << "the run was not killed";
+    ASSERT_TRUE(fs::exists(out + "/checkpoint.lsvk"));
+    EXPECT_FALSE(fs::exists(out + "/summary.json"));
+    auto resumed = run_longstream("run --resume " + out, dir);
+    ASSERT_EQ(resumed.code, 0) << resumed.err;
+    expect_same_outputs(dir + "/whole", out, size_t(c.frames));
+    EXPECT_EQ(bytes(dir + "/whole.jsonl").size() > 0, true);
+    // The results file holds each frame once, as the uninterrupted run's (latency aside).
+    std::istringstream want(bytes(dir + "/whole.jsonl")), got(bytes(out + ".jsonl"));
+    std::string a, b;
+    size_t lines = 0;
+    while (std::getline(want, a)) {
+      ASSERT_TRUE(std::getline(got, b)) << "line " << lines << " is missing";
+      auto ja = nlohmann::json::parse(a), jb = nlohmann::json::parse(b);
+      for (const char* key : {"latency_ms", "capture_time"}) ja.erase(key), jb.erase(key);
+      EXPECT_EQ(ja, jb) << "line " << lines;
+      ++lines;
+    }
+    EXPECT_FALSE(std::getline(got, b)) << "more lines than frames";
+    EXPECT_EQ(nlohmann::json::parse(bytes(out + "/summary.json"))["resumes"], 1);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Modes, RunResume,
+    ::testing::Values(ResumeCase{"streaming", "--mode streaming --keyframe-stride 2 --refresh 3", 10, {1, 3, 4}},
+                      ResumeCase{"window_f16kv", "--mode streaming --attention window --window 3 --kv-dtype f16", 9, {5}},
+                      ResumeCase{"batch", "--mode batch --keyframe-stride 2 --refresh 3", 12, {2, 7}}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(RunResume, ResumeNeedsACheckpointAndKeepsTheRunsOptions) {
+  const std::string dir = temp_dir("run_resume_errors");
+  fs::create_directories(dir + "/empty");
+  auto none = run_longstream("run --resume " + dir + "/empty", dir);
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.err.find("has no checkpoint"), std::string::npos) << none.err;
+  EXPECT_EQ(std::count(none.err.begin(), none.err.end(), '\n'), 1) << none.err;
+
+  write_frames(dir + "/frames", 4);
+  const std::string base = "run --model " + golden_path("tiny_weights.safetensors") + " --input " + dir +
+                           "/frames --size 70 --quiet --mode streaming --window 3 --checkpoint-every 2 --output " +
+                           dir + "/out";
+  ::setenv("LONGSTREAM_CRASH_AT_FRAME", "2", 1);
+  auto killed = run_longstream(base, dir);
+  ::unsetenv("LONGSTREAM_CRASH_AT_FRAME");
+  ASSERT_NE(killed.code, 0);
+  auto conflict = run_longstream("run --resume " + dir + "/out --window 4", dir);
+  EXPECT_EQ(conflict.code, 2);
+  EXPECT_NE(conflict.err.find("--window 4 conflicts with the run's --window 3"), std::string::npos) << conflict.err;
+  auto added = run_longstream("run --resume " + dir + "/out --no-videos", dir);
+  EXPECT_EQ(added.code, 2);
+  EXPECT_NE(added.err.find("started without --no-videos"), std::string::npos) << added.err;
+  // The same options again, and --quiet, are fine.
+  auto same = run_longstream("run --resume " + dir + "/out --window 3 --quiet", dir);
+  EXPECT_EQ(same.code, 0) << same.err;
+  EXPECT_TRUE(fs::exists(dir + "/out/summary.json"));
+}
+
+}  // namespace
+}  // namespace longstream::testing
