@@ -16,6 +16,7 @@
 #include "engine/stream/procedures.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/pattern_frames.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/golden.hpp"
@@ -24,23 +25,6 @@ namespace longstream::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Frames of a smooth moving pattern at the tiny model's 70 x 56 input (so --size 70
-// leaves them unresampled).
-void write_frames(const std::string& dir, int n, int w = 70, int h = 56) {
-  fs::create_directories(dir);
-  for (int f = 0; f < n; ++f) {
-    cv::Mat img(h, w, CV_8UC3);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        img.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(128 + 100 * std::sin(0.2 * x + 0.3 * f)),
-                                            uint8_t(128 + 90 * std::cos(0.15 * y - 0.2 * f)),
-                                            uint8_t((x * 3 + y * 2 + f * 7) % 256));
-    char name[32];
-    std::snprintf(name, sizeof name, "img_%03d.png", f);
-    cv::imwrite(dir + "/" + name, img);
-  }
-}
 
 std::vector<std::vector<double>> read_rows(const std::string& path) {
   std::ifstream in(path);
