@@ -1,12 +1,15 @@
 // longstream: the command-line front end. Every error becomes one clear line on
-// stderr and a non-zero exit code (2 for usage errors, 1 for everything else).
+// stderr and a non-zero exit code (2 for usage errors, 4 for an output that could not be
+// written, 1 for everything else).
 #include <algorithm>
 #include <cstring>
 #include <exception>
 #include <iostream>
 
-#include "io/options/args.hpp"
 #include "cli/command_registry.hpp"
+#include "cli/stop_signal.hpp"
+#include "io/formats/file_write.hpp"
+#include "io/options/args.hpp"
 #include "engine/version.hpp"
 
 namespace longstream::cli {
@@ -50,6 +53,9 @@ int main(int argc, char** argv) {
     } catch (const longstream::io::UsageError& e) {
       std::cerr << "longstream " << name << ": " << e.what() << "\n" << e.usage() << "\n";
       return 2;
+    } catch (const longstream::io::WriteFailed& e) {
+      std::cerr << "longstream " << name << ": error: " << e.what() << "\n";
+      return kExitWriteFailed;
     } catch (const std::exception& e) {
       std::cerr << "longstream " << name << ": error: " << e.what() << "\n";
       return 1;

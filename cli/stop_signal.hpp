@@ -14,7 +14,8 @@
 namespace longstream::cli {
 
 // Exit codes of `longstream run` (docs/outputs.md).
-constexpr int kExitStalled = 3;  // a live source sent nothing for --stall-timeout; outputs written
+constexpr int kExitStalled = 3;      // a live source sent nothing for --stall-timeout; outputs written
+constexpr int kExitWriteFailed = 4;  // an output could not be written (io::WriteFailed); earlier files are whole
 
 class StopSignal {
  public:

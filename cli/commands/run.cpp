@@ -42,7 +42,8 @@ io::ArgParser run_parser() {
                    "network stream, frame by frame. Defaults are the official release's (batch_refresh, causal,\n"
                    "stride 8, refresh 4). SIGINT/SIGTERM stop after the frame in flight and write every output\n"
                    "(exit 130/143); a second signal aborts at once. Exit codes: 0 done, 1 error, 2 usage,\n"
-                   "3 a live source stalled (outputs written), 130/143 interrupted.");
+                   "3 a live source stalled (outputs written), 4 an output could not be written (a full disk:\n"
+                   "the files written before it are whole), 130/143 interrupted.");
   parser.option("--input", "DIR|VIDEO|CAMERA|URL",
                 "image folder (png, else jpg, else jpeg; or scene/images/<camera>/), video file, camera\n"
                 "      (/dev/videoN or an index) or stream (rtsp://, http(s)://, udp://, tcp://, ...)",

@@ -4,8 +4,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <ostream>
 #include <stdexcept>
+
+#include "io/formats/atomic_file.hpp"
 
 namespace longstream::io {
 namespace {
@@ -14,24 +16,18 @@ constexpr int kPinholeModelId = 1;
 
 class BinaryOut {
  public:
-  explicit BinaryOut(const std::string& path) : path_(path), out_(path, std::ios::binary | std::ios::trunc) {
-    if (!out_) throw std::runtime_error("cannot write " + path);
-  }
+  explicit BinaryOut(const std::string& path) : file_(path) {}
   template <typename T>
   void put(T v) {
     char b[sizeof(T)];
     std::memcpy(b, &v, sizeof(T));  // the host is little-endian (x86-64, ARM64)
-    out_.write(b, sizeof(T));
+    file_.stream().write(b, sizeof(T));
   }
-  void put_string(const std::string& s) { out_.write(s.c_str(), std::streamsize(s.size() + 1)); }
-  void close() {
-    out_.close();
-    if (!out_) throw std::runtime_error("write failed: " + path_);
-  }
+  void put_string(const std::string& s) { file_.stream().write(s.c_str(), std::streamsize(s.size() + 1)); }
+  void close() { file_.commit(); }
 
  private:
-  std::string path_;
-  std::ofstream out_;
+  AtomicFile file_;
 };
 
 // Shortest text that reads back to the same double.
@@ -39,17 +35,6 @@ std::string num(double v) {
   char b[32];
   const auto r = std::to_chars(b, b + sizeof b, v);
   return std::string(b, r.ptr);
-}
-
-std::ofstream open_text(const std::string& path) {
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  return out;
-}
-
-void close_text(std::ofstream& out, const std::string& path) {
-  out.close();
-  if (!out) throw std::runtime_error("write failed: " + path);
 }
 
 }  // namespace
@@ -101,19 +86,19 @@ void write_colmap_binary(const ColmapModel& m, const std::string& dir) {
 
 void write_colmap_text(const ColmapModel& m, const std::string& dir) {
   {
-    const std::string path = dir + "/cameras.txt";
-    auto out = open_text(path);
+    AtomicFile file(dir + "/cameras.txt");
+    std::ostream& out = file.stream();
     out << "# Camera list with one line of data per camera:\n"
         << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
         << "# Number of cameras: " << m.cameras.size() << "\n";
     for (const auto& c : m.cameras)
       out << c.id << " PINHOLE " << c.width << " " << c.height << " " << num(c.fx) << " " << num(c.fy) << " "
           << num(c.cx) << " " << num(c.cy) << "\n";
-    close_text(out, path);
+    file.commit();
   }
   {
-    const std::string path = dir + "/images.txt";
-    auto out = open_text(path);
+    AtomicFile file(dir + "/images.txt");
+    std::ostream& out = file.stream();
     size_t observations = 0;
     for (const auto& im : m.images) observations += im.points2D.size();
     out << "# Image list with two lines of data per image:\n"
@@ -132,10 +117,10 @@ void write_colmap_text(const ColmapModel& m, const std::string& dir) {
       }
       out << "\n";
     }
-    close_text(out, path);
+    file.commit();
   }
-  const std::string path = dir + "/points3D.txt";
-  auto out = open_text(path);
+  AtomicFile file(dir + "/points3D.txt");
+  std::ostream& out = file.stream();
   out << "# 3D point list with one line of data per point:\n"
       << "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
       << "# Number of points: " << m.points.size() << ", mean track length: " << (m.points.empty() ? 0 : 1) << "\n";
@@ -143,7 +128,7 @@ void write_colmap_text(const ColmapModel& m, const std::string& dir) {
     out << p.id << " " << num(p.xyz[0]) << " " << num(p.xyz[1]) << " " << num(p.xyz[2]) << " " << int(p.rgb[0]) << " "
         << int(p.rgb[1]) << " " << int(p.rgb[2]) << " " << num(p.error) << " " << p.image_id << " " << p.point2D_idx
         << "\n";
-  close_text(out, path);
+  file.commit();
 }
 
 std::array<double, 4> rotation_to_colmap_quaternion(const std::array<double, 9>& R) {

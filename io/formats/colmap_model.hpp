@@ -45,7 +45,8 @@ struct ColmapModel {
   std::vector<ColmapPoint3D> points;
 };
 
-// Writes the three files into `sparse_dir` (which must exist). Throws on I/O errors.
+// Writes the three files into `sparse_dir` (which must exist), each whole or not at all
+// (atomic_file.hpp); a failed write is a WriteFailed.
 void write_colmap_binary(const ColmapModel& model, const std::string& sparse_dir);
 void write_colmap_text(const ColmapModel& model, const std::string& sparse_dir);
 

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "io/formats/writer_state.hpp"
 
 namespace longstream::io {
 namespace {
@@ -31,6 +34,21 @@ nlohmann::json FocalErrorStats::report() const {
   if (fx_.empty()) return nullptr;
   return {{"frames", fx_.size()}, {"fx", axis_report(fx_)}, {"fy", axis_report(fy_)},
           {"what", "predicted / given - 1, relative"}};
+}
+
+void FocalErrorStats::save(std::ostream& state) const {
+  StateOut out(state);
+  out.tag("FOCL");
+  out.vec(fx_);
+  out.vec(fy_);
+}
+
+void FocalErrorStats::restore(std::istream& state) {
+  StateIn in(state);
+  in.tag("FOCL");
+  fx_ = in.vec<double>();
+  fy_ = in.vec<double>();
+  if (fx_.size() != fy_.size()) throw std::runtime_error("writer state: focal errors of fx and fy differ in count");
 }
 
 }  // namespace longstream::io

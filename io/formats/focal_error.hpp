@@ -1,7 +1,9 @@
 #pragma once
 // How far the predicted focal lengths are from given ones (known intrinsics), over a
 // sequence: relative errors pred / given - 1 of fx and fy, for summary.json.
+#include <istream>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <vector>
 
 #include "engine/pose/camera.hpp"
@@ -15,6 +17,8 @@ class FocalErrorStats {
   // {"frames", "fx": {"mean_abs", "median_abs", "max_abs", "mean_signed"}, "fy": {...}},
   // relative errors (0.05 = 5 %).
   nlohmann::json report() const;
+  void save(std::ostream& state) const;  // a checkpoint
+  void restore(std::istream& state);
 
  private:
   std::vector<double> fx_, fy_;

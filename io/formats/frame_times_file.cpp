@@ -1,35 +1,39 @@
 #include "io/formats/frame_times_file.hpp"
 
-#include <cerrno>
-#include <cstring>
+#include <cstdio>
 #include <stdexcept>
+
+#include "io/formats/writer_state.hpp"
 
 namespace longstream::io {
 
-FrameTimesFile::~FrameTimesFile() {
-  if (file_) std::fclose(file_);
-}
-
 void FrameTimesFile::open(const std::string& path) {
-  path_ = path;
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-  std::fputs("# frame source_frame timestamp capture_time latency_ms\n", file_);
+  file_.open(path);
+  file_.append("# frame source_frame timestamp capture_time latency_ms\n");
 }
 
 void FrameTimesFile::add(int64_t frame, size_t source_frame, double timestamp, double capture_time,
                          double latency_ms) {
-  if (!file_) throw std::logic_error("FrameTimesFile::add before open");
-  std::fprintf(file_, "%lld %zu %.9g %.6f %.3f\n", static_cast<long long>(frame), source_frame, timestamp,
-               capture_time, latency_ms);
-  if (std::fflush(file_) != 0 || std::ferror(file_)) throw std::runtime_error("write failed: " + path_);
+  if (!file_.is_open()) throw std::logic_error("FrameTimesFile::add before open");
+  char line[1024];  // %.6f of any double fits
+  const int n = std::snprintf(line, sizeof line, "%lld %zu %.9g %.6f %.3f\n", static_cast<long long>(frame),
+                              source_frame, timestamp, capture_time, latency_ms);
+  if (n < 0 || size_t(n) >= sizeof line) throw std::logic_error("FrameTimesFile: line too long");
+  file_.append(std::string_view(line, size_t(n)));
 }
 
-void FrameTimesFile::close() {
-  if (!file_) return;
-  const bool ok = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!ok) throw std::runtime_error("write failed: " + path_);
+void FrameTimesFile::close() { file_.close(); }
+
+void FrameTimesFile::save(std::ostream& state) const {
+  StateOut out(state);
+  out.tag("TIME");
+  out.put<uint64_t>(file_.size());
+}
+
+void FrameTimesFile::restore(const std::string& path, std::istream& state) {
+  StateIn in(state);
+  in.tag("TIME");
+  file_.reopen(path, in.get<uint64_t>());
 }
 
 }  // namespace longstream::io

@@ -4,10 +4,16 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "io/formats/file_write.hpp"
 #include "io/formats/npy_file.hpp"
 #include "io/formats/ply_file.hpp"
+#include "io/formats/writer_state.hpp"
 #include "engine/random/numpy_generator.hpp"
 
 namespace longstream::io {
@@ -44,7 +50,7 @@ void MergedPointCloud::sample(const float* p, const uint8_t* c, Origin o) {
 MergedPointCloud::~MergedPointCloud() {
   close_spill();
   std::error_code ec;
-  if (!spill_path_.empty()) std::filesystem::remove(spill_path_, ec);
+  if (!spill_path_.empty() && !saved_) std::filesystem::remove(spill_path_, ec);
 }
 
 void MergedPointCloud::close_spill() {
@@ -54,7 +60,7 @@ void MergedPointCloud::close_spill() {
 
 void MergedPointCloud::spill_memory() {
   spill_ = std::fopen(spill_path_.c_str(), "w+b");
-  if (!spill_) throw std::runtime_error("cannot create " + spill_path_ + ": " + std::strerror(errno));
+  if (!spill_) throw WriteFailed(spill_path_, errno);
   for (size_t i = 0; i < xyz_.size() / 3; ++i)
     append(&xyz_[3 * i], &rgb_[3 * i], track_origins_ ? origins_[i] : Origin{0, 0});
   xyz_.clear();
@@ -77,8 +83,7 @@ void MergedPointCloud::append(const float* p, const uint8_t* c, Origin o) {
   std::memcpy(rec + 12, c, 3);
   std::memcpy(rec + 15, &o.frame, 4);
   std::memcpy(rec + 19, &o.pixel, 4);
-  if (std::fwrite(rec, record_size(), 1, spill_) != 1)
-    throw std::runtime_error("cannot write " + spill_path_ + " (disk full?)");
+  if (std::fwrite(rec, record_size(), 1, spill_) != 1) throw WriteFailed(spill_path_, errno);
 }
 
 void MergedPointCloud::add(std::span<const float> xyz, std::span<const uint8_t> rgb, std::span<const float> conf,
@@ -127,14 +132,22 @@ void MergedPointCloud::select() {
   }
   if (spill_) {
     const size_t record = record_size();
-    // The official selection, read from the spill file in one sequential pass.
-    const auto choice = random::NumpyGenerator(seed_).choice_without_replacement(int64_t(offered_), int64_t(budget_));
+    // The official selection, read from the spill file in one sequential pass (every point
+    // in order when a checkpoint spilled them before the budget was reached).
+    const size_t n = size();
+    std::vector<int64_t> choice;
+    if (offered_ > budget_) {
+      choice = random::NumpyGenerator(seed_).choice_without_replacement(int64_t(offered_), int64_t(budget_));
+    } else {
+      choice.resize(n);
+      for (size_t s = 0; s < n; ++s) choice[s] = int64_t(s);
+    }
     std::vector<std::pair<int64_t, size_t>> wanted(choice.size());  // (record, output slot)
     for (size_t s = 0; s < choice.size(); ++s) wanted[s] = {choice[s], s};
     std::sort(wanted.begin(), wanted.end());
-    xyz_.assign(3 * budget_, 0.0f);
-    rgb_.assign(3 * budget_, 0);
-    if (track_origins_) origins_.assign(budget_, Origin{0, 0});
+    xyz_.assign(3 * n, 0.0f);
+    rgb_.assign(3 * n, 0);
+    if (track_origins_) origins_.assign(n, Origin{0, 0});
     if (std::fflush(spill_) != 0 || std::fseek(spill_, 0, SEEK_SET) != 0)
       throw std::runtime_error("cannot read back " + spill_path_);
     constexpr size_t kChunk = 1 << 16;  // records per read
@@ -157,6 +170,68 @@ void MergedPointCloud::select() {
     std::error_code ec;
     std::filesystem::remove(spill_path_, ec);
   }
+}
+
+void MergedPointCloud::save(std::ostream& state) {
+  if (selected_) throw std::logic_error("MergedPointCloud::save after select");
+  StateOut out(state);
+  out.tag("MPCL");
+  out.put<uint8_t>(uint8_t(selection_));
+  out.put<uint8_t>(track_origins_);
+  out.put<uint64_t>(budget_);
+  out.put<uint64_t>(offered_);
+  out.put<uint8_t>(has_colour_);
+  if (selection_ == MergedSelection::Reservoir) {
+    out.vec(xyz_);
+    out.vec(rgb_);
+    out.vec(origins_);
+    out.vec(arrival_);
+    std::ostringstream rng;
+    rng << reservoir_rng_;
+    out.str(rng.str());
+    return;
+  }
+  if (!spill_) spill_memory();
+  if (std::fflush(spill_) != 0 || ::fsync(fileno(spill_)) != 0) throw WriteFailed(spill_path_, errno);
+  out.put<uint64_t>(offered_ * record_size());
+  saved_ = true;
+}
+
+void MergedPointCloud::restore(std::istream& state) {
+  if (offered_ || selected_ || spill_) throw std::logic_error("MergedPointCloud::restore on a used cloud");
+  StateIn in(state);
+  in.tag("MPCL");
+  const auto selection = MergedSelection(in.get<uint8_t>());
+  const bool track_origins = in.get<uint8_t>() != 0;
+  const uint64_t budget = in.get<uint64_t>();
+  if (selection != selection_ || track_origins != track_origins_ || budget != budget_)
+    throw std::runtime_error("writer state: the merged cloud was saved with another selection or budget");
+  offered_ = in.get<uint64_t>();
+  has_colour_ = in.get<uint8_t>() != 0;
+  if (selection_ == MergedSelection::Reservoir) {
+    xyz_ = in.vec<float>();
+    rgb_ = in.vec<uint8_t>();
+    origins_ = in.vec<Origin>();
+    arrival_ = in.vec<uint64_t>();
+    std::istringstream rng(in.str());
+    rng >> reservoir_rng_;
+    const size_t kept = size();
+    if (!rng || xyz_.size() != 3 * kept || rgb_.size() != 3 * kept || arrival_.size() != kept ||
+        origins_.size() != (track_origins_ ? kept : 0))
+      throw std::runtime_error("writer state: a merged cloud's sample does not match its counts");
+    return;
+  }
+  const uint64_t length = in.get<uint64_t>();
+  if (length != offered_ * record_size()) throw std::runtime_error("writer state: a merged cloud's spill length does not match");
+  spill_ = std::fopen(spill_path_.c_str(), "r+b");
+  if (!spill_) throw std::runtime_error("cannot resume: " + spill_path_ + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fileno(spill_), &st) != 0 || uint64_t(st.st_size) < length)
+    throw std::runtime_error("cannot resume: " + spill_path_ + " is shorter than the checkpoint recorded");
+  // Points spilled after the checkpoint go: the resumed run offers them again.
+  if (::ftruncate(fileno(spill_), off_t(length)) != 0 || std::fseek(spill_, 0, SEEK_END) != 0)
+    throw WriteFailed(spill_path_, errno);
+  saved_ = true;
 }
 
 void MergedPointCloud::write(const std::string& stem) {

@@ -13,9 +13,17 @@
 // MergedSelection::Reservoir the cloud keeps a uniform random sample of `budget` points
 // of everything offered (reservoir sampling, seeded), in memory only, written in the
 // order the points came. Up to `budget` points both selections keep all of them.
+//
+// save()/restore() are a checkpoint of the cloud (docs/outputs.md, "Resuming a run"): the
+// official selection moves what it holds in memory to the spill file at its first save, so
+// the state is the spill file's length (restore cuts the file back to it); the reservoir's
+// state is its sample and its generator. A cloud that was saved keeps its spill file when
+// it is dropped unfinished (the checkpoint needs it); select() removes it as always.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <istream>
+#include <ostream>
 #include <random>
 #include <span>
 #include <string>
@@ -56,6 +64,10 @@ class MergedPointCloud {
   // select(), then writes <stem>.ply and <stem>.npy (N x 3 float32), N = min(offered, budget).
   void write(const std::string& stem);
 
+  // Before select(). restore() is called on a cloud constructed as the saved one was.
+  void save(std::ostream& state);
+  void restore(std::istream& state);
+
  private:
   void append(const float* p, const uint8_t* c, Origin o);
   void sample(const float* p, const uint8_t* c, Origin o);  // reservoir step for the offered_-th point
@@ -75,6 +87,7 @@ class MergedPointCloud {
   std::vector<Origin> origins_;
   bool track_origins_ = false;
   bool selected_ = false;
+  bool saved_ = false;  // a checkpoint refers to the spill file
   MergedSelection selection_;
   std::mt19937_64 reservoir_rng_;
   std::vector<uint64_t> arrival_;  // reservoir: each kept point's position among those offered

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "io/formats/atomic_file.hpp"
+
 namespace longstream::io {
 
 namespace {
@@ -44,12 +46,10 @@ void write_npy_f32(const std::string& path, const std::vector<int64_t>& shape, s
   if (count != values.size())
     throw std::invalid_argument("npy: shape " + shape_tuple(shape) + " does not hold " +
                                 std::to_string(values.size()) + " values (" + path + ")");
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  const std::string header = npy_header_f32(shape);
-  out.write(header.data(), std::streamsize(header.size()));
-  out.write(reinterpret_cast<const char*>(values.data()), std::streamsize(values.size() * sizeof(float)));
-  if (!out) throw std::runtime_error("write failed: " + path);
+  AtomicFile out(path);
+  out.write(npy_header_f32(shape));
+  out.write(values.data(), values.size() * sizeof(float));
+  out.commit();
 }
 
 namespace {

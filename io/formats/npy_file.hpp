@@ -8,7 +8,7 @@
 
 namespace longstream::io {
 
-// Throws std::runtime_error naming the path on any I/O problem.
+// Written whole or not at all (atomic_file.hpp); a failed write is a WriteFailed.
 void write_npy_f32(const std::string& path, const std::vector<int64_t>& shape, std::span<const float> values);
 
 struct NpyArray {

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/formats/atomic_file.hpp"
+
 namespace longstream::io {
 
 void write_ply(const std::string& path, std::span<const float> xyz, std::span<const uint8_t> rgb) {
@@ -15,13 +17,12 @@ void write_ply(const std::string& path, std::span<const float> xyz, std::span<co
   if (colour && rgb.size() != xyz.size())
     throw std::invalid_argument("ply: " + std::to_string(rgb.size() / 3) + " colours for " + std::to_string(n) +
                                 " points (" + path + ")");
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path);
+  AtomicFile out(path);
   std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(n) +
                        "\nproperty float x\nproperty float y\nproperty float z\n";
   if (colour) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   header += "end_header\n";
-  out.write(header.data(), std::streamsize(header.size()));
+  out.write(header);
   const bool scale_up = colour && *std::max_element(rgb.begin(), rgb.end()) <= 1;
   const size_t record = colour ? 15 : 12;
   std::vector<char> buf;
@@ -37,9 +38,9 @@ void write_ply(const std::string& path, std::span<const float> xyz, std::span<co
         for (int c = 0; c < 3; ++c) *p++ = char(scale_up ? uint8_t(rgb[3 * i + c] * 255) : rgb[3 * i + c]);
       }
     }
-    out.write(buf.data(), std::streamsize(buf.size()));
+    out.write(buf.data(), buf.size());
   }
-  if (!out) throw std::runtime_error("write failed: " + path);
+  out.commit();
 }
 
 PlyCloud read_ply(const std::string& path) {

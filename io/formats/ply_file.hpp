@@ -11,7 +11,8 @@
 namespace longstream::io {
 
 // xyz: N*3 floats; rgb: N*3 bytes or empty (no colour properties). As the official
-// writer, colours whose maximum is <= 1 are multiplied by 255.
+// writer, colours whose maximum is <= 1 are multiplied by 255. Written whole or not at
+// all (atomic_file.hpp); a failed write is a WriteFailed.
 void write_ply(const std::string& path, std::span<const float> xyz, std::span<const uint8_t> rgb);
 
 struct PlyCloud {

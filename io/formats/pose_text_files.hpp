@@ -13,9 +13,14 @@
 // The first three are the official files (spec 10.7): float32 values printed as
 // Python's repr of the double. The trajectories are for evo; they are derived in
 // float64 from the float32 w2c (R^T, -R^T t, quaternion by the official algorithm).
-#include <fstream>
+// Each frame's line goes out in one write(2) per file (append_file.hpp), so the files
+// always end on a full line; save()/restore() are the checkpoint of their lengths.
+#include <array>
+#include <istream>
+#include <ostream>
 #include <string>
 
+#include "io/formats/append_file.hpp"
 #include "io/formats/frame_result.hpp"
 
 namespace longstream::io {
@@ -24,13 +29,20 @@ class PoseTextWriter {
  public:
   // Creates/truncates the five files in `poses_dir` (which must exist).
   void open(const std::string& poses_dir);
-  void add(const io::FrameResult& frame);
-  void close();  // flushes; throws if any write failed
-  bool is_open() const { return abs_.is_open(); }
+  void add(const io::FrameResult& frame);  // a failed write is a WriteFailed naming the file
+  void close();
+  bool is_open() const { return files_[0].is_open(); }
+
+  // The byte length of each file (a checkpoint); restore() instead of open() cuts the
+  // files in `poses_dir` back to those lengths and appends from there.
+  void save(std::ostream& state) const;
+  void restore(const std::string& poses_dir, std::istream& state);
 
  private:
+  enum File { kAbs, kIntri, kRel, kTum, kKitti, kFrames, kKnown, kFiles };
+  std::string path(File f) const;
   std::string dir_;
-  std::ofstream abs_, intri_, rel_, tum_, kitti_, frames_, known_;
+  std::array<AppendFile, kFiles> files_;  // intri_known.txt opens on the first known intrinsics
 };
 
 }  // namespace longstream::io

@@ -1,10 +1,9 @@
 #include "io/formats/python_json.hpp"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
+#include "io/formats/atomic_file.hpp"
 #include "io/formats/python_float.hpp"
 
 namespace longstream::io {
@@ -67,16 +66,7 @@ std::string python_json_dump(const nlohmann::ordered_json& value) {
 }
 
 void write_python_json(const std::string& path, const nlohmann::ordered_json& value) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc | std::ios::binary);
-    if (!f) throw std::runtime_error("cannot write " + path);
-    f << python_json_dump(value);
-    if (!f.flush()) throw std::runtime_error("write failed: " + path);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot write " + path + ": " + ec.message());
+  write_file_atomically(path, python_json_dump(value));
 }
 
 }  // namespace longstream::io

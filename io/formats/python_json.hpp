@@ -11,8 +11,8 @@ namespace longstream::io {
 
 std::string python_json_dump(const nlohmann::ordered_json& value);
 
-// Writes python_json_dump(value) to `path` (through a temporary file renamed into
-// place, so a reader never sees half a file). Throws std::runtime_error.
+// Writes python_json_dump(value) to `path`, whole or not at all (atomic_file.hpp); a
+// failed write is a WriteFailed.
 void write_python_json(const std::string& path, const nlohmann::ordered_json& value);
 
 }  // namespace longstream::io

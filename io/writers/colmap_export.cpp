@@ -4,11 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <unordered_map>
 
+#include "io/formats/atomic_file.hpp"
 #include "io/formats/colmap_model.hpp"
+#include "io/formats/writer_state.hpp"
 #include "io/writers/image_files.hpp"
 
 namespace longstream::io {
@@ -25,12 +26,7 @@ void make_dirs(const fs::path& p) {
   if (ec) throw std::runtime_error("cannot create folder " + p.string() + ": " + ec.message());
 }
 
-void write_json(const fs::path& path, const nlohmann::json& doc) {
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-  out << doc.dump(2) << "\n";
-  if (!out) throw std::runtime_error("write failed: " + path.string());
-}
+void write_json(const fs::path& path, const nlohmann::json& doc) { write_file_atomically(path.string(), doc.dump(2) + "\n"); }
 
 std::string image_name(int64_t index) {
   char name[32];
@@ -68,12 +64,33 @@ ColmapExport::ColmapExport(const ColmapExportOptions& options) : options_(option
   make_dirs(root / "images");
   make_dirs(root / "sparse" / "0");
   write_json(root / kMarker, {{"complete", false}});
-  // Seed 1, as the merged dpt_unproj cloud: the same points when the budget is the same.
-  cloud_ = std::make_unique<MergedPointCloud>(options.max_points, 0.0f, 1, (root / "points3D.spill").string(),
-                                              MergedSelection::Official, true);
+  cloud_ = make_cloud();
+}
+
+ColmapExport::ColmapExport(const ColmapExportOptions& options, std::istream& state) : options_(options) {
+  StateIn in(state);
+  in.tag("CLMP");
+  frames_ = in.vec<FrameInfo>();
+  remove_partial_files(options.dir);
+  cloud_ = make_cloud();
+  cloud_->restore(state);
 }
 
 ColmapExport::~ColmapExport() = default;
+
+std::unique_ptr<MergedPointCloud> ColmapExport::make_cloud() const {
+  // Seed 1, as the merged dpt_unproj cloud: the same points when the budget is the same.
+  return std::make_unique<MergedPointCloud>(options_.max_points, 0.0f, 1,
+                                            (fs::path(options_.dir) / "points3D.spill").string(),
+                                            MergedSelection::Official, true);
+}
+
+void ColmapExport::save(std::ostream& state) {
+  StateOut out(state);
+  out.tag("CLMP");
+  out.vec(frames_);
+  cloud_->save(state);
+}
 
 void ColmapExport::add_frame(const ColmapFrame& f) {
   const size_t n = size_t(f.height) * size_t(f.width);

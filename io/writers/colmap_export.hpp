@@ -15,7 +15,9 @@
 // Intrinsics come in the OpenCV convention the unprojection uses (top-left pixel centre
 // at (0, 0)) and are written in COLMAP's (at (0.5, 0.5)): cx + 0.5, cy + 0.5.
 #include <cstdint>
+#include <istream>
 #include <memory>
+#include <ostream>
 #include <span>
 #include <string>
 #include <vector>
@@ -53,8 +55,12 @@ class ColmapExport {
   explicit ColmapExport(const ColmapExportOptions& options);
   // The constructor's refusals, without touching anything: for a check before any work.
   static void check_folder(const ColmapExportOptions& options);
+  // Continues an export from a checkpoint save() wrote (the folder is left as it is).
+  ColmapExport(const ColmapExportOptions& options, std::istream& state);
   ~ColmapExport();
   void add_frame(const ColmapFrame& frame);
+  // The per-frame data and the cloud's state (a checkpoint).
+  void save(std::ostream& state);
   // Writes the model and longstream_export.json (`extra` merged in); returns the report.
   nlohmann::json finish(const nlohmann::json& extra = nlohmann::json::object());
 
@@ -65,6 +71,7 @@ class ColmapExport {
     pose::CameraW2C w2c;
     pose::Intrinsics K;
   };
+  std::unique_ptr<MergedPointCloud> make_cloud() const;
   ColmapExportOptions options_;
   std::vector<FrameInfo> frames_;
   std::unique_ptr<MergedPointCloud> cloud_;

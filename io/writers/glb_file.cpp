@@ -1,14 +1,13 @@
 #include "io/writers/glb_file.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <stdexcept>
 #include <tiny_gltf.h>
+
+#include "io/formats/atomic_file.hpp"
 
 namespace longstream::io {
 
@@ -187,23 +186,12 @@ void check_glb_path(const std::string& path, bool overwrite) {
 void write_glb(const std::string& path, const GlbContent& content, bool overwrite) {
   check_glb_path(path, overwrite);
   const tinygltf::Model model = build_model(content);
-  const fs::path p(path);
-  const fs::path tmp = p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid()));
-  try {
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw std::runtime_error("cannot create " + tmp.string());
-      tinygltf::TinyGLTF gltf;
-      if (!gltf.WriteGltfSceneToStream(&model, out, false, true)) throw std::runtime_error("tinygltf could not serialise the scene");
-      out.close();
-      if (!out) throw std::runtime_error("cannot write " + tmp.string() + " (disk full?)");
-    }
-    fs::rename(tmp, p);
-  } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error("--glb " + path + ": " + e.what());
-  }
+  AtomicFile file(path);
+  tinygltf::TinyGLTF gltf;
+  const bool serialised = gltf.WriteGltfSceneToStream(&model, file.stream(), false, true);
+  file.check();  // a write error names its cause
+  if (!serialised) throw std::runtime_error("--glb " + path + ": tinygltf could not serialise the scene");
+  file.commit();
 }
 
 }  // namespace longstream::io

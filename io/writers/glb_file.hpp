@@ -42,7 +42,8 @@ struct GlbContent {
 // its folder does not exist. For a check before any work.
 void check_glb_path(const std::string& path, bool overwrite);
 
-// Writes the file (check_glb_path first); std::runtime_error naming the path on failure.
+// Writes the file (check_glb_path first), whole or not at all (atomic_file.hpp); errors
+// name the path (a failed write is a WriteFailed).
 void write_glb(const std::string& path, const GlbContent& content, bool overwrite);
 
 }  // namespace longstream::io

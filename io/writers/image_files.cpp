@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "io/formats/atomic_file.hpp"
+
 namespace longstream::io {
 
 namespace {
@@ -20,18 +22,24 @@ void check_size(size_t have, size_t want, const char* what) {
 
 }  // namespace
 
+void write_png(const std::string& path, const cv::Mat& bgr) {
+  std::vector<uint8_t> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", bgr, bytes);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error("cannot encode " + path + ": " + e.what());
+  }
+  if (!ok) throw std::runtime_error("cannot encode " + path);
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
 void write_rgb_png(const std::string& path, std::span<const uint8_t> rgb, int height, int width) {
   check_size(rgb.size(), size_t(height) * size_t(width) * 3, "write_rgb_png");
   cv::Mat img(height, width, CV_8UC3, const_cast<uint8_t*>(rgb.data()));
   cv::Mat bgr;
   cv::cvtColor(img, bgr, cv::COLOR_RGB2BGR);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, bgr);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error("cannot write " + path + ": " + e.what());
-  }
-  if (!ok) throw std::runtime_error("cannot write " + path);
+  write_png(path, bgr);
 }
 
 std::vector<uint8_t> plasma_depth_preview(std::span<const float> depth, int height, int width) {

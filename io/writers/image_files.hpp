@@ -7,9 +7,17 @@
 #include <string>
 #include <vector>
 
+namespace cv {
+class Mat;
+}
+
 namespace longstream::io {
 
-// Writes H x W x 3 RGB8 as a PNG. Throws on failure.
+// Writes an 8-bit BGR (OpenCV's order) image as a PNG, whole or not at all: encoded in
+// memory, written through an AtomicFile (a failed write is a WriteFailed).
+void write_png(const std::string& path, const cv::Mat& bgr);
+
+// Writes H x W x 3 RGB8 as a PNG (write_png).
 void write_rgb_png(const std::string& path, std::span<const uint8_t> rgb, int height, int width);
 
 // Min-max normalised plasma colouring like the official colorize_depth (non-finite

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
-#include "io/writers/image_files.hpp"
+#include "io/formats/atomic_file.hpp"
 #include "io/formats/npy_file.hpp"
 #include "io/formats/ply_file.hpp"
+#include "io/formats/python_float.hpp"
+#include "io/formats/writer_state.hpp"
+#include "io/writers/image_files.hpp"
 #include "io/writers/trajectory_plot.hpp"
 #include "engine/pose/camera.hpp"
 #include "engine/pose/unproject.hpp"
@@ -26,6 +28,21 @@ void make_dirs(const fs::path& p) {
   std::error_code ec;
   fs::create_directories(p, ec);
   if (ec) throw std::runtime_error("cannot create folder " + p.string() + ": " + ec.message());
+}
+
+// What must be the same for a resumed run to continue a folder.
+std::string options_fingerprint(const OutputOptions& o) {
+  std::string s;
+  for (bool b : {o.save_poses, o.save_depth, o.save_depth_previews, o.save_images, o.save_videos, o.save_frame_points,
+                 o.save_merged_points, o.colmap.has_value()})
+    s += b ? '1' : '0';
+  s += ' ' + std::to_string(o.max_frame_points) + ' ' + std::to_string(o.max_merged_points) + ' ' +
+       python_float_repr(o.point_filter.min_confidence) + ' ' + python_float_repr(o.point_filter.percentile) + ' ' +
+       std::to_string(int(o.merged_selection));
+  if (o.colmap)
+    s += ' ' + o.colmap->dir + ' ' + std::to_string(o.colmap->text) + std::to_string(o.colmap->shared_camera) + ' ' +
+         std::to_string(o.colmap->max_points);
+  return s;
 }
 
 void check_len(size_t have, size_t want, const char* field, int64_t index) {
@@ -56,42 +73,50 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
       }
     }
   }
+  make_folders();
+  if (options.save_poses) poses_.open((root / "poses").string());
+  make_writers();
+  if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap);
+  open_ = true;
+}
+
+void SequenceWriter::make_folders() const {
+  const fs::path root(dir_);
   make_dirs(root);
-  if (options.save_poses) {
-    make_dirs(root / "poses");
-    poses_.open((root / "poses").string());
-  }
-  if (options.save_depth) {
+  if (options_.save_poses) make_dirs(root / "poses");
+  if (options_.save_depth) {
     make_dirs(root / "depth" / "dpt");
     make_dirs(root / "depth" / "dpt_conf");
   }
-  if (options.save_depth_previews) make_dirs(root / "depth" / "dpt_plasma");
-  if (options.save_images) make_dirs(root / "images" / "rgb");
-  if (options.save_frame_points) {
+  if (options_.save_depth_previews) make_dirs(root / "depth" / "dpt_plasma");
+  if (options_.save_images) make_dirs(root / "images" / "rgb");
+  if (options_.save_frame_points) {
     make_dirs(root / "points" / "point_head");
     make_dirs(root / "points" / "dpt_unproj");
     make_dirs(root / "points" / "point_head_conf");
     make_dirs(root / "points" / "dpt_unproj_conf");
   }
+  if (options_.save_merged_points) make_dirs(root / "points");
+}
+
+void SequenceWriter::make_writers() {
+  const fs::path root(dir_);
   // The previews do not need the PNG series (live runs write the videos only); each is
   // created, with its folder, on its first frame.
-  if (options.save_videos) {
+  if (options_.save_videos) {
     rgb_video_ = std::make_unique<PreviewVideo>((root / "images" / "rgb.mp4").string());
     depth_video_ = std::make_unique<PreviewVideo>((root / "depth" / "dpt_plasma.mp4").string());
   }
-  if (options.save_merged_points) {
-    make_dirs(root / "points");
+  if (options_.save_merged_points) {
     // Seeds 0 / 1 as the official point_head / dpt_unproj merges.
     // The confidence rule is applied by select_points; 0 here drops NaN confidences only.
-    point_head_ = std::make_unique<MergedPointCloud>(options.max_merged_points, 0.0f, 0,
+    point_head_ = std::make_unique<MergedPointCloud>(options_.max_merged_points, 0.0f, 0,
                                                      (root / "points" / "point_head_full.spill").string(),
-                                                     options.merged_selection);
-    dpt_unproj_ = std::make_unique<MergedPointCloud>(options.max_merged_points, 0.0f, 1,
+                                                     options_.merged_selection);
+    dpt_unproj_ = std::make_unique<MergedPointCloud>(options_.max_merged_points, 0.0f, 1,
                                                      (root / "points" / "dpt_unproj_full.spill").string(),
-                                                     options.merged_selection);
+                                                     options_.merged_selection);
   }
-  if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap);
-  open_ = true;
 }
 
 std::string SequenceWriter::frame_path(const std::string& sub, int64_t index, const char* ext) const {
@@ -235,12 +260,48 @@ void SequenceWriter::finish(const nlohmann::json& summary) {
                          {"mean_reprojection_error_px", report["mean_reprojection_error_px"]}};
   }
   doc["outputs"] = outputs;
-  const std::string path = (root / "summary.json").string();
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  out << doc.dump(2) << "\n";
-  if (!out) throw std::runtime_error("write failed: " + path);
+  write_file_atomically((root / "summary.json").string(), doc.dump(2) + "\n");
   open_ = false;
+}
+
+void SequenceWriter::save(std::ostream& state) {
+  if (!open_) throw std::logic_error("SequenceWriter::save before open");
+  StateOut out(state);
+  out.tag("SEQW");
+  out.str(options_fingerprint(options_));
+  out.put<uint64_t>(frames_);
+  out.vec(centres_);
+  focal_errors_.save(state);
+  if (options_.save_poses) poses_.save(state);
+  for (auto* video : {rgb_video_.get(), depth_video_.get()})
+    if (video) video->save(state);
+  for (auto* cloud : {point_head_.get(), dpt_unproj_.get()})
+    if (cloud) cloud->save(state);
+  if (colmap_) colmap_->save(state);
+}
+
+void SequenceWriter::resume(const std::string& out_dir, const OutputOptions& options, std::istream& state) {
+  if (open_) throw std::logic_error("SequenceWriter::resume on an open writer");
+  if (!fs::is_directory(out_dir)) throw std::runtime_error("cannot resume: no output folder " + out_dir);
+  options_ = options;
+  dir_ = out_dir;
+  StateIn in(state);
+  in.tag("SEQW");
+  if (in.str() != options_fingerprint(options))
+    throw std::runtime_error("cannot resume " + out_dir + ": the checkpoint was written with other output options");
+  frames_ = size_t(in.get<uint64_t>());
+  centres_ = in.vec<std::array<double, 3>>();
+  focal_errors_.restore(state);
+  remove_partial_files(out_dir);
+  make_folders();
+  if (options.save_poses) poses_.restore((fs::path(out_dir) / "poses").string(), state);
+  make_writers();
+  for (auto* video : {rgb_video_.get(), depth_video_.get()})
+    if (video) video->restore(state);
+  for (auto* cloud : {point_head_.get(), dpt_unproj_.get()})
+    if (cloud) cloud->restore(state);
+  if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap, state);
+  open_ = true;
 }
 
 }  // namespace longstream::io

@@ -8,6 +8,11 @@
 //   for (...) w.add_frame(frame_result);       // pose lines, depth .npy/.png, rgb .png, points
 //   w.finish(summary_json);                    // merged clouds, summary.json
 //
+// Every whole file is written under a .partial name and renamed when complete, and every
+// appended line goes out in one write(2) (docs/outputs.md, "No torn files"); a failed write
+// is a WriteFailed (io/formats/file_write.hpp). save() / resume() continue a folder after a
+// kill (docs/outputs.md, "Resuming a run").
+//
 // Layout under the output folder:
 //   poses/{abs_pose,intri,rel_pose,trajectory_tum,trajectory_kitti}.txt
 //   depth/dpt/frame_%06d.npy          float32 H x W (masked pixels zeroed when a mask is given)
@@ -28,8 +33,10 @@
 // Frame files are numbered by FrameResult::index.
 #include <array>
 #include <cstdint>
+#include <istream>
 #include <memory>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -82,10 +89,22 @@ class SequenceWriter {
   // timings, ...) plus an "outputs" object with the frame and point counts.
   void finish(const nlohmann::json& summary);
 
+  // A checkpoint: what the writer holds in memory (frame count, camera centres, focal
+  // errors, the merged clouds' and the COLMAP export's state) and the byte length of every
+  // appended file. Closes the videos' current segment (preview_video.hpp).
+  void save(std::ostream& state);
+  // Instead of open(): continues the folder a killed run left, from a state save() wrote
+  // with the same options. Appended files are cut back to their recorded lengths and the
+  // kill's .partial files are removed; the frames after the checkpoint are then given
+  // again (their per-frame files are written again).
+  void resume(const std::string& out_dir, const OutputOptions& options, std::istream& state);
+
   const std::string& out_dir() const { return dir_; }
   size_t frames_written() const { return frames_; }
 
  private:
+  void make_folders() const;
+  void make_writers();
   std::string frame_path(const std::string& sub, int64_t index, const char* ext) const;
   void write_frame_points(const std::string& sub, int64_t index, std::span<const float> xyz,
                           std::span<const uint8_t> rgb, std::span<const float> conf, std::span<const uint8_t> keep);

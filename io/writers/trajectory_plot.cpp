@@ -6,8 +6,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "io/writers/image_files.hpp"
 
 namespace longstream::io {
 
@@ -185,13 +186,7 @@ void write_trajectory_plot(const std::string& path, const TrajectoryPlot& plot) 
   cv::putText(img, "x right, z forward (up)", {size - int(size * 0.42), by}, cv::FONT_HERSHEY_SIMPLEX, m.font * 0.9,
               kInk, m.thick, cv::LINE_AA);
 
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, img);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error("cannot write " + path + ": " + e.what());
-  }
-  if (!ok) throw std::runtime_error("cannot write " + path);
+  write_png(path, img);
 }
 
 }  // namespace longstream::io

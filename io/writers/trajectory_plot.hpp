@@ -38,7 +38,7 @@ struct TrajectoryPlotLayout {
 
 TrajectoryPlotLayout layout_trajectory_plot(const TrajectoryPlot& plot);
 
-// Throws std::runtime_error when the file cannot be written.
+// A PNG written whole or not at all (write_png); a failed write is a WriteFailed.
 void write_trajectory_plot(const std::string& path, const TrajectoryPlot& plot);
 
 }  // namespace longstream::io
