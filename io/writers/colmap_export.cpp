@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "io/formats/atomic_file.hpp"
+#include "io/formats/file_write.hpp"
 #include "io/formats/colmap_model.hpp"
 #include "io/formats/writer_state.hpp"
 #include "io/writers/image_files.hpp"
@@ -23,7 +24,7 @@ const char kMarker[] = "longstream_export.json";
 void make_dirs(const fs::path& p) {
   std::error_code ec;
   fs::create_directories(p, ec);
-  if (ec) throw std::runtime_error("cannot create folder " + p.string() + ": " + ec.message());
+  if (ec) throw WriteFailed(p.string(), ec.message());
 }
 
 void write_json(const fs::path& path, const nlohmann::json& doc) { write_file_atomically(path.string(), doc.dump(2) + "\n"); }

@@ -49,7 +49,7 @@ void PreviewVideo::add(std::span<const uint8_t> rgb, int height, int width) {
     std::error_code ec;
     const auto folder = fs::path(path_).parent_path();
     if (!folder.empty()) fs::create_directories(folder, ec);
-    if (ec) throw std::runtime_error("cannot create the folder of " + path_ + ": " + ec.message());
+    if (ec) throw WriteFailed(folder.string(), ec.message());
     writer_ = std::make_unique<cv::VideoWriter>(partial_path(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps_,
                                                 cv::Size(width, height));
     if (!writer_->isOpened())

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "io/formats/atomic_file.hpp"
+#include "io/formats/file_write.hpp"
 #include "io/formats/npy_file.hpp"
 #include "io/formats/ply_file.hpp"
 #include "io/formats/python_float.hpp"
@@ -27,7 +28,7 @@ const char* const kOwnedEntries[] = {"poses", "depth", "images", "points", "summ
 void make_dirs(const fs::path& p) {
   std::error_code ec;
   fs::create_directories(p, ec);
-  if (ec) throw std::runtime_error("cannot create folder " + p.string() + ": " + ec.message());
+  if (ec) throw WriteFailed(p.string(), ec.message());
 }
 
 // What must be the same for a resumed run to continue a folder.

@@ -78,6 +78,11 @@ struct Case {
   std::vector<size_t> checkpoints;  // frames written at each save(); the last one is resumed
 };
 
+void PrintTo(const Case& c, std::ostream* out) {
+  *out << (c.selection == io::MergedSelection::Official ? "official" : "reservoir") << " selection, saved at";
+  for (size_t k : c.checkpoints) *out << ' ' << k;
+}
+
 class WriterResume : public ::testing::TestWithParam<Case> {};
 
 TEST_P(WriterResume, EveryFileEqualsAnUninterruptedWriters) {
@@ -124,11 +129,13 @@ TEST_P(WriterResume, EveryFileEqualsAnUninterruptedWriters) {
       if (path.extension() == ".mp4") {
         EXPECT_EQ(video_frames(path), int(n)) << name;
         EXPECT_EQ(video_frames(b.at(name)), int(n)) << name;
-      } else if (name == "longstream_export.json") {  // names its run folder
+      } else if (name == "longstream_export.json" || name == "summary.json") {  // they name the other folder
         auto ja = nlohmann::json::parse(read_bytes(path)), jb = nlohmann::json::parse(read_bytes(b.at(name)));
-        ja.erase("run");
-        jb.erase("run");
-        EXPECT_EQ(ja, jb);
+        for (auto* j : {&ja, &jb}) {
+          j->erase("run");
+          if (j->contains("outputs")) (*j)["outputs"]["colmap"].erase("dir");
+        }
+        EXPECT_EQ(ja, jb) << name;
       } else {
         EXPECT_TRUE(read_bytes(path) == read_bytes(b.at(name))) << name << " differs";
       }
