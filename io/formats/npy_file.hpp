@@ -14,7 +14,7 @@ namespace longstream::io {
 using eval::NpyArray;
 using eval::read_npy;
 
-// Throws std::runtime_error naming the path on any I/O problem.
+// Written whole or not at all (atomic_file.hpp); a failed write is a WriteFailed.
 void write_npy_f32(const std::string& path, const std::vector<int64_t>& shape, std::span<const float> values);
 
 // The header block (magic through the padding newline) for a float32 array.

@@ -16,7 +16,8 @@ using eval::PlyCloud;
 using eval::read_ply;
 
 // xyz: N*3 floats; rgb: N*3 bytes or empty (no colour properties). As the official
-// writer, colours whose maximum is <= 1 are multiplied by 255.
+// writer, colours whose maximum is <= 1 are multiplied by 255. Written whole or not at
+// all (atomic_file.hpp); a failed write is a WriteFailed.
 void write_ply(const std::string& path, std::span<const float> xyz, std::span<const uint8_t> rgb);
 
 }  // namespace longstream::io
