@@ -65,6 +65,16 @@ if(LONGSTREAM_BUILD_CLI AND LONGSTREAM_WITH_OPENCV)  # the CLI tests read and wr
     set(LONGSTREAM_TEST_EXCLUDE "/bench_command_test\\.cpp$")
   endif()
   longstream_test_suite(cli_tests cli longstream_test_support longstream_cli_objects)
+  # The soak test: long, so only on request (-DLONGSTREAM_SLOW_TESTS=ON; ctest -L slow).
+  option(LONGSTREAM_SLOW_TESTS "Build the slow soak test (label slow)" OFF)
+  if(LONGSTREAM_SLOW_TESTS)
+    add_executable(soak_tests soak/live_soak_test.cpp)
+    target_link_libraries(soak_tests PRIVATE longstream_test_support longstream_test_compare longstream_io GTest::gtest_main
+                          longstream_warnings)
+    add_dependencies(soak_tests longstream)
+    gtest_discover_tests(soak_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS slow TIMEOUT 3600
+                         ENVIRONMENT "LONGSTREAM_VALIDATION=1")
+  endif()
   unset(LONGSTREAM_TEST_EXCLUDE)
   if(TARGET cli_tests)
     add_dependencies(cli_tests longstream)

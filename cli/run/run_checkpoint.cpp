@@ -12,12 +12,21 @@ namespace longstream::cli {
 namespace {
 
 std::string record_json(const RunRecord& r) {
+  nlohmann::json gaps = nlohmann::json::array();
+  for (const io::SourceGap& g : r.gaps)
+    gaps.push_back({{"start_time", g.start_unix_s},
+                    {"duration_s", g.duration_s},
+                    {"cause", g.cause},
+                    {"attempts", g.attempts},
+                    {"resumed", g.resumed}});
   return nlohmann::json{{"format", 1},
                         {"args", r.args},
                         {"frames_done", r.frames_done},
                         {"height", r.height},
                         {"width", r.width},
-                        {"resumes", r.resumes}}
+                        {"resumes", r.resumes},
+                        {"gaps", gaps},
+                        {"written_unix_s", r.written_unix_s}}
       .dump();
 }
 
@@ -31,6 +40,10 @@ RunRecord parse_record(const std::string& text, const std::string& path) {
     r.height = j.at("height").get<int64_t>();
     r.width = j.at("width").get<int64_t>();
     r.resumes = j.at("resumes").get<size_t>();
+    for (const auto& g : j.at("gaps"))
+      r.gaps.push_back({g.at("start_time").get<double>(), g.at("duration_s").get<double>(),
+                        g.at("cause").get<std::string>(), g.at("attempts").get<size_t>(), g.at("resumed").get<bool>()});
+    r.written_unix_s = j.at("written_unix_s").get<double>();
     if (r.frames_done < 0) throw std::runtime_error("a negative frame count");
     return r;
   } catch (const std::exception& e) {

@@ -16,6 +16,7 @@
 
 #include "engine/stream/checkpoint_file.hpp"
 #include "engine/stream/frame_session.hpp"
+#include "io/sources/live_source.hpp"
 
 namespace longstream::cli {
 
@@ -26,6 +27,10 @@ struct RunRecord {
   int64_t frames_done = 0;        // frames whose outputs are written (= frames pushed)
   int64_t height = 0, width = 0;  // model input (0 before the first frame)
   size_t resumes = 0;             // how often the run was resumed before this checkpoint
+  // Live: the input gaps so far (earlier runs' too), and when the checkpoint was written
+  // (the start of the gap a kill leaves).
+  std::vector<io::SourceGap> gaps;
+  double written_unix_s = 0;
 };
 
 // The start of a run that may be resumed: the record alone.

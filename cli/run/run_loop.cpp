@@ -32,7 +32,9 @@ std::unique_ptr<io::FrameSource> open_source(const RunSettings& s) {
   io::LiveSourceOptions lo;
   lo.size = s.source.size;
   lo.stride = s.source.stride;
-  lo.max_frames = s.source.max_frames;
+  // A resumed live run hands out what is left of --max-frames.
+  const size_t done = s.resume && s.resume->has_session ? size_t(s.resume->record.frames_done) : 0;
+  lo.max_frames = s.source.max_frames ? s.source.max_frames - std::min(done, s.source.max_frames) : 0;
   lo.drop = s.drop;
   lo.stall_timeout_s = s.stall_timeout_s;
   lo.stop_requested = stop_requested;
@@ -63,6 +65,10 @@ FrameTag tag_for(io::Frame& frame, UserInputs& user, int height, int width) {
   user.for_frame(frame, width, height).apply_to(r);
   tag.captured_at = frame.captured_at;
   return tag;
+}
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 double ms_since(std::chrono::steady_clock::time_point t) {
@@ -118,6 +124,18 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   io::on_reconnect_attempt(*source, [&](size_t attempt) { outputs.reconnecting(attempt); });
   RunRecord record{s.args, session.session().frames_pushed(), H, W, s.resume ? s.resume->record.resumes + 1 : 0};
   CheckpointSchedule checkpoints(s.checkpoint_every, s.session);
+  // Live: the gaps of the runs before a resume, and the one the kill left.
+  std::vector<io::SourceGap> earlier_gaps = resumed ? resumed->record.gaps : std::vector<io::SourceGap>{};
+  if (resumed && s.live) {
+    const double gap = unix_now() - resumed->record.written_unix_s;
+    earlier_gaps.push_back({resumed->record.written_unix_s, gap, "the run stopped (resumed from its checkpoint)", 0, true});
+    if (frame) frame->gap_before_s = gap;
+  }
+  auto all_gaps = [&] {
+    std::vector<io::SourceGap> gaps = earlier_gaps;
+    for (auto& g : io::source_gaps(*source)) gaps.push_back(std::move(g));
+    return gaps;
+  };
   if (s.checkpoint_every != 0 && !resumed) write_run_record(s.out_dir, record);
   auto emit = [&](std::vector<Session::Finished>&& finished) {
     for (auto& f : finished) {
@@ -129,6 +147,8 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
     }
     record.frames_done = session.session().frames_pushed();
     if (session.pending() == 0 && checkpoints.due(record.frames_done)) {
+      record.gaps = all_gaps();
+      record.written_unix_s = unix_now();
       write_run_checkpoint(s.out_dir, record, session.session(), outputs.save());
       checkpoints.written(record.frames_done);
     }
@@ -186,7 +206,7 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   const auto stats = source->capture_stats();
   summary["frames_captured"] = stats ? stats->captured : outputs.frames();
   summary["frames_dropped"] = stats ? stats->dropped : 0;
-  if (s.reconnect) add_gap_summary(summary, io::source_gaps(*source));
+  if (s.reconnect) add_gap_summary(summary, all_gaps());
   if (record.resumes) summary["resumes"] = record.resumes;
   user.describe(summary, s.outputs.point_filter);
   outputs.finish(summary);

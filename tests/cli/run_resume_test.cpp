@@ -82,8 +82,16 @@ struct ResumeCase {
   const char* name;
   const char* options;
   int frames;
-  std::vector<int> crash_at;  // one killed run and its resume per entry
+  std::vector<int> crash_at;      // one killed run and its resume per entry
+  std::vector<int> resumes_from;  // the frames done in the checkpoint each kill left
 };
+
+// The checkpoint's run record (a JSON section) says how many frames it holds.
+int frames_done(const std::string& checkpoint) {
+  const std::string b = bytes(checkpoint), key = "\"frames_done\":";
+  const size_t at = b.find(key);
+  return at == std::string::npos ? -1 : std::stoi(b.substr(at + key.size()));
+}
 
 class RunResume : public ::testing::TestWithParam<ResumeCase> {};
 
@@ -98,7 +106,8 @@ TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
   auto whole = run_longstream(base + " --output " + dir + "/whole --results " + dir + "/whole.jsonl", dir);
   ASSERT_EQ(whole.code, 0) << whole.err;
   EXPECT_FALSE(fs::exists(dir + "/whole/checkpoint.lsvk")) << "a finished file run keeps no checkpoint";
-  for (int crash : c.crash_at) {
+  for (size_t k = 0; k < c.crash_at.size(); ++k) {
+    const int crash = c.crash_at[k];
     SCOPED_TRACE("killed at frame " + std::to_string(crash));
     const std::string out = dir + "/resumed_" + std::to_string(crash);
     ::setenv("LONGSTREAM_CRASH_AT_FRAME", std::to_string(crash).c_str(), 1);
@@ -107,10 +116,10 @@ TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
     ASSERT_NE(killed.code, 0) << "the run was not killed";
     ASSERT_TRUE(fs::exists(out + "/checkpoint.lsvk"));
     EXPECT_FALSE(fs::exists(out + "/summary.json"));
+    EXPECT_EQ(frames_done(out + "/checkpoint.lsvk"), c.resumes_from[k]);
     auto resumed = run_longstream("run --resume " + out, dir);
     ASSERT_EQ(resumed.code, 0) << resumed.err;
     expect_same_outputs(dir + "/whole", out, size_t(c.frames));
-    EXPECT_EQ(bytes(dir + "/whole.jsonl").size() > 0, true);
     // The results file holds each frame once, as the uninterrupted run's (latency aside).
     std::istringstream want(bytes(dir + "/whole.jsonl")), got(bytes(out + ".jsonl"));
     std::string a, b;
@@ -129,9 +138,12 @@ TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
 
 INSTANTIATE_TEST_SUITE_P(
     Modes, RunResume,
-    ::testing::Values(ResumeCase{"streaming", "--mode streaming --keyframe-stride 2 --refresh 3", 10, {1, 3, 4}},
-                      ResumeCase{"window_f16kv", "--mode streaming --attention window --window 3 --kv-dtype f16", 9, {5}},
-                      ResumeCase{"batch", "--mode batch --keyframe-stride 2 --refresh 3", 12, {2, 7}}),
+    // Checkpoints every 3 frames; streaming with refreshes at frames 4 and 8; batch chunks of
+    // 5 frames (the first out after frame 4).
+    ::testing::Values(ResumeCase{"streaming", "--mode streaming --keyframe-stride 2 --refresh 3", 10, {1, 3, 4}, {0, 3, 3}},
+                      ResumeCase{"window_f16kv", "--mode streaming --attention window --window 3 --kv-dtype f16", 9, {5},
+                                 {3}},
+                      ResumeCase{"batch", "--mode batch --keyframe-stride 2 --refresh 3", 12, {2, 7}, {0, 5}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(RunResume, ResumeNeedsACheckpointAndKeepsTheRunsOptions) {

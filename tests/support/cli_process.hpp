@@ -52,6 +52,7 @@ class CliProcess {
   CliProcess& operator=(const CliProcess&) = delete;
 
   void signal(int sig) { ::kill(pid_, sig); }
+  pid_t pid() const { return pid_; }
   bool running() {
     if (exited_) return false;
     int status = 0;
