@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "io/formats/npy_file.hpp"
+#include "engine/stream/checkpoint_file.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
@@ -129,6 +130,8 @@ size_t expect_every_file_whole(const fs::path& root) {
       cv::VideoCapture cap(p.string());
       cv::Mat frame;
       EXPECT_TRUE(cap.isOpened() && cap.read(frame)) << "plays";
+    } else if (name == "checkpoint.lsvk") {  // the last complete checkpoint: --resume continues there
+      EXPECT_NO_THROW(stream::decode_checkpoint(read_text(p.string())));
     } else {
       ADD_FAILURE() << "a file the run should not leave";
     }
