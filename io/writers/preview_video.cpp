@@ -67,6 +67,10 @@ void PreviewVideo::add(std::span<const uint8_t> rgb, int height, int width) {
 void PreviewVideo::close_segment(const std::string& to) {
   writer_->release();
   writer_.reset();
+  publish_partial(to);
+}
+
+void PreviewVideo::publish_partial(const std::string& to) const {
   // Closed: the index is written last, so a file that reads back with every frame is whole.
   const cv::VideoCapture check(partial_path());
   if (!check.isOpened() || uint64_t(check.get(cv::CAP_PROP_FRAME_COUNT)) != frames_in_writer_)
@@ -85,11 +89,7 @@ void PreviewVideo::join_segments() {
     for (cv::Mat frame; in.read(frame); ++frames_in_writer_) out.write(frame);
   }
   out.release();
-  const cv::VideoCapture check(partial_path());
-  if (!check.isOpened() || uint64_t(check.get(cv::CAP_PROP_FRAME_COUNT)) != frames_in_writer_)
-    throw WriteFailed(path_, "the video is incomplete (a full disk?)");
-  rename_or_throw(partial_path(), path_);
-  sync_parent_folder(path_);
+  publish_partial(path_);
   for (uint32_t s = 0; s < segments_; ++s) {
     std::error_code ec;
     fs::remove(segment_path(s), ec);

@@ -43,7 +43,8 @@ class PreviewVideo {
  private:
   std::string partial_path() const;
   std::string segment_path(uint32_t segment) const;
-  void close_segment(const std::string& to);  // releases the writer; checks its frames
+  void close_segment(const std::string& to);  // releases the writer, then publish_partial
+  void publish_partial(const std::string& to) const;  // checks the closed file's frames, renames it
   void join_segments();
   std::string path_;
   double fps_;

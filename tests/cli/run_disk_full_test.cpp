@@ -136,26 +136,45 @@ size_t expect_every_file_whole(const fs::path& root) {
   return checked;
 }
 
-TEST(RunDiskFull, StopsWithExitCode4AndOneLineAndLeavesEveryFileWhole) {
+struct DiskFullCase {
+  const char* name;
+  const char* options;   // more `run` options
+  const char* fails_at;  // the file named, under OUT/ ("" = any)
+};
+
+void PrintTo(const DiskFullCase& c, std::ostream* out) { *out << c.name; }
+
+class RunDiskFull : public ::testing::TestWithParam<DiskFullCase> {};
+
+// With the per-frame files the disk fills at about frame 15 of 60 (~200 KB a frame);
+// without them the 60 frames fit and the merged cloud (3.5 MB) does not, at the end.
+TEST_P(RunDiskFull, StopsWithExitCode4AndOneLineAndLeavesEveryFileWhole) {
+  const DiskFullCase& c = GetParam();
   const std::string dir = temp_dir("run_disk_full");
-  write_frames(dir + "/frames", 60);  // ~200 KB of outputs a frame: the disk fills at ~15
+  write_frames(dir + "/frames", 60);
   SmallFileSystem small(dir + "/small", "3m");
   MOUNT_OR_SKIP(small);
   const std::string out = dir + "/small/out";
-  const auto r = run_longstream(run_args(dir + "/frames", out), dir);
+  const auto r = run_longstream(run_args(dir + "/frames", out) + " " + c.options, dir);
   EXPECT_EQ(r.code, 4) << r.err;
   const auto lines = lines_of(r.err);
   ASSERT_EQ(lines.size(), 1u) << r.err;
-  EXPECT_EQ(lines[0].rfind("longstream run: error: cannot write " + out + "/", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[0].rfind("longstream run: error: cannot write " + out + "/" + c.fails_at, 0), 0u) << lines[0];
   EXPECT_NE(lines[0].find(": No space left on device"), std::string::npos) << lines[0];
-  EXPECT_GT(expect_every_file_whole(out), 10u);
+  EXPECT_GT(expect_every_file_whole(out), 5u);
   // The frames before the failure are there, on whole lines.
   const auto poses = lines_of(read_text(out + "/poses/abs_pose.txt"));
   EXPECT_GE(poses.size(), 3u);
   EXPECT_FALSE(fs::exists(out + "/summary.json"));  // the run did not finish
 }
 
-TEST(RunDiskFull, AReadOnlyFolderIsExitCode4NamingIt) {
+INSTANTIATE_TEST_SUITE_P(Outputs, RunDiskFull,
+                         ::testing::Values(DiskFullCase{"FrameFiles", "", ""},
+                                           DiskFullCase{"MergedCloudAtTheEnd", "--frame-files no",
+                                                        "points/point_head_full.ply"}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(RunReadOnly, AFolderThatCannotBeCreatedIsExitCode4NamingIt) {
   const std::string dir = temp_dir("run_read_only");
   write_frames(dir + "/frames", 2);
   SmallFileSystem small(dir + "/small", "1m");

@@ -15,6 +15,7 @@
 
 #include "io/writers/sequence_writer.hpp"
 #include "tests/cli/golden_frame_results.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::testing {
@@ -22,12 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Every regular file under `root`, by its path relative to it.
 std::map<std::string, fs::path> files_under(const fs::path& root) {
@@ -130,18 +125,18 @@ TEST_P(WriterResume, EveryFileEqualsAnUninterruptedWriters) {
         EXPECT_EQ(video_frames(path), int(n)) << name;
         EXPECT_EQ(video_frames(b.at(name)), int(n)) << name;
       } else if (name == "longstream_export.json" || name == "summary.json") {  // they name the other folder
-        auto ja = nlohmann::json::parse(read_bytes(path)), jb = nlohmann::json::parse(read_bytes(b.at(name)));
+        auto ja = nlohmann::json::parse(read_text(path)), jb = nlohmann::json::parse(read_text(b.at(name)));
         for (auto* j : {&ja, &jb}) {
           j->erase("run");
           if (j->contains("outputs")) (*j)["outputs"]["colmap"].erase("dir");
         }
         EXPECT_EQ(ja, jb) << name;
       } else {
-        EXPECT_TRUE(read_bytes(path) == read_bytes(b.at(name))) << name << " differs";
+        EXPECT_TRUE(read_text(path) == read_text(b.at(name))) << name << " differs";
       }
     }
   }
-  const auto summary = nlohmann::json::parse(read_bytes(resumed / "summary.json"));
+  const auto summary = nlohmann::json::parse(read_text(resumed / "summary.json"));
   EXPECT_EQ(summary["outputs"]["frames"], n);
   EXPECT_EQ(summary["outputs"]["point_head_full_points"], 10000);
   EXPECT_EQ(summary["intrinsics"]["focal_error_vs_given"]["frames"], n);

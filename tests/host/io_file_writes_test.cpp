@@ -18,19 +18,13 @@
 #include "io/formats/merged_point_cloud.hpp"
 #include "io/formats/npy_file.hpp"
 #include "io/formats/results_stream.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Files written while it lives may not grow past `bytes` (writes past it fail with EFBIG).
 class FileSizeLimit {
@@ -63,13 +57,13 @@ TEST(IoAtomicFile, AppearsUnderItsNameOnlyWhenCommitted) {
     EXPECT_TRUE(fs::exists(AtomicFile::partial_path(path)));
     f.commit();
   }
-  EXPECT_EQ(read_bytes(path), "head tail 42");
+  EXPECT_EQ(testing::read_text(path), "head tail 42");
   EXPECT_FALSE(fs::exists(AtomicFile::partial_path(path)));
   {
     AtomicFile dropped(path);  // an exception before commit: the old file stays, no .partial
     dropped.write("new");
   }
-  EXPECT_EQ(read_bytes(path), "head tail 42");
+  EXPECT_EQ(testing::read_text(path), "head tail 42");
   EXPECT_FALSE(fs::exists(AtomicFile::partial_path(path)));
 }
 
@@ -99,15 +93,15 @@ TEST(IoAppendFile, AFailedLineIsCutBackToTheLastWholeLine) {
   f.open(path);
   f.append("# header\n");
   f.append("1 2 3\n");
-  const std::string before = read_bytes(path);
+  const std::string before = testing::read_text(path);
   {
     FileSizeLimit limit(before.size() + 10);  // the next line gets 10 of its 40 bytes out
     EXPECT_THROW(f.append(std::string(39, 'x') + "\n"), WriteFailed);
   }
-  EXPECT_EQ(read_bytes(path), before);
+  EXPECT_EQ(testing::read_text(path), before);
   EXPECT_EQ(f.size(), before.size());
   f.append("4 5 6\n");  // space again: appending goes on after the last whole line
-  EXPECT_EQ(read_bytes(path), before + "4 5 6\n");
+  EXPECT_EQ(testing::read_text(path), before + "4 5 6\n");
   EXPECT_THROW(f.append("no newline"), std::logic_error);
 }
 
@@ -123,7 +117,7 @@ TEST(IoAppendFile, ReopenCutsBackToACheckpointLength) {
   g.reopen(path, checkpoint);
   g.append("c\n");
   g.close();
-  EXPECT_EQ(read_bytes(path), "a\nc\n");
+  EXPECT_EQ(testing::read_text(path), "a\nc\n");
   AppendFile h;
   EXPECT_THROW(h.reopen(path, 100), std::runtime_error);  // shorter than recorded
 }
@@ -148,7 +142,7 @@ TEST(IoFrameTimesFile, ResumedFromAStateEqualsOneUninterruptedFile) {
   resumed.restore(dir + "/resumed.txt", state);
   for (int i = 3; i < 6; ++i) line(resumed, i);
   resumed.close();
-  EXPECT_EQ(read_bytes(dir + "/resumed.txt"), read_bytes(dir + "/whole.txt"));
+  EXPECT_EQ(testing::read_text(dir + "/resumed.txt"), testing::read_text(dir + "/whole.txt"));
 }
 
 TEST(IoResultsStream, ResumedFromAStateEqualsOneUninterruptedFile) {
@@ -173,7 +167,7 @@ TEST(IoResultsStream, ResumedFromAStateEqualsOneUninterruptedFile) {
   for (int i = 2; i < 6; ++i) line(resumed, i);
   EXPECT_EQ(resumed.lines(), 6u);
   resumed.close();
-  EXPECT_EQ(read_bytes(dir + "/resumed.jsonl"), read_bytes(dir + "/whole.jsonl"));
+  EXPECT_EQ(testing::read_text(dir + "/resumed.jsonl"), testing::read_text(dir + "/whole.jsonl"));
 }
 
 // Frames of a few hundred points each, some dropped (mask, confidence, non-finite).
@@ -229,7 +223,7 @@ TEST_P(IoMergedPointCloudResume, EqualsAnUninterruptedCloud) {
   EXPECT_FALSE(fs::exists(dir + "/resumed.spill"));
   EXPECT_GT(resumed.offered(), budget);
   for (const char* ext : {".ply", ".npy"}) {
-    const std::string a = read_bytes(dir + "/whole" + ext), b = read_bytes(dir + "/resumed" + ext);
+    const std::string a = testing::read_text(dir + "/whole" + ext), b = testing::read_text(dir + "/resumed" + ext);
     EXPECT_FALSE(a.empty()) << ext;
     EXPECT_TRUE(a == b) << ext << " differs";
   }
