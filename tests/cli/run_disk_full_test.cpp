@@ -20,6 +20,7 @@
 #include "engine/stream/checkpoint_file.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/run_folder_compare.hpp"
 
 namespace longstream::testing {
 namespace {
@@ -176,6 +177,33 @@ INSTANTIATE_TEST_SUITE_P(Outputs, RunDiskFull,
                                            DiskFullCase{"MergedCloudAtTheEnd", "--frame-files no",
                                                         "points/point_head_full.ply"}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// The checkpoint written before the disk filled is resumable once there is room again, and
+// the resumed run's outputs equal those of a run that never ran out of space.
+TEST(RunDiskFull, TheLastCheckpointResumesOnceSpaceIsFreed) {
+  const std::string dir = temp_dir("run_disk_full_resume");
+  write_frames(dir + "/frames", 16);
+  const std::string args = " --checkpoint-every 2 --no-frame-points --results ";
+  auto whole = run_longstream(run_args(dir + "/frames", dir + "/whole") + args + dir + "/whole.jsonl", dir);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  // The run's outputs take 4.2 MB, its checkpoint up to 1.3 MB (twice while it is replaced):
+  // 16 MB with a filler of 11 leaves room for about half the run.
+  SmallFileSystem small(dir + "/small", "16m");
+  MOUNT_OR_SKIP(small);
+  const std::string filler = dir + "/small/filler";
+  ASSERT_EQ(std::system(("head -c 11000000 /dev/zero > " + filler).c_str()), 0);
+  const std::string out = dir + "/small/out";
+  const auto full = run_longstream(run_args(dir + "/frames", out) + args + dir + "/small/out.jsonl", dir);
+  ASSERT_EQ(full.code, 4) << full.err;
+  EXPECT_NE(full.err.find(": No space left on device"), std::string::npos) << full.err;
+  ASSERT_TRUE(fs::exists(out + "/checkpoint.lsvk"));
+  EXPECT_EQ(file_bytes(out + "/checkpoint.lsvk").find("\"frames_done\":0,"), std::string::npos)
+      << "the disk filled before the first checkpoint";
+  fs::remove(filler);
+  const auto resumed = run_longstream("run --resume " + out, dir);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  expect_same_outputs(dir + "/whole", out, 16);
+}
 
 TEST(RunReadOnly, AFolderThatCannotBeCreatedIsExitCode4NamingIt) {
   const std::string dir = temp_dir("run_read_only");

@@ -14,69 +14,13 @@
 
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/pattern_frames.hpp"
+#include "tests/support/run_folder_compare.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// summary.json without what differs between any two runs (timings) or says it was resumed.
-nlohmann::json comparable_summary(const fs::path& p) {
-  nlohmann::json j = nlohmann::json::parse(bytes(p));
-  for (const char* key : {"timings", "latency_ms", "resumes"}) j.erase(key);
-  return j;
-}
-
-// frame_times.txt without the capture time and latency columns.
-std::string frame_columns(const fs::path& p) {
-  std::istringstream in(bytes(p));
-  std::string out;
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream ls(line);
-    std::string a, b, c;
-    ls >> a >> b >> c;
-    out += a + " " + b + " " + c + "\n";
-  }
-  return out;
-}
-
-size_t video_frames(const fs::path& p) {
-  cv::VideoCapture cap(p.string());
-  size_t n = 0;
-  for (cv::Mat m; cap.read(m);) ++n;
-  return n;
-}
-
-void expect_same_outputs(const fs::path& want, const fs::path& got, size_t frames) {
-  std::vector<std::string> a, b;
-  for (const auto& e : fs::recursive_directory_iterator(want))
-    if (e.is_regular_file()) a.push_back(fs::relative(e.path(), want).string());
-  for (const auto& e : fs::recursive_directory_iterator(got))
-    if (e.is_regular_file()) b.push_back(fs::relative(e.path(), got).string());
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  ASSERT_EQ(a, b) << "the two runs wrote other files";
-  for (const auto& rel : a) {
-    if (rel.ends_with("stdout.txt") || rel.ends_with("stderr.txt")) continue;
-    if (rel == "summary.json") {
-      EXPECT_EQ(comparable_summary(want / rel), comparable_summary(got / rel));
-    } else if (rel.ends_with("frame_times.txt")) {
-      EXPECT_EQ(frame_columns(want / rel), frame_columns(got / rel)) << rel;
-    } else if (rel.ends_with(".mp4")) {
-      EXPECT_EQ(video_frames(got / rel), frames) << rel;
-    } else {
-      EXPECT_TRUE(bytes(want / rel) == bytes(got / rel)) << rel << " differs";
-    }
-  }
-}
 
 struct ResumeCase {
   const char* name;
@@ -88,7 +32,7 @@ struct ResumeCase {
 
 // The checkpoint's run record (a JSON section) says how many frames it holds.
 int frames_done(const std::string& checkpoint) {
-  const std::string b = bytes(checkpoint), key = "\"frames_done\":";
+  const std::string b = file_bytes(checkpoint), key = "\"frames_done\":";
   const size_t at = b.find(key);
   return at == std::string::npos ? -1 : std::stoi(b.substr(at + key.size()));
 }
@@ -121,7 +65,7 @@ TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
     ASSERT_EQ(resumed.code, 0) << resumed.err;
     expect_same_outputs(dir + "/whole", out, size_t(c.frames));
     // The results file holds each frame once, as the uninterrupted run's (latency aside).
-    std::istringstream want(bytes(dir + "/whole.jsonl")), got(bytes(out + ".jsonl"));
+    std::istringstream want(file_bytes(dir + "/whole.jsonl")), got(file_bytes(out + ".jsonl"));
     std::string a, b;
     size_t lines = 0;
     while (std::getline(want, a)) {
@@ -132,7 +76,7 @@ TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
       ++lines;
     }
     EXPECT_FALSE(std::getline(got, b)) << "more lines than frames";
-    EXPECT_EQ(nlohmann::json::parse(bytes(out + "/summary.json"))["resumes"], 1);
+    EXPECT_EQ(nlohmann::json::parse(file_bytes(out + "/summary.json"))["resumes"], 1);
   }
 }
 
