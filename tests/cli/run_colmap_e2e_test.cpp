@@ -18,6 +18,7 @@
 #include "io/formats/ply_file.hpp"
 #include "io/writers/run_folder.hpp"
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/pattern_frames.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/glb_reader.hpp"
 #include "tests/support/golden.hpp"
@@ -29,20 +30,7 @@ namespace fs = std::filesystem;
 
 constexpr int kW0 = 140, kH0 = 112;  // originals; --size 70 gives the tiny model's 70 x 56
 
-void write_frames(const std::string& dir, int n) {
-  fs::create_directories(dir);
-  for (int f = 0; f < n; ++f) {
-    cv::Mat img(kH0, kW0, CV_8UC3);
-    for (int y = 0; y < kH0; ++y)
-      for (int x = 0; x < kW0; ++x)
-        img.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(128 + 100 * std::sin(0.1 * x + 0.3 * f)),
-                                            uint8_t(128 + 90 * std::cos(0.07 * y - 0.2 * f)),
-                                            uint8_t((x * 3 + y * 2 + f * 7) % 256));
-    char name[32];
-    std::snprintf(name, sizeof name, "/img_%03d.png", f);
-    cv::imwrite(dir + name, img);
-  }
-}
+void write_originals(const std::string& dir, int n) { write_frames(dir, n, kW0, kH0, 0.1, 0.07); }
 
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -53,7 +41,7 @@ std::string bytes_of(const std::string& path) {
 
 TEST_F(DeviceTest, RunWithCalibrationMasksAndColmap) {
   const std::string dir = temp_dir("run_colmap");
-  write_frames(dir + "/frames", 4);
+  write_originals(dir + "/frames", 4);
   // Masks at the original size, official naming <parent>__<stem>.png: frame 1 loses its
   // left half (x < 70 -> x < 35 at model size); the others keep everything.
   fs::create_directories(dir + "/masks");

@@ -20,6 +20,7 @@
 #include "engine/stream/checkpoint_file.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/support/golden.hpp"
+#include "tests/support/pattern_frames.hpp"
 #include "tests/support/run_folder_compare.hpp"
 
 namespace longstream::testing {
@@ -59,20 +60,6 @@ bool in_ci() {
       GTEST_SKIP() << "mount -t tmpfs failed (a container without CAP_SYS_ADMIN?)";            \
     }                                                                                          \
   } while (0)
-
-void write_frames(const std::string& dir, int n) {
-  fs::create_directories(dir);
-  for (int f = 0; f < n; ++f) {
-    cv::Mat img(56, 70, CV_8UC3);
-    for (int y = 0; y < 56; ++y)
-      for (int x = 0; x < 70; ++x)
-        img.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(128 + 100 * std::sin(0.2 * x + 0.3 * f)),
-                                            uint8_t(128 + 90 * std::cos(0.15 * y - 0.2 * f)), uint8_t((x + y + f) % 256));
-    char name[32];
-    std::snprintf(name, sizeof name, "img_%03d.png", f);
-    cv::imwrite(dir + "/" + name, img);
-  }
-}
 
 std::string run_args(const std::string& input, const std::string& out) {
   return "run --random-weights --config tiny --input " + input + " --output " + out +
