@@ -28,7 +28,21 @@ struct ResumeCase {
   int frames;
   std::vector<int> crash_at;      // one killed run and its resume per entry
   std::vector<int> resumes_from;  // the frames done in the checkpoint each kill left
+  bool video = false;             // the frames as an MJPEG .avi instead of a folder
 };
+
+// The pattern frames as a video (its frames are skipped by decoding on a resume).
+std::string write_video(const std::string& dir, int n) {
+  write_frames(dir + "/frames", n);
+  const std::string path = dir + "/clip.avi";
+  cv::VideoWriter video(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(70, 56));
+  for (int f = 0; f < n; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frames/img_%03d.png", f);
+    video.write(cv::imread(dir + name));
+  }
+  return path;
+}
 
 // The checkpoint's run record (a JSON section) says how many frames it holds.
 int frames_done(const std::string& checkpoint) {
@@ -44,9 +58,14 @@ class RunResume : public ::testing::TestWithParam<ResumeCase> {};
 TEST_P(RunResume, AKilledRunResumedEqualsAnUninterruptedOne) {
   const ResumeCase& c = GetParam();
   const std::string dir = temp_dir(std::string("run_resume_") + c.name);
-  write_frames(dir + "/frames", c.frames);
-  const std::string base = "run --model " + golden_path("tiny_weights.safetensors") + " --input " + dir +
-                           "/frames --size 70 --quiet --checkpoint-every 3 " + c.options;
+  std::string input = dir + "/frames";
+  if (c.video) {
+    input = write_video(dir, c.frames);
+  } else {
+    write_frames(input, c.frames);
+  }
+  const std::string base = "run --model " + golden_path("tiny_weights.safetensors") + " --input " + input +
+                           " --size 70 --quiet --checkpoint-every 3 " + c.options;
   auto whole = run_longstream(base + " --output " + dir + "/whole --results " + dir + "/whole.jsonl", dir);
   ASSERT_EQ(whole.code, 0) << whole.err;
   EXPECT_FALSE(fs::exists(dir + "/whole/checkpoint.lsvk")) << "a finished file run keeps no checkpoint";
@@ -87,7 +106,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(ResumeCase{"streaming", "--mode streaming --keyframe-stride 2 --refresh 3", 10, {1, 3, 4}, {0, 3, 3}},
                       ResumeCase{"window_f16kv", "--mode streaming --attention window --window 3 --kv-dtype f16", 9, {5},
                                  {3}},
-                      ResumeCase{"batch", "--mode batch --keyframe-stride 2 --refresh 3", 12, {2, 7}, {0, 5}}),
+                      ResumeCase{"batch", "--mode batch --keyframe-stride 2 --refresh 3", 12, {2, 7}, {0, 5}},
+                      ResumeCase{"video", "--mode streaming --keyframe-stride 2 --refresh 3", 8, {6}, {6}, true}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(RunResume, ResumeNeedsACheckpointAndKeepsTheRunsOptions) {
