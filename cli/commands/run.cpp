@@ -191,7 +191,7 @@ int run_run(int argc, char** argv) {
     throw io::UsageError("--resume " + *resume_folder + ": the run's output folder is " + settings.out_dir +
                              " (resume it there, or move it back)",
                          parser.usage());
-  return run_sequence(settings, *user);
+  return run_sequence(std::move(settings), *user);
 }
 
 CommandRegistration registration("run", "reconstruct an image folder, a video, a camera or a stream", run_run);

@@ -77,7 +77,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-int run_sequence(const RunSettings& s, UserInputs& user) {
+int run_sequence(RunSettings s, UserInputs& user) {
   std::unique_ptr<io::FrameSource> source = open_source(s);
 
   // The live viewer listens before the model loads: a port in use fails first, and a page
@@ -122,6 +122,10 @@ int run_sequence(const RunSettings& s, UserInputs& user) {
   StopSignal stop;
   RunOutputs outputs(s, view_scene, source->frame_count(), resumed ? &resumed->outputs : nullptr);
   io::on_reconnect_attempt(*source, [&](size_t attempt) { outputs.reconnecting(attempt); });
+  if (resumed) {  // restored: the checkpoint's bytes (up to GBs at the released size) can go
+    s.resume->file = {};
+    std::string().swap(s.resume->outputs);
+  }
   RunRecord record{s.args, session.session().frames_pushed(), H, W, s.resume ? s.resume->record.resumes + 1 : 0};
   CheckpointSchedule checkpoints(s.checkpoint_every, s.session);
   // Live: the gaps of the runs before a resume, and the one the kill left.

@@ -9,6 +9,6 @@ namespace longstream::cli {
 
 // Returns the exit code (docs/outputs.md): 0, 1 (a live source broke), 3 (stalled),
 // 130/143 (interrupted). Throws on errors before the first frame and on file errors.
-int run_sequence(const RunSettings& settings, UserInputs& user);
+int run_sequence(RunSettings settings, UserInputs& user);
 
 }  // namespace longstream::cli

@@ -2,7 +2,7 @@
 // default suite): a live MJPEG source delivering 5,000 processed frames through three
 // server drops and one kill -9 with --resume. Asserts every frame once in the results, every
 // gap reported, and memory flat (resident set of the run: on lavapipe the device memory is
-// host memory too, so it covers both; the bound of the flatness test, 3 %, after warm-up).
+// host memory too, so it covers both; the flatness test's bound, 8 MiB, after warm-up).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -46,18 +46,22 @@ void run_until(CliProcess& run, const std::string& results, size_t lines, std::v
   }
 }
 
-// After the first tenth of the samples (the merged-cloud reservoirs fill), within 3 % of
-// their median.
-void expect_flat(std::vector<size_t> rss, const char* what) {
-  ASSERT_GT(rss.size(), 20u) << what;
-  std::vector<size_t> settled(rss.begin() + long(rss.size() / 10), rss.end());
-  settled.erase(std::remove(settled.begin(), settled.end(), size_t(0)), settled.end());
-  std::sort(settled.begin(), settled.end());
-  const double median = double(settled[settled.size() / 2]);
-  std::cout << "soak, " << what << ": " << rss.size() << " RSS samples, median " << median / 1024 << " MiB, range "
-            << double(settled.front()) / 1024 << " .. " << double(settled.back()) / 1024 << " MiB\n";
-  EXPECT_LT(double(settled.back()), median * 1.03) << what;
-  EXPECT_GT(double(settled.front()), median * 0.97) << what;
+// No growth, with the flatness test's bound: after the first tenth of the samples (the
+// merged-cloud reservoirs fill), the median of the last tenth is within 8 MiB of the median
+// of the second tenth. Medians, since each checkpoint write holds its bytes for a moment.
+void expect_flat(const std::vector<size_t>& rss, const char* what) {
+  ASSERT_GT(rss.size(), 40u) << what;
+  auto median_of = [&](size_t begin, size_t end) {
+    std::vector<size_t> part(rss.begin() + long(begin), rss.begin() + long(end));
+    std::sort(part.begin(), part.end());
+    return double(part[part.size() / 2]);
+  };
+  const size_t tenth = rss.size() / 10;
+  const double early = median_of(tenth, 2 * tenth), late = median_of(rss.size() - tenth, rss.size());
+  const auto [low, high] = std::minmax_element(rss.begin() + long(tenth), rss.end());
+  std::cout << "soak, " << what << ": " << rss.size() << " RSS samples; median " << early / 1024 << " MiB early, "
+            << late / 1024 << " MiB late; range " << double(*low) / 1024 << " .. " << double(*high) / 1024 << " MiB\n";
+  EXPECT_LT(late, early + 8 * 1024) << what << ": resident memory grew by more than 8 MiB";
 }
 
 TEST(LiveSoak, FiveThousandFramesThroughThreeDropsAndAKill) {
