@@ -67,10 +67,6 @@ FrameTag tag_for(io::Frame& frame, UserInputs& user, int height, int width) {
   return tag;
 }
 
-double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
@@ -131,7 +127,7 @@ int run_sequence(RunSettings s, UserInputs& user) {
   // Live: the gaps of the runs before a resume, and the one the kill left.
   std::vector<io::SourceGap> earlier_gaps = resumed ? resumed->record.gaps : std::vector<io::SourceGap>{};
   if (resumed && s.live) {
-    const double gap = unix_now() - resumed->record.written_unix_s;
+    const double gap = io::unix_now() - resumed->record.written_unix_s;
     earlier_gaps.push_back({resumed->record.written_unix_s, gap, "the run stopped (resumed from its checkpoint)", 0, true});
     if (frame) frame->gap_before_s = gap;
   }
@@ -152,7 +148,7 @@ int run_sequence(RunSettings s, UserInputs& user) {
     record.frames_done = session.session().frames_pushed();
     if (session.pending() == 0 && checkpoints.due(record.frames_done)) {
       record.gaps = all_gaps();
-      record.written_unix_s = unix_now();
+      record.written_unix_s = io::unix_now();
       write_run_checkpoint(s.out_dir, record, session.session(), outputs.save());
       checkpoints.written(record.frames_done);
     }

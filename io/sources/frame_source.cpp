@@ -339,10 +339,13 @@ class PrefetchingSource final : public FrameSource {
 
 }  // namespace
 
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
 void stamp_capture_time(Frame& f) {
   f.captured_at = std::chrono::steady_clock::now();
-  f.capture_unix_s =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  f.capture_unix_s = unix_now();
 }
 
 void fill_preprocessed(Frame& f, const preprocess::RgbImage& decoded, int size) {

@@ -81,6 +81,9 @@ class FrameSource {
   virtual void take_newer(Frame& frame) { (void)frame; }
 };
 
+// Now, as seconds since 1970 (capture times, gaps).
+double unix_now();
+
 // Stamps `f` with the current time as its capture time.
 void stamp_capture_time(Frame& f);
 
