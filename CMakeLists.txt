@@ -9,7 +9,23 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(LONGSTREAM_BUILD_TESTS "Build the test suites" ON)
+# The tests need GoogleTest (and the tools of .ci/packages-test.txt). AUTO (the default):
+# built where GoogleTest is found, decided again at every configure, so a build folder made
+# on a machine set up only to build and run (.ci/packages-build.txt) gains its tests once
+# the test packages are installed. Under CI=true, tests left out for want of GoogleTest are
+# a configure error.
+set(LONGSTREAM_BUILD_TESTS AUTO CACHE STRING "Build the test suites: ON, OFF or AUTO (where GoogleTest is found)")
+if(LONGSTREAM_BUILD_TESTS STREQUAL "AUTO")
+  find_package(GTest QUIET)
+  if(GTest_FOUND)
+    set(LONGSTREAM_BUILD_TESTS ON)
+  elseif("$ENV{CI}" STREQUAL "true")
+    message(FATAL_ERROR "CI=true: no GoogleTest, so no tests (apt-get install $(cat .ci/packages-test.txt))")
+  else()
+    set(LONGSTREAM_BUILD_TESTS OFF)
+    message(STATUS "Tests: OFF (no GoogleTest; apt-get install $(cat .ci/packages-test.txt) for them)")
+  endif()
+endif()
 option(LONGSTREAM_BUILD_CLI "Build the longstream CLI" ON)
 # OFF: nothing links OpenCV. `longstream` then has the commands that need no images
 # (devices, verify, convert; run, eval and example say that this build lacks them),
@@ -64,7 +80,9 @@ find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 
 include(GNUInstallDirs)
+include(cmake/PythonInterpreter.cmake)
 include(cmake/EmbedShaders.cmake)
+include(cmake/OpenCVModules.cmake)
 
 add_subdirectory(numeric)
 add_subdirectory(shaders)

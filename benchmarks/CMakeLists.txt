@@ -16,7 +16,7 @@ target_link_libraries(longstream_bench_support PUBLIC longstream_engine longstre
                       PRIVATE longstream_warnings)
 if(LONGSTREAM_WITH_OPENCV)
   # OpenCV (imgcodecs) only for the cost-vs-length PNG plot; the engine libraries stay free of it.
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  longstream_find_opencv(core imgproc imgcodecs)
   target_include_directories(longstream_bench_support PUBLIC ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(longstream_bench_support PUBLIC ${OpenCV_LIBS})
 endif()

@@ -1,10 +1,14 @@
-# LONGSTREAM_PYTHON: build the `longstream` Python module (python/). On by default where
+# LONGSTREAM_PYTHON: build the `longstream` Python module (python/). ON, OFF or AUTO (the
+# default, decided again at every configure so that installing what it needs turns it on): on where
 # pybind11, Python 3's development files and NumPy are found (and pytest, for the tests),
 # in a build that links OpenCV (frames() decodes with it), without sanitizers and with the
 # shared libstdc++ (an extension module must share the interpreter's) and the shared library
-# it binds (LONGSTREAM_BUILD_LIBRARY). Otherwise off, saying why.
+# it binds (LONGSTREAM_BUILD_LIBRARY). Otherwise off, saying why; under CI=true a module
+# that is off for want of Python, NumPy, pybind11 or pytest is a configure error, so CI can
+# never pass without the module's tests (builds that turn it off by their options may).
 set(longstream_python_default OFF)
 set(longstream_python_why "")
+set(longstream_python_missing OFF)
 if(NOT LONGSTREAM_WITH_OPENCV)
   set(longstream_python_why "LONGSTREAM_WITH_OPENCV is OFF")
 elseif(LONGSTREAM_SANITIZE)
@@ -18,6 +22,7 @@ else()
   if(NOT Python3_FOUND)
     set(longstream_python_why
         "no Python 3 with development files and NumPy (Debian: python3-dev python3-numpy; or -DPython3_EXECUTABLE=...)")
+    set(longstream_python_missing ON)
   else()
     # Only with Python3 found: pybind11 then uses it (its own search fails hard, QUIET or not).
     find_package(pybind11 2.6 CONFIG QUIET)
@@ -27,14 +32,21 @@ else()
     endif()
     if(NOT pybind11_FOUND)
       set(longstream_python_why "no pybind11 (Debian: pybind11-dev)")
+      set(longstream_python_missing ON)
     elseif(longstream_no_pytest)
       set(longstream_python_why "no pytest in ${Python3_EXECUTABLE} for the module's tests (Debian: python3-pytest)")
+      set(longstream_python_missing ON)
     else()
       set(longstream_python_default ON)
     endif()
   endif()
 endif()
-option(LONGSTREAM_PYTHON "Build the longstream Python module (pybind11)" ${longstream_python_default})
+set(LONGSTREAM_PYTHON AUTO CACHE STRING "Build the longstream Python module (pybind11): ON, OFF or AUTO")
+set(longstream_python_auto OFF)
+if(LONGSTREAM_PYTHON STREQUAL "AUTO")
+  set(longstream_python_auto ON)
+  set(LONGSTREAM_PYTHON ${longstream_python_default})
+endif()
 
 if(LONGSTREAM_PYTHON)
   if(NOT TARGET longstream_vk)
@@ -51,6 +63,8 @@ if(LONGSTREAM_PYTHON)
     endif()
   endif()
   message(STATUS "Python module: ON (${Python3_EXECUTABLE}, Python ${Python3_VERSION}; -DLONGSTREAM_PYTHON=OFF to skip)")
+elseif(longstream_python_auto AND longstream_python_missing AND "$ENV{CI}" STREQUAL "true")
+  message(FATAL_ERROR "CI=true: the Python module would be off: ${longstream_python_why}")
 elseif(longstream_python_why)
   message(STATUS "Python module: OFF (${longstream_python_why})")
 else()

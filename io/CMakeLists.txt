@@ -14,7 +14,7 @@ target_include_directories(longstream_formats PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(longstream_formats PUBLIC longstream_host PRIVATE longstream_warnings)
 
 if(LONGSTREAM_WITH_OPENCV)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+  longstream_find_opencv(core imgproc imgcodecs videoio)
   find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: the .glb export (a shared library there)
   file(GLOB io_sources CONFIGURE_DEPENDS sources/*.cpp writers/*.cpp)
   add_library(longstream_io STATIC ${io_sources})

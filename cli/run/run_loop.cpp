@@ -74,6 +74,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 int run_sequence(RunSettings s, UserInputs& user) {
+  const auto started = std::chrono::steady_clock::now();
   std::unique_ptr<io::FrameSource> source = open_source(s);
 
   // The live viewer listens before the model loads: a port in use fails first, and a page
@@ -116,7 +117,7 @@ int run_sequence(RunSettings s, UserInputs& user) {
 
   // From here on a signal stops the run cleanly: everything below is written.
   StopSignal stop;
-  RunOutputs outputs(s, view_scene, source->frame_count(), resumed ? &resumed->outputs : nullptr);
+  RunOutputs outputs(s, view_scene, source->frame_count(), started, resumed ? &resumed->outputs : nullptr);
   io::on_reconnect_attempt(*source, [&](size_t attempt) { outputs.reconnecting(attempt); });
   if (resumed) {  // restored: the checkpoint's bytes (up to GBs at the released size) can go
     s.resume->file = {};

@@ -9,8 +9,9 @@
 namespace longstream::cli {
 
 RunOutputs::RunOutputs(const RunSettings& s, std::shared_ptr<viewer::LiveScene> view_scene,
-                       std::optional<size_t> frame_count, const std::string* state)
-    : view_scene_(std::move(view_scene)), progress_("longstream run", frame_count, s.quiet) {
+                       std::optional<size_t> frame_count, std::chrono::steady_clock::time_point started,
+                       const std::string* state)
+    : view_scene_(std::move(view_scene)), progress_("longstream run", frame_count, s.quiet), started_(started) {
   const std::string frame_times = (std::filesystem::path(s.out_dir) / "poses" / "frame_times.txt").string();
   if (state) {
     std::istringstream in(*state);
@@ -45,6 +46,8 @@ std::string RunOutputs::save() {
 }
 
 void RunOutputs::add(const io::FrameResult& r, double ms, double gpu_ms, std::optional<size_t> dropped) {
+  if (!first_result_s_)
+    first_result_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   latency_.add(ms);
   frame_times_.add(r.index, r.source_index, r.timestamp, r.capture_unix_s, ms);
   if (results_.is_open()) results_.write(io::result_line(r, ms));
@@ -71,6 +74,8 @@ void RunOutputs::finish(nlohmann::json& summary) {
   summary["frames"] = done_;
   summary["latency_ms"] = latency_.to_json();
   summary["timings"] = {{"wall_s", wall}, {"fps", wall > 0 ? double(done_) / wall : 0.0}, {"gpu_ms_total", gpu_ms_}};
+  // From the command's start (device, model, pipelines included) to the first frame's results.
+  if (first_result_s_) summary["timings"]["first_result_s"] = *first_result_s_;
   if (results_.lines() || !results_.ok())
     summary["results"] = {{"lines", results_.lines()}, {"error", results_.error()}};
   writer_.finish(summary);

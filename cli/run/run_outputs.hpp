@@ -5,6 +5,7 @@
 //   RunOutputs outputs(settings, view_scene, frame_count);
 //   outputs.add(result, latency_ms, gpu_ms, dropped);   // per finished frame
 //   outputs.close_streams();  ...  outputs.finish(summary);
+#include <chrono>
 #include <memory>
 #include <optional>
 
@@ -25,8 +26,10 @@ class RunOutputs {
  public:
   // Opens the run folder, frame_times.txt and the results target; with `state` (what
   // save() wrote) continues them where a killed run's checkpoint left them instead.
+  // `started`: when the run began (summary.json's timings.first_result_s counts from it).
   RunOutputs(const RunSettings& settings, std::shared_ptr<viewer::LiveScene> view_scene,
-             std::optional<size_t> frame_count, const std::string* state = nullptr);
+             std::optional<size_t> frame_count, std::chrono::steady_clock::time_point started,
+             const std::string* state = nullptr);
 
   // The state a checkpoint keeps (closes the videos' current segments).
   std::string save();
@@ -53,6 +56,8 @@ class RunOutputs {
   LatencyStats latency_;
   size_t done_ = 0;
   double gpu_ms_ = 0;
+  std::chrono::steady_clock::time_point started_;
+  std::optional<double> first_result_s_;  // this process's first finished frame
 };
 
 }  // namespace longstream::cli

@@ -75,6 +75,9 @@ TEST_F(DeviceTest, RunLiveDropsFramesAndStreamsOneResultLinePerFrame) {
   EXPECT_DOUBLE_EQ(lat["max_ms"].get<double>(), max_ms);
   EXPECT_LE(lat["p50_ms"].get<double>(), lat["p95_ms"].get<double>());
   EXPECT_GT(summary["timings"]["fps"].get<double>(), 0);
+  // The first frame's results came after the device, the model and the first frame's latency.
+  ASSERT_TRUE(summary["timings"].contains("first_result_s")) << summary.dump();
+  EXPECT_GT(summary["timings"]["first_result_s"].get<double>() * 1000, lines.front()["latency_ms"].get<double>());
   // Live: no per-frame dense files, but the previews and merged clouds.
   EXPECT_FALSE(fs::exists(dir + "/out/depth/dpt"));
   EXPECT_FALSE(fs::exists(dir + "/out/images/rgb"));
