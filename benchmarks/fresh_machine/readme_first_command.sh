@@ -6,6 +6,8 @@
 # debootstrap and the network to deb.debian.org; everything lives under WORK (default: a
 # temp folder; the chroot is removed at the end unless KEEP=1, its tarball kept for the next
 # time, or taken from LONGSTREAM_CHROOT_TARBALL).
+# CCACHE_DIR=... checks the command quickly instead (compilers through that ccache, installed
+# in the chroot first): it still proves the command works on a fresh machine, not its time.
 #   benchmarks/fresh_machine/readme_first_command.sh [WORK]
 set -euo pipefail
 src="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -41,9 +43,16 @@ cmd=$(awk '/^    apt-get update/ {sub(/^    /, ""); print; exit}' "$src/README.m
     sub(/\n$/, ""); split($0, w, " ");
     printf "s=$(date +%%s); %s; echo \"part %s %s: $(( $(date +%%s) - s )) s\" >&2\n", $0, w[1], w[2] }' <<<"$cmd"
 } >"$root/src/first_command.sh"
+launcher=()
+if [ -n "${CCACHE_DIR:-}" ]; then
+  chroot "$root" bash -c "apt-get update -qq && apt-get install -y -qq --no-install-recommends ccache" >/dev/null
+  mkdir -p "$root/ccache" && mount --bind "$CCACHE_DIR" "$root/ccache" && mounted+=("$root/ccache")
+  launcher=(CCACHE_DIR=/ccache CCACHE_BASEDIR=/ CCACHE_COMPILERCHECK=content CMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  echo "(through ccache: a check that the command works, not its time)"
+fi
 chroot "$root" dpkg-query -W -f '${Package}\n' | sort >"$work/before.txt"
 start=$(date +%s)
-chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root DEBIAN_FRONTEND=noninteractive \
+chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root DEBIAN_FRONTEND=noninteractive "${launcher[@]}" \
   bash /src/first_command.sh >"$work/first_command.log" 2>&1 || { tail -20 "$work/first_command.log"; exit 1; }
 end=$(date +%s)
 chroot "$root" dpkg-query -W -f '${Package}\n' | sort >"$work/after.txt"
