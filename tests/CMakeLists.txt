@@ -109,6 +109,20 @@ if(TARGET longstream_vk AND TARGET longstream AND LONGSTREAM_WITH_OPENCV)
   set_tests_properties(Install.ExampleAgainstInstalledPackage PROPERTIES LABELS install TIMEOUT 300)
 endif()
 
+# The documented Slurm job-array script (docs/examples/slurm/) on a one-node cluster started
+# by the test from Debian's slurm-wlm and munge (label scheduler; skipped, exit 77, where they
+# are not installed, unless LONGSTREAM_REQUIRE_SLURM=1): tests/scheduler/slurm_job_array_test.py.
+if(TARGET longstream AND LONGSTREAM_WITH_OPENCV)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME Scheduler.SlurmJobArray
+           COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/scheduler/slurm_job_array_test.py"
+                   --build "${PROJECT_BINARY_DIR}" --source "${PROJECT_SOURCE_DIR}" --golden "${LONGSTREAM_GOLDEN_DIR}"
+                   --work "${PROJECT_BINARY_DIR}/test_tmp/slurm_job_array")
+  # Its jobs keep both cores busy.
+  set_tests_properties(Scheduler.SlurmJobArray PROPERTIES LABELS scheduler TIMEOUT 600 SKIP_RETURN_CODE 77
+                       PROCESSORS 2 ENVIRONMENT "LONGSTREAM_VALIDATION=1")
+endif()
+
 # Every embedded SPIR-V module through spirv-val, the real cooperative-matrix variants named
 # (no CI device can run them; cmake/SpirvValidate.cmake).
 find_program(SPIRV_VAL spirv-val)

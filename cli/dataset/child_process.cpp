@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -41,13 +42,9 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
   return pid;
 }
 
-ChildExit wait_any_child() {
-  int status = 0;
-  pid_t pid;
-  do {
-    pid = ::waitpid(-1, &status, 0);
-  } while (pid < 0 && errno == EINTR);
-  if (pid < 0) throw std::runtime_error(std::string("waiting for a worker: ") + std::strerror(errno));
+namespace {
+
+ChildExit exit_of(pid_t pid, int status) {
   ChildExit e;
   e.pid = pid;
   if (WIFEXITED(status)) {
@@ -57,6 +54,22 @@ ChildExit wait_any_child() {
     e.code = 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   }
   return e;
+}
+
+}  // namespace
+
+ChildExit wait_any_child_for(double seconds) {
+  // Polled: a blocking waitpid cannot time out, and 50 ms is nothing beside a sequence.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid < 0 && errno != EINTR && errno != ECHILD)  // ECHILD: none running, so just a pause
+      throw std::runtime_error(std::string("waiting for a worker: ") + std::strerror(errno));
+    if (pid > 0) return exit_of(pid, status);
+    if (std::chrono::steady_clock::now() >= deadline) return ChildExit{};
+    ::usleep(50 * 1000);
+  }
 }
 
 std::string last_line(const std::string& path) {

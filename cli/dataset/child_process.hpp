@@ -21,8 +21,10 @@ struct ChildExit {
   bool signalled = false;
 };
 
-// Blocks until one child of this process ends. Throws std::runtime_error when there is none.
-ChildExit wait_any_child();
+// Waits until one child of this process ends, for at most `seconds` (pid -1 then, also
+// when there is no child at all), so the caller can do periodic work (claim heartbeats)
+// in between. Throws std::runtime_error when waiting fails.
+ChildExit wait_any_child_for(double seconds);
 
 // The last non-empty line of a text file ("" when unreadable), for one-line error reports.
 std::string last_line(const std::string& path);

@@ -1,11 +1,14 @@
 #include "cli/dataset/run_dataset_command.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 
@@ -16,6 +19,8 @@
 #include "cli/dataset/child_process.hpp"
 #include "cli/dataset/dataset_layout.hpp"
 #include "cli/dataset/dataset_split.hpp"
+#include "cli/dataset/gpu_allocation.hpp"
+#include "cli/dataset/sequence_claim.hpp"
 #include "cli/dataset/sequence_status.hpp"
 #include "runtime/device_catalog.hpp"
 #include "runtime/instance.hpp"
@@ -27,8 +32,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: longstream run --dataset META_ROOT --output OUT_ROOT [--shard i/n] [--devices all|I,J,...] "
-    "[--data-roots-file NAME] [--quiet] [run options]";
+    "usage: longstream run --dataset META_ROOT --output OUT_ROOT [--shard i/n] [--devices all|allocated|I,J,...] "
+    "[--data-roots-file NAME] [--claim-stale-after SECONDS] [--quiet] [run options]";
 
 constexpr const char* kHelp =
     "\n\nReconstruct every sequence of a dataset: the official layout (META_ROOT/data_roots.txt listing\n"
@@ -37,15 +42,19 @@ constexpr const char* kHelp =
     "OUT_ROOT/logs/<seq>.log), with every other option passed on unchanged (--model, --size, ...).\n"
     "A sequence whose OUT_ROOT/<seq>/summary.json exists (written last) is complete and skipped;\n"
     "a half-written one is redone. A failing sequence is reported and the others go on; the exit\n"
-    "status is 0 only when every sequence of the shard is complete.\n\n"
+    "status is 0 only when every sequence of the shard is complete. Runs sharing OUT_ROOT (overlapping\n"
+    "shards, a second job array) claim each sequence (OUT_ROOT/logs/<seq>.claim) and never run one twice.\n\n"
     "options:\n"
     "  --dataset META_ROOT\n      the dataset (required)\n"
     "  --output OUT_ROOT\n      one output folder per sequence below it (required)\n"
     "  --shard i/n\n      only the sequences at positions k with k % n == i of the list, 0 <= i < n\n"
     "      (one machine of n: a Slurm array task, a GNU parallel job; docs/datasets.md)\n"
-    "  --devices all|I,J,...\n      one worker per listed Vulkan device (`longstream devices`), sequences handed\n"
-    "      out as workers free up; an index may repeat (two workers on one device) (default: one worker)\n"
+    "  --devices all|allocated|I,J,...\n      one worker per listed Vulkan device (`longstream devices`), sequences handed\n"
+    "      out as workers free up; an index may repeat (two workers on one device) (default: one worker);\n"
+    "      allocated: the GPUs of CUDA_VISIBLE_DEVICES (what Slurm's --gres=gpu:N sets; docs/datasets.md)\n"
     "  --data-roots-file NAME\n      sequence list in META_ROOT (default: data_roots.txt)\n"
+    "  --claim-stale-after SECONDS\n      a claim of another host not refreshed for this long is taken over\n"
+    "      (default 600; refreshed every tenth of it; docs/datasets.md)\n"
     "  --quiet\n      only failures and the final line\n"
     "  --help\n      show this help\n";
 
@@ -53,6 +62,7 @@ struct Options {
   std::string dataset, output, data_roots_file;
   std::optional<Shard> shard;
   std::optional<std::string> devices;
+  double claim_stale_after_s = 600;
   bool quiet = false;
   std::vector<std::string> passthrough;  // for every child `run`
 };
@@ -88,6 +98,12 @@ Options parse(int argc, char** argv) {
       }
     } else if (a == "--devices") {
       o.devices = take(a);
+    } else if (a == "--claim-stale-after") {
+      const std::string v = take(a);
+      char* end = nullptr;
+      o.claim_stale_after_s = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(o.claim_stale_after_s >= 1))
+        throw io::UsageError("--claim-stale-after takes a number of seconds >= 1, not '" + v + "'", kUsage);
     } else if (a == "--quiet") {
       o.quiet = true;
     } else if (a == "--input") {
@@ -108,9 +124,23 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-size_t vulkan_device_count() {
+std::vector<vk::DeviceCaps> vulkan_devices() {
   vk::Instance instance;
-  return vk::DeviceCatalog(instance).devices().size();
+  return vk::DeviceCatalog(instance).devices();
+}
+
+// --devices: a list of indices, "all", or "allocated" (the scheduler's GPUs for this job).
+std::vector<int> device_slots(const std::string& text, bool quiet) {
+  const auto devices = vulkan_devices();
+  if (text != "allocated") return parse_device_list(text, devices.size());
+  const GpuAllocation a = allocated_devices([](const char* name) { return std::getenv(name); }, devices);
+  if (!quiet) {
+    std::string list;
+    for (int d : a.devices) list += (list.empty() ? "" : ", ") + std::to_string(d) + " (" + devices[size_t(d)].name + ")";
+    std::fprintf(stderr, "run --dataset: the allocated GPUs (%s=%s) are Vulkan device%s %s\n", a.variable.c_str(),
+                 a.value.c_str(), a.devices.size() == 1 ? "" : "s", list.c_str());
+  }
+  return a.devices;
 }
 
 // SIGINT / SIGTERM (Ctrl-C, a scheduler's cancel) go on to the workers: they stop, are
@@ -145,7 +175,7 @@ int run_dataset(int argc, char** argv) {
   std::vector<int> slots{-1};  // -1: the child picks its device (--device or the default)
   if (o.devices) {
     try {
-      slots = parse_device_list(*o.devices, vulkan_device_count());
+      slots = device_slots(*o.devices, o.quiet);
     } catch (const std::invalid_argument& e) {
       throw io::UsageError(e.what(), kUsage);
     }
@@ -188,18 +218,72 @@ int run_dataset(int argc, char** argv) {
     size_t seq;
     size_t slot;
     std::chrono::steady_clock::time_point start;
+    std::unique_ptr<SequenceClaim> claim;  // released when the worker has ended
   };
   std::map<pid_t, Running> running;
   std::vector<bool> busy(slots.size(), false);
   std::vector<std::string> failed;
-  size_t done = 0;
+  std::deque<size_t> deferred;   // claimed by another run: tried again while this one goes on
+  std::set<size_t> told_held;    // whose holder was printed
+  size_t done = 0, elsewhere = 0;  // run here; found complete (another run's work) when due
   bool usage_error = false;
   const auto start = std::chrono::steady_clock::now();
-  while (!pending.empty() || !running.empty()) {
-    for (size_t slot = 0; slot < slots.size() && !pending.empty() && !usage_error && !g_stop_signal; ++slot) {
+  auto last_heartbeat = start;
+  const double heartbeat_s = std::max(1.0, o.claim_stale_after_s / 10);
+
+  struct Claimed {
+    size_t seq;
+    std::unique_ptr<SequenceClaim> claim;
+  };
+  // The next sequence a free worker may run, with its claim: from the list first, then the
+  // ones another run held (each tried once per round, `retries` of them left).
+  auto take_next = [&](size_t& retries) -> std::optional<Claimed> {
+    while (!pending.empty() || retries > 0) {
+      size_t k;
+      if (!pending.empty()) {
+        k = pending.front();
+        pending.pop_front();
+      } else {
+        k = deferred.front();
+        deferred.pop_front();
+        --retries;
+      }
+      const std::string name = all[k].name, dir = (out_root / name).string();
+      try {
+        ClaimAttempt a;
+        if (!run_output_complete(dir)) a = try_claim(claim_path(o.output, name), o.claim_stale_after_s);
+        // Complete now, or once claimed (its holder may have finished just before): another run's work.
+        if (run_output_complete(dir)) {
+          ++elsewhere;
+          if (!o.quiet) std::fprintf(stderr, "%s: completed by another run, skipped\n", name.c_str());
+          continue;
+        }
+        if (!a.claim) {
+          deferred.push_back(k);
+          if (told_held.insert(k).second && !o.quiet)
+            std::fprintf(stderr, "%s: claimed by %s; left to it (taken if it fails or its claim goes stale)\n",
+                         name.c_str(), a.holder.describe().c_str());
+          continue;
+        }
+        if (!a.took_over.empty())
+          std::fprintf(stderr, "%s: took over the stale claim of %s (%s)\n", name.c_str(), a.holder.describe().c_str(),
+                       a.took_over.c_str());
+        return Claimed{k, std::move(a.claim)};
+      } catch (const std::runtime_error& e) {
+        failed.push_back(name);
+        std::fprintf(stderr, "%s: FAILED: %s\n", name.c_str(), e.what());
+      }
+    }
+    return std::nullopt;
+  };
+
+  while (!pending.empty() || !running.empty() || !deferred.empty()) {
+    size_t retries = deferred.size();
+    for (size_t slot = 0; slot < slots.size() && !usage_error && !g_stop_signal; ++slot) {
       if (busy[slot]) continue;
-      const size_t k = pending.front();
-      pending.pop_front();
+      std::optional<Claimed> next = take_next(retries);
+      if (!next) break;
+      const size_t k = next->seq;
       const DatasetSequence& seq = all[k];
       const fs::path out = out_root / seq.name;
       std::vector<std::string> args{exe, "run", "--input", seq.root, "--output", out.string()};
@@ -210,7 +294,7 @@ int run_dataset(int argc, char** argv) {
       const std::string log = (logs / (seq.name + ".log")).string();
       try {
         const pid_t pid = spawn_logged(args, log);
-        running[pid] = {k, slot, std::chrono::steady_clock::now()};
+        running[pid] = Running{k, slot, std::chrono::steady_clock::now(), std::move(next->claim)};
         g_workers[slot] = pid;
         if (g_stop_signal) ::kill(pid, g_stop_signal);  // the signal came while it started
         busy[slot] = true;
@@ -222,11 +306,16 @@ int run_dataset(int argc, char** argv) {
         std::fprintf(stderr, "%s: FAILED: %s\n", seq.name.c_str(), e.what());
       }
     }
-    if (running.empty()) break;
-    const ChildExit ex = wait_any_child();
+    if (running.empty() && (usage_error || g_stop_signal || (pending.empty() && deferred.empty()))) break;
+    // With nothing running this is the pause before the held sequences are tried again.
+    const ChildExit ex = wait_any_child_for(1.0);
+    if (seconds_since(last_heartbeat) >= heartbeat_s) {
+      for (const auto& [pid, r] : running) r.claim->refresh();
+      last_heartbeat = std::chrono::steady_clock::now();
+    }
     const auto it = running.find(ex.pid);
-    if (it == running.end()) continue;  // not a worker of ours
-    const Running r = it->second;
+    if (it == running.end()) continue;  // none ended, or not a worker of ours
+    const Running r = std::move(it->second);
     running.erase(it);
     busy[r.slot] = false;
     g_workers[r.slot] = 0;
@@ -237,9 +326,9 @@ int run_dataset(int argc, char** argv) {
       ++done;
       if (!o.quiet)
         std::fprintf(stderr, "%s: done in %.1f s [%zu/%zu complete, %zu failed, %.0f s elapsed, ~%.0f s left]\n",
-                     seq.name.c_str(), secs, done + skipped, total, failed.size(), seconds_since(start),
+                     seq.name.c_str(), secs, done + skipped + elsewhere, total, failed.size(), seconds_since(start),
                      // Wall time per finished sequence so far (all workers together) x what is left.
-                     seconds_since(start) / double(done) * double(pending.size() + running.size()));
+                     seconds_since(start) / double(done) * double(pending.size() + deferred.size() + running.size()));
     } else {
       failed.push_back(seq.name);
       const std::string why = ex.signalled ? "killed by signal " + std::to_string(ex.code - 128)
@@ -250,14 +339,15 @@ int run_dataset(int argc, char** argv) {
       if (!ex.signalled && ex.code == 2 && !usage_error) {
         usage_error = true;
         std::fprintf(stderr, "run --dataset: the run options were refused; not starting the %zu remaining "
-                     "sequences\n", pending.size());
+                     "sequences\n", pending.size() + deferred.size());
       }
     }
   }
-  const size_t not_started = usage_error || g_stop_signal ? pending.size() : 0;
+  const size_t not_started = usage_error || g_stop_signal ? pending.size() + deferred.size() : 0;
   if (g_stop_signal) std::fprintf(stderr, "run --dataset: stopped by signal %d\n", int(g_stop_signal));
-  std::fprintf(stderr, "run --dataset: %zu of %zu sequences complete (%zu run now, %zu already complete), %zu failed%s\n",
-               done + skipped, total, done, skipped, failed.size(),
+  std::fprintf(stderr, "run --dataset: %zu of %zu sequences complete (%zu run now, %zu already complete%s), %zu failed%s\n",
+               done + skipped + elsewhere, total, done, skipped,
+               elsewhere ? (", " + std::to_string(elsewhere) + " by another run").c_str() : "", failed.size(),
                not_started ? (", " + std::to_string(not_started) + " not started").c_str() : "");
   for (const auto& f : failed) std::fprintf(stderr, "  failed: %s (log %s)\n", f.c_str(), (logs / (f + ".log")).c_str());
   return failed.empty() && not_started == 0 ? 0 : 1;
