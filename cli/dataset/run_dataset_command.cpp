@@ -310,7 +310,7 @@ int run_dataset(int argc, char** argv) {
     // With nothing running this is the pause before the held sequences are tried again.
     const ChildExit ex = wait_any_child_for(1.0);
     if (seconds_since(last_heartbeat) >= heartbeat_s) {
-      for (const auto& [pid, r] : running) r.claim->refresh();
+      for (const auto& entry : running) entry.second.claim->refresh();
       last_heartbeat = std::chrono::steady_clock::now();
     }
     const auto it = running.find(ex.pid);

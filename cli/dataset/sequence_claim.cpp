@@ -33,10 +33,12 @@ std::string slurm_job() {
   return job ? job : "";
 }
 
-std::string holder_text() {
+// `call` makes the text unique to one claim: file systems reuse a removed file's inode number
+// at once, so the inode alone does not tell our claim from a newer one.
+std::string holder_text(unsigned call) {
   std::ostringstream s;
   s << "host=" << this_host() << "\npid=" << ::getpid() << "\nsince=" << static_cast<long long>(std::time(nullptr))
-    << "\njob=" << slurm_job() << "\n";
+    << "\njob=" << slurm_job() << "\nclaim=" << call << "\n";
   return s.str();
 }
 
@@ -61,19 +63,19 @@ ClaimHolder parse_holder(const std::string& text) {
 
 struct Linked {
   bool made = false;
-  dev_t dev = 0;
-  ino_t ino = 0;
+  FileIdentity id;
 };
 
 // Writes our holder text into a private file and hard-links it onto `path`: made for one
 // caller only. Distinct private names per host, process and call (threads included).
 Linked link_claim(const std::string& path) {
   static std::atomic<unsigned> calls{0};
-  const std::string tmp = path + "." + this_host() + "." + std::to_string(::getpid()) + "." +
-                          std::to_string(calls.fetch_add(1)) + ".tmp";
+  const unsigned call = calls.fetch_add(1);
+  const std::string tmp =
+      path + "." + this_host() + "." + std::to_string(::getpid()) + "." + std::to_string(call) + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) fail("write the claim", tmp);
-  const std::string text = holder_text();
+  const std::string text = holder_text(call);
   const bool written = ::write(fd, text.data(), text.size()) == ssize_t(text.size()) && ::fsync(fd) == 0;
   struct stat st {};
   const bool stated = ::fstat(fd, &st) == 0;
@@ -84,7 +86,7 @@ Linked link_claim(const std::string& path) {
     errno = err;
     fail("write the claim", tmp);
   }
-  Linked l{false, st.st_dev, st.st_ino};
+  Linked l{false, FileIdentity{st.st_dev, st.st_ino, text}};
   if (::link(tmp.c_str(), path.c_str()) == 0) {
     l.made = true;
   } else {
@@ -107,6 +109,8 @@ struct Existing {
   bool exists = false;
   ClaimHolder holder;
   struct stat st {};
+  std::string text;
+  FileIdentity id() const { return FileIdentity{st.st_dev, st.st_ino, text}; }
 };
 
 Existing read_claim(const std::string& path) {
@@ -122,10 +126,9 @@ Existing read_claim(const std::string& path) {
   ::close(fd);
   text.resize(n > 0 ? size_t(n) : 0);
   e.holder = parse_holder(text);
+  e.text = std::move(text);
   return e;
 }
-
-bool same_file(const struct stat& a, const struct stat& b) { return a.st_dev == b.st_dev && a.st_ino == b.st_ino; }
 
 // Why the claim is stale, or "" while its holder may be alive.
 std::string stale_reason(const Existing& e, double stale_after_s) {
@@ -136,13 +139,20 @@ std::string stale_reason(const Existing& e, double stale_after_s) {
   return "";
 }
 
-// Unlinks `path` only while it is still the file `st` describes.
-void remove_if_same(const std::string& path, dev_t dev, ino_t ino) {
-  struct stat now {};
-  if (::stat(path.c_str(), &now) == 0 && now.st_dev == dev && now.st_ino == ino) ::unlink(path.c_str());
+}  // namespace
+
+bool FileIdentity::matches(const std::string& path) const {
+  try {  // (also from a destructor: an unreadable file is simply not ours)
+    const Existing now = read_claim(path);
+    return now.exists && now.id() == *this;
+  } catch (const std::runtime_error&) {
+    return false;
+  }
 }
 
-}  // namespace
+void FileIdentity::remove_if_at(const std::string& path) const {
+  if (matches(path)) ::unlink(path.c_str());
+}
 
 std::string ClaimHolder::describe() const {
   std::string s = "host " + (host.empty() ? std::string("?") : host) + " pid " + std::to_string(pid);
@@ -156,15 +166,13 @@ std::string ClaimHolder::describe() const {
 }
 
 void SequenceClaim::refresh() const {
-  struct stat now {};
-  if (!released_ && ::stat(path_.c_str(), &now) == 0 && now.st_dev == dev_ && now.st_ino == ino_)
-    ::utimensat(AT_FDCWD, path_.c_str(), nullptr, 0);
+  if (!released_ && id_.matches(path_)) ::utimensat(AT_FDCWD, path_.c_str(), nullptr, 0);
 }
 
 void SequenceClaim::release() {
   if (released_) return;
   released_ = true;
-  remove_if_same(path_, dev_, ino_);
+  id_.remove_if_at(path_);
 }
 
 ClaimAttempt try_claim(const std::string& path, double stale_after_s) {
@@ -172,7 +180,7 @@ ClaimAttempt try_claim(const std::string& path, double stale_after_s) {
   // Few rounds: a claim released between our link and our read is simply tried again.
   for (int round = 0; round < 3; ++round) {
     if (const Linked l = link_claim(path); l.made) {
-      a.claim = std::make_unique<SequenceClaim>(path, l.dev, l.ino);
+      a.claim = std::make_unique<SequenceClaim>(path, l.id);
       return a;
     }
     const Existing e = read_claim(path);
@@ -186,17 +194,16 @@ ClaimAttempt try_claim(const std::string& path, double stale_after_s) {
     const Linked lock = link_claim(lock_path);
     if (!lock.made) {
       const Existing other = read_claim(lock_path);  // a taker that died in its few milliseconds
-      if (other.exists && !stale_reason(other, stale_after_s).empty())
-        remove_if_same(lock_path, other.st.st_dev, other.st.st_ino);
+      if (other.exists && !stale_reason(other, stale_after_s).empty()) other.id().remove_if_at(lock_path);
       return a;  // tried again on a later attempt
     }
     const Existing again = read_claim(path);
-    if (again.exists && same_file(again.st, e.st) && !stale_reason(again, stale_after_s).empty())
-      remove_if_same(path, again.st.st_dev, again.st.st_ino);
+    if (again.exists && again.id() == e.id() && !stale_reason(again, stale_after_s).empty())
+      again.id().remove_if_at(path);
     const Linked taken = link_claim(path);
-    remove_if_same(lock_path, lock.dev, lock.ino);
+    lock.id.remove_if_at(lock_path);
     if (taken.made) {
-      a.claim = std::make_unique<SequenceClaim>(path, taken.dev, taken.ino);
+      a.claim = std::make_unique<SequenceClaim>(path, taken.id);
       a.took_over = reason;
       return a;
     }

@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace longstream::cli {
 
@@ -21,10 +22,20 @@ struct ClaimHolder {
   std::string describe() const;  // "host vm pid 812 (Slurm job 7_2) since 2026-12-21 17:40:02 UTC"
 };
 
+// One claim file as its maker wrote it: device, inode and text (which names the claim).
+struct FileIdentity {
+  dev_t dev = 0;
+  ino_t ino = 0;
+  std::string text;
+  bool operator==(const FileIdentity&) const = default;
+  bool matches(const std::string& path) const;     // `path` is still this file
+  void remove_if_at(const std::string& path) const;  // unlinks it only then
+};
+
 // A claim this process holds; destroying it releases it.
 class SequenceClaim {
  public:
-  SequenceClaim(std::string path, dev_t dev, ino_t ino) : path_(std::move(path)), dev_(dev), ino_(ino) {}
+  SequenceClaim(std::string path, FileIdentity id) : path_(std::move(path)), id_(std::move(id)) {}
   SequenceClaim(const SequenceClaim&) = delete;
   SequenceClaim& operator=(const SequenceClaim&) = delete;
   ~SequenceClaim() { release(); }
@@ -37,8 +48,7 @@ class SequenceClaim {
 
  private:
   std::string path_;
-  dev_t dev_;
-  ino_t ino_;
+  FileIdentity id_;
   bool released_ = false;
 };
 

@@ -1,7 +1,8 @@
 // `longstream run --dataset` end to end with the tiny golden model (lavapipe): the golden
 // evaluation dataset reconstructed with two workers on device 0, resumed, evaluated by
 // `eval --dataset`; a failing sequence reported while the others are kept; usage errors.
-// Kept small for CI: 2 sequences x 3 frames at 70 px.
+// Kept small for CI: 2 sequences x 3 frames at 70 px. Two runs sharing an OUT_ROOT by
+// mistake (overlapping shards) run each sequence once (claim files).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -140,6 +141,40 @@ TEST(RunDataset, AStopSignalReachesTheWorkers) {
   EXPECT_NE(err.find("1 not started"), std::string::npos) << err;
   EXPECT_FALSE(longstream::cli::run_output_complete(dir + "/out/a"));
   EXPECT_FALSE(fs::exists(dir + "/out/b"));
+}
+
+TEST(RunDataset, OverlappingShardsRunEachSequenceOnce) {
+  const std::string dir = longstream::testing::temp_dir("run_dataset_overlap");
+  // a is long enough to be under way when the second run starts.
+  for (const auto& [s, frames] : {std::pair{"a", 30}, std::pair{"b", 3}, std::pair{"c", 3}, std::pair{"d", 3}}) {
+    fs::create_directories(dir + "/ds/" + s);
+    for (int i = 0; i < frames; ++i)
+      cv::imwrite(dir + "/ds/" + s + "/" + std::to_string(i) + ".png", cv::Mat(56, 70, CV_8UC3, cv::Scalar(i, 50, 90)));
+  }
+  // The whole dataset, and by mistake shard 0/2 (a, c) beside it on the same OUT_ROOT, started
+  // once the first has claimed a: the second leaves a to the first, takes c (or finds it
+  // complete), and waits for a; both end complete, and no sequence ran twice.
+  const std::string run = std::string(LONGSTREAM_BINARY_DIR) + "/cli/longstream run --dataset ds --output out --model " +
+                          golden_path("tiny_weights.safetensors") + " --size 70 --no-videos --no-frame-points";
+  const std::string cmd = "cd " + dir + " && bash -c '" + run + " 2> all.txt & p=$!; " +
+                          "while [ ! -s out/logs/a.claim ]; do sleep 0.05; done; " + run +
+                          " --shard 0/2 2> shard.txt; echo $? > shard_rc.txt; wait $p; echo $? > all_rc.txt'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string all = read_text(dir + "/all.txt"), shard = read_text(dir + "/shard.txt");
+  EXPECT_EQ(read_text(dir + "/all_rc.txt"), "0\n") << all;
+  EXPECT_EQ(read_text(dir + "/shard_rc.txt"), "0\n") << shard;
+  EXPECT_NE(shard.find("a: claimed by host "), std::string::npos) << shard;
+  EXPECT_EQ(shard.find("a: started"), std::string::npos) << shard;
+  for (const char* s : {"a", "b", "c", "d"}) {
+    const std::string started = std::string(s) + ": started";
+    size_t n = 0;
+    for (const std::string* text : {&all, &shard})
+      for (size_t at = text->find(started); at != std::string::npos; at = text->find(started, at + 1)) ++n;
+    EXPECT_EQ(n, 1u) << s << "\n" << all << "\n" << shard;
+    EXPECT_TRUE(longstream::cli::run_output_complete(dir + "/out/" + s)) << s;
+    EXPECT_FALSE(fs::exists(dir + "/out/logs/" + s + ".claim")) << s;
+  }
+  EXPECT_NE(shard.find("2 of 2 sequences complete"), std::string::npos) << shard;
 }
 
 }  // namespace

@@ -296,6 +296,20 @@ def started_counts(log_paths, names):
     return counts
 
 
+def expect_documented(script, doc):
+    """docs/datasets.md shows the tested script: its block is the script's lines less comments."""
+    with open(script) as f:
+        lines = [l.rstrip("\n") for l in f]
+    code = [l for l in lines if not l.startswith("#") or l.startswith(("#!", "#SBATCH"))]
+    code = [l for l in code if not l.strip().startswith("# ")]
+    with open(doc) as f:
+        text = f.read()
+    block = re.search(r"The script `docs/examples/slurm/longstream_array.sbatch`.*?```bash\n(.*?)```", text, re.S)
+    check(block is not None, doc + ": no block after the script's name")
+    check(block.group(1).rstrip("\n").split("\n") == code,
+          "%s shows another script than %s:\n%s" % (doc, script, "\n".join(code)))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", required=True)
@@ -312,6 +326,7 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     script = os.path.join(os.path.abspath(args.source), "docs", "examples", "slurm", "longstream_array.sbatch")
+    expect_documented(script, os.path.join(os.path.abspath(args.source), "docs", "datasets.md"))
     golden = os.path.abspath(args.golden)
     meta = os.path.join(work, "dataset")
     names = make_dataset(meta, golden)
