@@ -146,7 +146,7 @@ TEST(RunDataset, AStopSignalReachesTheWorkers) {
 TEST(RunDataset, OverlappingShardsRunEachSequenceOnce) {
   const std::string dir = longstream::testing::temp_dir("run_dataset_overlap");
   // a is long enough to be under way when the second run starts.
-  for (const auto& [s, frames] : {std::pair{"a", 30}, std::pair{"b", 3}, std::pair{"c", 3}, std::pair{"d", 3}}) {
+  for (const auto& [s, frames] : {std::pair{"a", 8}, std::pair{"b", 3}, std::pair{"c", 3}, std::pair{"d", 3}}) {
     fs::create_directories(dir + "/ds/" + s);
     for (int i = 0; i < frames; ++i)
       cv::imwrite(dir + "/ds/" + s + "/" + std::to_string(i) + ".png", cv::Mat(56, 70, CV_8UC3, cv::Scalar(i, 50, 90)));

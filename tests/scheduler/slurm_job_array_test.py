@@ -7,9 +7,9 @@ slurm.conf (this node's real CPUs and memory, free ports, eight fake GPUs so tha
 `--gres=gpu:1` is honoured), slurmctld and slurmd in the foreground (-D) as children of
 this script, stopped at the end whatever happens (and by the kernel if this script dies).
 
-A dataset of 8 sequences (6 and 8 frames of the golden evaluation dataset with their ground
-truth, and a generated 40-frame one that is still running when it is cancelled) on the tiny
-golden model, at 70 px. Checks, each against one single-process `run --dataset`:
+A dataset of 6 sequences (the golden evaluation dataset's two, 6 and 8 frames with their
+ground truth; a generated 50-frame one, still running when it is cancelled; three generated
+3-frame ones) on the tiny golden model, at 70 px; 4 shards. Checks, each against one single-process `run --dataset`:
   - `sbatch --array=0-3`: every sequence run exactly once, outputs equal byte for byte
     (timings aside), `eval --dataset` over them equal to the single-process evaluation;
   - task 1 cancelled (scancel) mid-sequence, then resubmitted alone: the half-written
@@ -71,19 +71,22 @@ def write_png(path, width, height, pixel):
 
 
 def make_dataset(root, golden):
-    """s0..s7: golden seq_a / seq_b (linked, with ground truth), s1 a generated 40-frame one."""
+    """s0, s2: the golden evaluation dataset's seq_a and seq_b (linked, with ground truth); s1
+    50 generated frames, two chunks of the default batch mode and a tail (the first chunk's
+    outputs are written while the second is computed: a cancel then lands mid-sequence);
+    s3..s5 3 generated frames."""
     os.makedirs(root)
-    names = ["s%d" % k for k in range(8)]
+    names = ["s%d" % k for k in range(6)]
     for k, name in enumerate(names):
-        if k == 1:
-            images = os.path.join(root, name, "images", "00")
-            os.makedirs(images)
-            for i in range(40):
-                write_png(os.path.join(images, "%06d.png" % i), 70, 56,
-                          lambda x, y, i=i: ((x * 3 + i * 5) % 256, (y * 4 + i * 3) % 256, (x * y + i) % 256))
-        else:
-            os.symlink(os.path.join(golden, "eval_dataset", "dataset", "seq_a" if k % 2 == 0 else "seq_b"),
+        if k in (0, 2):
+            os.symlink(os.path.join(golden, "eval_dataset", "dataset", "seq_a" if k == 0 else "seq_b"),
                        os.path.join(root, name))
+            continue
+        images = os.path.join(root, name, "images", "00")
+        os.makedirs(images)
+        for i in range(50 if k == 1 else 3):
+            write_png(os.path.join(images, "%06d.png" % i), 70, 56,
+                      lambda x, y, i=i, k=k: ((x * 3 + i * 5) % 256, (y * 4 + i * 3 + k * 40) % 256, (x * y + i) % 256))
     with open(os.path.join(root, "data_roots.txt"), "w") as f:
         f.write("\n".join(names) + "\n")
     return names
@@ -276,12 +279,18 @@ def expect_same_runs(want_root, got_root, names, what):
     check(not leftover, "%s: claim files left: %s" % (what, leftover))
 
 
-def expect_same_files(want_root, got_root, what):
+def expect_same_evaluations(want_pred, want_root, got_pred, got_root):
+    """Two `eval --dataset` folders hold the same files, byte for byte once the folders they
+    name (the predictions', their own) are put in the same words."""
     a, b = files_below(want_root), files_below(got_root)
-    check(a == b, "%s: other files: %s" % (what, sorted(set(a) ^ set(b))))
+    check(a == b, "eval: other files: %s" % sorted(set(a) ^ set(b)))
     for rel in a:
         with open(os.path.join(want_root, rel), "rb") as x, open(os.path.join(got_root, rel), "rb") as y:
-            check(x.read() == y.read(), "%s: %s differs" % (what, rel))
+            want, got = x.read(), y.read()
+        if rel.endswith(".json"):
+            want = want.replace(want_root.encode(), b"EVAL").replace(want_pred.encode(), b"PRED")
+            got = got.replace(got_root.encode(), b"EVAL").replace(got_pred.encode(), b"PRED")
+        check(want == got, "eval: %s differs from the single-process run's" % rel)
 
 
 def started_counts(log_paths, names):
@@ -348,6 +357,8 @@ def main():
     print("single-process run and eval: %.0f s" % (time.time() - t0), flush=True)
 
     cluster = Cluster(os.path.join(work, "cluster"))
+    # A SIGTERM (ctest's timeout, Ctrl-C's cousin) still runs the `finally` that stops the cluster.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("stopped by SIGTERM"))
     try:
         cluster.start()
         print("cluster up: %.0f s" % (time.time() - t0), flush=True)
@@ -373,14 +384,14 @@ def main():
         check(all(c == 1 for c in counts.values()), "array: sequences started %s times" % counts)
         expect_same_runs(single, out, names, "array")
         evaluate(out, os.path.join(work, "array_eval"))
-        expect_same_files(os.path.join(work, "single_eval"), os.path.join(work, "array_eval"), "eval of the array")
+        expect_same_evaluations(single, os.path.join(work, "single_eval"), out, os.path.join(work, "array_eval"))
         print("array of %d: equal to the single-process run and eval: %.0f s" % (SHARDS, time.time() - t0), flush=True)
 
         # 2. Task 1 (s1, then s5) cancelled while s1 is half-written, then resubmitted alone.
         out = os.path.join(work, "cancelled")
         job = sbatch("cancel", "0-%d" % (SHARDS - 1), out)
         s1 = os.path.join(out, "s1")
-        cluster.wait_for(lambda: rows(os.path.join(s1, "poses", "abs_pose.txt")) >= 2 or complete(s1),
+        cluster.wait_for(lambda: rows(os.path.join(s1, "poses", "abs_pose.txt")) >= 1 or complete(s1),
                          "s1 under way", timeout=120)
         cluster.slurm("scancel", "%s_1" % job)
         states = wait_job(cluster, job)
