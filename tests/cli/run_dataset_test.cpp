@@ -2,8 +2,11 @@
 // evaluation dataset reconstructed with two workers on device 0, resumed, evaluated by
 // `eval --dataset`; a failing sequence reported while the others are kept; usage errors.
 // Kept small for CI: 2 sequences x 3 frames at 70 px. Two runs sharing an OUT_ROOT by
-// mistake (overlapping shards) run each sequence once (claim files).
+// mistake (overlapping shards) run each sequence once (claim files); a stale claim is taken over.
 #include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -104,7 +107,8 @@ TEST(RunDataset, AFailingSequenceIsReportedAndTheOthersKept) {
 
   // Usage errors: exit 2 before any work.
   for (const std::string& bad : {base + " --shard 2/2", base + " --input x", base + " --devices 99",
-                                 base + " --overwrite", "run --dataset " + dir + "/ds"}) {
+                                 base + " --overwrite", base + " --claim-stale-after 0",
+                                 base + " --claim-stale-after soon", "run --dataset " + dir + "/ds"}) {
     r = run_longstream(bad, dir);
     EXPECT_EQ(r.code, 2) << bad << "\n" << r.err;
   }
@@ -151,6 +155,14 @@ TEST(RunDataset, OverlappingShardsRunEachSequenceOnce) {
     for (int i = 0; i < frames; ++i)
       cv::imwrite(dir + "/ds/" + s + "/" + std::to_string(i) + ".png", cv::Mat(56, 70, CV_8UC3, cv::Scalar(i, 50, 90)));
   }
+  // d's claim was left by a run on this host killed with SIGKILL: stale, taken over at once.
+  fs::create_directories(dir + "/out/logs");
+  const pid_t gone = fork();
+  if (gone == 0) _exit(0);
+  waitpid(gone, nullptr, 0);
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::ofstream(dir + "/out/logs/d.claim") << "host=" << host << "\npid=" << gone << "\nsince=1797874371\n";
   // The whole dataset, and by mistake shard 0/2 (a, c) beside it on the same OUT_ROOT, started
   // once the first has claimed a: the second leaves a to the first, takes c (or finds it
   // complete), and waits for a; both end complete, and no sequence ran twice.
@@ -175,6 +187,10 @@ TEST(RunDataset, OverlappingShardsRunEachSequenceOnce) {
     EXPECT_FALSE(fs::exists(dir + "/out/logs/" + s + ".claim")) << s;
   }
   EXPECT_NE(shard.find("2 of 2 sequences complete"), std::string::npos) << shard;
+  EXPECT_NE(all.find("d: took over the stale claim of host " + std::string(host) + " pid " + std::to_string(gone)),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("on this host is gone"), std::string::npos) << all;
 }
 
 }  // namespace
