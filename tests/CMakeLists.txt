@@ -115,7 +115,7 @@ endif()
 if(TARGET longstream AND LONGSTREAM_WITH_OPENCV)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME Scheduler.SlurmJobArray
-           COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/scheduler/slurm_job_array_test.py"
+           COMMAND "${Python3_EXECUTABLE}" -B "${CMAKE_CURRENT_SOURCE_DIR}/scheduler/slurm_job_array_test.py"
                    --build "${PROJECT_BINARY_DIR}" --source "${PROJECT_SOURCE_DIR}" --golden "${LONGSTREAM_GOLDEN_DIR}"
                    --work "${PROJECT_BINARY_DIR}/test_tmp/slurm_job_array")
   # Its jobs keep both cores busy.

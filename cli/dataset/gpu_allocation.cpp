@@ -12,7 +12,8 @@ constexpr const char* kVariables[] = {"CUDA_VISIBLE_DEVICES", "GPU_DEVICE_ORDINA
 
 std::string listing(const std::vector<vk::DeviceCaps>& devices) {
   std::string s;
-  for (const auto& d : devices) s += (s.empty() ? "" : ", ") + std::to_string(d.index) + ": " + d.name + " (" + d.type_name() + ")";
+  for (const auto& d : devices)
+    s += (s.empty() ? "" : ", ") + std::to_string(d.index) + ": " + d.name + " (" + d.type_name() + ")";
   return s.empty() ? "none" : s;
 }
 
