@@ -4,7 +4,7 @@ one-node Slurm cluster started below --work (slurm_cluster.py), stopped at the e
 happens.
 
 A dataset of 6 sequences (the golden evaluation dataset's two, 6 and 8 frames with their
-ground truth; a generated 50-frame one, still running when it is cancelled; three generated
+ground truth; a generated 75-frame one, still running when it is cancelled; three generated
 3-frame ones) on the tiny golden model, at 70 px, in 4 shards. Checks, each against one
 single-process `run --dataset`:
   - `sbatch --array=0-3`: every sequence run exactly once, outputs equal byte for byte
@@ -51,8 +51,8 @@ def write_png(path, width, height, pixel):
 
 def make_dataset(root, golden):
     """s0, s2: the golden evaluation dataset's seq_a and seq_b (linked, with ground truth); s1
-    50 generated frames, two chunks of the default batch mode and a tail (the first chunk's
-    outputs are written while the second is computed: a cancel then lands mid-sequence);
+    75 generated frames, three chunks of the default batch mode and a tail (the first chunk's
+    outputs are written while the others are computed: a cancel then lands mid-sequence);
     s3..s5 3 generated frames."""
     os.makedirs(root)
     names = ["s%d" % k for k in range(6)]
@@ -63,7 +63,7 @@ def make_dataset(root, golden):
             continue
         images = os.path.join(root, name, "images", "00")
         os.makedirs(images)
-        for i in range(50 if k == 1 else 3):
+        for i in range(75 if k == 1 else 3):
             write_png(os.path.join(images, "%06d.png" % i), 70, 56,
                       lambda x, y, i=i, k=k: ((x * 3 + i * 5) % 256, (y * 4 + i * 3 + k * 40) % 256, (x * y + i) % 256))
     with open(os.path.join(root, "data_roots.txt"), "w") as f:
@@ -255,8 +255,8 @@ def main():
         # 3. A second array while the first runs: the claims keep each sequence to one run.
         out = os.path.join(work, "twice")
         first = sbatch("first", "0-%d" % (SHARDS - 1), out)
-        cluster.wait_for(lambda: rows(os.path.join(out, "s1", "poses", "abs_pose.txt")) >= 1,
-                         "the first array under way", timeout=120)
+        cluster.wait_for(lambda: os.path.exists(os.path.join(out, "logs", "s1.claim")), "the first array under way",
+                         timeout=120)
         second = sbatch("second", "0-%d" % (SHARDS - 1), out)
         for j in (first, second):
             states = wait_job(cluster, j)
