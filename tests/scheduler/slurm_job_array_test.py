@@ -282,6 +282,7 @@ def main():
         print("allocated GPUs read from CUDA_VISIBLE_DEVICES: %.0f s" % (time.time() - t0), flush=True)
     finally:
         cluster.stop()
+    shutil.rmtree(work)  # ~100 MB of outputs; kept when a check fails, to be looked at
     print("PASS")
     return 0
 
