@@ -8,10 +8,12 @@
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include "benchmarks/cost_plot.hpp"
 #include "benchmarks/frame_stats.hpp"
 #include "io/options/args.hpp"
+#include "io/options/bash_completion.hpp"
 #include "io/options/device_options.hpp"
 #include "io/options/session_options.hpp"
 #include "engine/model/builtin_configs.hpp"
@@ -331,6 +333,12 @@ int bench_main(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
+    // Hidden: the bash completion script, generated from the options declared above (the build installs it).
+    if (argc == 3 && std::string(argv[1]) == "--completion" && std::string(argv[2]) == "bash") {
+      std::cout << longstream::io::bash_completion("longstream-bench",
+                                                   longstream::io::declared_options(longstream::bench::bench_main));
+      return 0;
+    }
     return longstream::bench::bench_main(argc - 1, argv + 1);
   } catch (const longstream::io::HelpRequested& h) {
     std::cout << h.what();

@@ -14,13 +14,19 @@ struct Command {
   std::string name;
   std::string summary;
   CommandFn run;
+  // Arguments that switch the command to another set of options (eval's --dataset): the
+  // completion script offers the options of `<mode> --help` too.
+  std::vector<std::string> option_modes;
+  // Left out of `longstream --help`, the completion script and the man pages.
+  bool hidden = false;
 };
 
 std::vector<Command>& commands();
 
 struct CommandRegistration {
-  CommandRegistration(std::string name, std::string summary, CommandFn run) {
-    commands().push_back({std::move(name), std::move(summary), std::move(run)});
+  CommandRegistration(std::string name, std::string summary, CommandFn run,
+                      std::vector<std::string> option_modes = {}, bool hidden = false) {
+    commands().push_back({std::move(name), std::move(summary), std::move(run), std::move(option_modes), hidden});
   }
 };
 

@@ -21,7 +21,8 @@ void print_overview(std::ostream& out) {
   std::sort(cmds.begin(), cmds.end(), [](auto& a, auto& b) { return a.name < b.name; });
   out << "usage: longstream <command> [options]   (longstream <command> --help)\n\n"
          "LongStream streaming 3D reconstruction on Vulkan.\n\ncommands:\n";
-  for (const auto& c : cmds) out << "  " << c.name << std::string(12 - std::min<size_t>(c.name.size(), 11), ' ') << c.summary << "\n";
+  for (const auto& c : cmds)
+    if (!c.hidden) out << "  " << c.name << std::string(12 - std::min<size_t>(c.name.size(), 11), ' ') << c.summary << "\n";
   out << "\n  --version   print the version\n  --help      show this help\n";
 }
 

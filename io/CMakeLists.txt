@@ -4,7 +4,7 @@
 #   sources/  frame sources: image folders, videos, cameras and streams (OpenCV)
 #   writers/  a run folder's writers and the formats written through OpenCV or tinygltf
 # docs/architecture.md has the rules; ctest Layers.IncludeRules checks them.
-add_library(longstream_options STATIC options/args.cpp options/device_options.cpp options/session_options.cpp)
+add_library(longstream_options STATIC options/args.cpp options/bash_completion.cpp options/device_options.cpp options/session_options.cpp)
 target_include_directories(longstream_options PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(longstream_options PUBLIC longstream_engine PRIVATE longstream_warnings)
 

@@ -121,8 +121,9 @@ int run_eval(int argc, char** argv) {
   return 0;
 }
 
+// --dataset switches to the whole-dataset options (cli/dataset/eval_dataset_command.*).
 const CommandRegistration kRegistration("eval", "trajectory (ATE, RPE) and point-cloud metrics against ground truth",
-                                        run_eval);
+                                        run_eval, {"--dataset=."});
 
 }  // namespace
 }  // namespace longstream::cli

@@ -85,12 +85,19 @@ std::string ArgParser::help() const {
   return out.str();
 }
 
+std::vector<OptionDecl> ArgParser::options() const {
+  std::vector<OptionDecl> out;
+  for (const auto& s : specs_)
+    if (s.retired.empty()) out.push_back({s.name, s.takes_value ? s.metavar : ""});
+  return out;
+}
+
 ParsedArgs ArgParser::parse(int argc, char** argv) const {
   ParsedArgs parsed;
   parsed.usage_ = usage();
   for (int i = 0; i < argc; ++i) {
     std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") throw HelpRequested(help());
+    if (arg == "--help" || arg == "-h") throw HelpRequested(help(), options());
     if (arg.rfind("--", 0) != 0) {
       if (parsed.positional_.size() >= positionals_.size())
         throw UsageError("unexpected argument '" + arg + "'", parsed.usage_);

@@ -25,10 +25,22 @@ class UsageError : public std::runtime_error {
   std::string usage_;
 };
 
-// --help was given; help() is the full text to print. Exit code 0.
+// One option as the help lists it: its name and its value's metavar ("" for a flag). What
+// shell completion and man pages are generated from (bash_completion.hpp).
+struct OptionDecl {
+  std::string name, metavar;
+};
+
+// --help was given; what() is the full text to print, options() the options it lists
+// (empty where the help text is written by hand). Exit code 0.
 class HelpRequested : public std::runtime_error {
  public:
-  explicit HelpRequested(const std::string& help) : std::runtime_error(help) {}
+  explicit HelpRequested(const std::string& help, std::vector<OptionDecl> options = {})
+      : std::runtime_error(help), options_(std::move(options)) {}
+  const std::vector<OptionDecl>& options() const { return options_; }
+
+ private:
+  std::vector<OptionDecl> options_;
 };
 
 class ParsedArgs {
@@ -66,6 +78,8 @@ class ArgParser {
   ParsedArgs parse(int argc, char** argv) const;
   std::string usage() const;
   std::string help() const;
+  // The options help() lists (not the retired ones), in declaration order.
+  std::vector<OptionDecl> options() const;
 
  private:
   struct Spec {
