@@ -23,6 +23,9 @@ function(man_page name summary see_also)
   string(TOUPPER "${name}" title)
   string(REGEX REPLACE "\n\\.TH [^ ]+ " "\n.TH ${title} " page "${page}")
   string(REGEX REPLACE "\n\\.SH NAME\n[^\n]* \\\\- " "\n.SH NAME\n${name} \\\\- " page "${page}")
+  # The help's first line, "usage: ...", as the SYNOPSIS (help2man knows only "Usage:").
+  string(REGEX REPLACE "\n\\.SH DESCRIPTION\nusage: ([^\n]*)\n\\.PP\n" "\n.SH SYNOPSIS\n\\1\n.SH DESCRIPTION\n"
+         page "${page}")
   file(WRITE "${OUT_DIR}/${name}.1" "${page}")
   file(REMOVE "${include_file}")
   execute_process(COMMAND "${GZIP}" -9nf "${OUT_DIR}/${name}.1" RESULT_VARIABLE gzip_failed)

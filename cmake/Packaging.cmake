@@ -104,3 +104,15 @@ endif()
 # three.js for the viewer (`longstream view`, `run --view`).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "mesa-vulkan-drivers, libjs-three")
 include(CPack)
+
+# ctest Package.InstallsInChroot (label package): cpack, then `apt-get install
+# ./longstream-vk_*.deb` in a minimal Debian 12 chroot and a new user's first commands there
+# (tests/package/install_in_chroot.sh). Needs root and debootstrap, else skipped (a failure
+# under CI=true); the chroot is cached as a tar in $LONGSTREAM_CHROOT_CACHE where set. Here,
+# not in tests/, because it needs the Python module's target.
+if(LONGSTREAM_BUILD_TESTS AND TARGET longstream AND TARGET longstream-bench AND TARGET longstream_python
+   AND LONGSTREAM_WITH_OPENCV)
+  add_test(NAME Package.InstallsInChroot
+           COMMAND bash "${PROJECT_SOURCE_DIR}/tests/package/install_in_chroot.sh" "${PROJECT_BINARY_DIR}")
+  set_tests_properties(Package.InstallsInChroot PROPERTIES LABELS package SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
