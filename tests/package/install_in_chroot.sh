@@ -9,9 +9,9 @@
 #
 # Needs root and debootstrap (and network to deb.debian.org); without them it is skipped
 # (exit 77), except under CI=true, where that fails. The finished chroot is kept as a tar in
-# $LONGSTREAM_CHROOT_CACHE when set (else only in the test's temporary folder), so that a
-# second run skips debootstrap. Everything that mounts runs in a private mount namespace
-# (unshare): nothing stays mounted, even if the test is killed.
+# $LONGSTREAM_CHROOT_CACHE when set (never elsewhere), so that a later run skips debootstrap.
+# Everything that mounts runs in a private mount namespace (unshare): nothing stays mounted,
+# even if the test is killed.
 set -euo pipefail
 
 build_dir=$(realpath "${1:?usage: install_in_chroot.sh BUILD_DIR}")
@@ -64,11 +64,11 @@ echo "package: $deb_name, $(($(stat -c %s "$deb") / 1024)) KiB ($(seconds_since 
 dpkg-deb --field "$deb" Depends Recommends
 
 # --- The chroot: from the cached tar, else debootstrap (then cached)
-cache_dir=${LONGSTREAM_CHROOT_CACHE:-$work}
+cache_dir=${LONGSTREAM_CHROOT_CACHE:-}
 tarball="$cache_dir/debian-$suite-minbase.tar"
 mkdir -p "$root"
 step=$(date +%s)
-if [ -f "$tarball" ]; then
+if [ -n "$cache_dir" ] && [ -f "$tarball" ]; then
   tar -xf "$tarball" -C "$root"
   echo "chroot: unpacked $tarball ($(seconds_since "$step") s)"
 else
@@ -80,9 +80,13 @@ deb $mirror $suite main
 deb $mirror $suite-updates main
 deb http://deb.debian.org/debian-security $suite-security main
 EOF
-  mkdir -p "$cache_dir"
-  tar -cf "$tarball.partial" -C "$root" . && mv "$tarball.partial" "$tarball"
-  echo "chroot: debootstrap --variant=minbase $suite, cached as $tarball ($(seconds_since "$step") s)"
+  cached=""
+  if [ -n "$cache_dir" ]; then
+    mkdir -p "$cache_dir"
+    tar -cf "$tarball.partial" -C "$root" . && mv "$tarball.partial" "$tarball"
+    cached=", cached as $tarball"
+  fi
+  echo "chroot: debootstrap --variant=minbase $suite$cached ($(seconds_since "$step") s)"
 fi
 mount -t proc proc "$root/proc"
 mount -t sysfs sysfs "$root/sys"
