@@ -20,7 +20,7 @@ std::string complete(const std::string& dir, const std::string& script, const st
   std::ofstream(script_file) << script;
   std::ofstream(check) << "source '" << script_file << "' || exit 3\nCOMP_WORDS=(" << words
                        << ")\nCOMP_CWORD=$((${#COMP_WORDS[@]} - 1))\n" << function
-                       << "\nprintf '%s\\n' \"${COMPREPLY[@]}\" | sort\n";
+                       << "\nprintf '%s\\n' \"${COMPREPLY[@]}\" | LC_ALL=C sort\n";
   const std::string out = dir + "/completed.txt";
   const int status = std::system(("cd '" + dir + "' && bash '" + check + "' > '" + out + "' 2>&1").c_str());
   EXPECT_EQ(status, 0) << read_text(out);
@@ -34,7 +34,7 @@ TEST(CompletionCommand, CompletesCommandsOptionsAndTheirValues) {
   const std::string script = r.out;
   EXPECT_EQ(complete(dir, script, "_longstream", "longstream ru"), "run\n");
   EXPECT_EQ(complete(dir, script, "_longstream", "longstream e"), "eval\nexample\nexport\n");
-  EXPECT_EQ(complete(dir, script, "_longstream", "longstream run --mo"), "--model\n--mode\n");
+  EXPECT_EQ(complete(dir, script, "_longstream", "longstream run --mo"), "--mode\n--model\n");
   EXPECT_EQ(complete(dir, script, "_longstream", "longstream run --mode ''"), "batch\nstreaming\n");
   EXPECT_EQ(complete(dir, script, "_longstream", "longstream convert --dtype f"), "f16\nf32\n");
   // eval --dataset's own options too (its second option set).
@@ -68,7 +68,7 @@ TEST(CompletionCommand, BenchCompletesItsOptions) {
   const std::string dir = temp_dir("completion_bench");
   const CliResult r = run_built("benchmarks/longstream-bench", "--completion bash", dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(complete(dir, r.out, "_longstream_bench", "longstream-bench --mo"), "--model\n--mode\n");
+  EXPECT_EQ(complete(dir, r.out, "_longstream_bench", "longstream-bench --mo"), "--mode\n--model\n");
   EXPECT_EQ(complete(dir, r.out, "_longstream_bench", "longstream-bench --mode stream-"),
             "stream-causal\nstream-window\n");
 }
