@@ -89,8 +89,8 @@ void write_options(std::ostream& out, const std::string& values_fn, const std::v
   out << indent << "COMPREPLY=($(compgen -W \"" << joined(names) << "\" -- \"$cur\"))\n";
 }
 
-// The shared head: a header and the function completing one value.
-std::string values_function(std::ostream& out, const std::string& program, const std::string& generator) {
+// The head of a script: what made it, and the function completing one value (its name returned).
+std::string write_head(std::ostream& out, const std::string& program, const std::string& generator) {
   const std::string values_fn = function_name(program) + "_values";
   out << "# bash completion for " << program << ", generated from its option declarations by `" << generator
       << "`.\n"
@@ -126,7 +126,7 @@ std::vector<OptionDecl> declared_options(const std::function<int(int, char**)>& 
 std::string bash_completion(const std::string& program, const std::vector<CompletedCommand>& commands,
                             const std::vector<std::string>& top_level_words) {
   std::ostringstream out;
-  const std::string values_fn = values_function(out, program, program + " completion bash");
+  const std::string values_fn = write_head(out, program, program + " completion bash");
   std::vector<std::string> first_words;
   for (const auto& c : commands) first_words.push_back(c.name);
   first_words.insert(first_words.end(), top_level_words.begin(), top_level_words.end());
@@ -151,7 +151,7 @@ std::string bash_completion(const std::string& program, const std::vector<Comple
 
 std::string bash_completion(const std::string& program, const std::vector<OptionDecl>& options) {
   std::ostringstream out;
-  const std::string values_fn = values_function(out, program, program + " --completion bash");
+  const std::string values_fn = write_head(out, program, program + " --completion bash");
   out << function_name(program) << "() {\n"
       << "  local cur=${COMP_WORDS[COMP_CWORD]} prev=${COMP_WORDS[COMP_CWORD-1]}\n";
   write_options(out, values_fn, options, "  ");
