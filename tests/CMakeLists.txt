@@ -111,7 +111,7 @@ endif()
 
 # The documented Slurm job-array script (docs/examples/slurm/) on a one-node cluster started
 # by the test from Debian's slurm-wlm and munge (label scheduler; skipped, exit 77, where they
-# are not installed, unless LONGSTREAM_REQUIRE_SLURM=1): tests/scheduler/slurm_job_array_test.py.
+# are not installed, unless CI=true or LONGSTREAM_REQUIRE_SLURM=1): tests/scheduler/slurm_job_array_test.py.
 if(TARGET longstream AND LONGSTREAM_WITH_OPENCV)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME Scheduler.SlurmJobArray

@@ -13,7 +13,8 @@ single-process `run --dataset`:
     sequence redone, the result equal;
   - a second array submitted while the first runs: no sequence run twice (claim files);
   - the GPUs Slurm allocates reach `--devices allocated` (CUDA_VISIBLE_DEVICES).
-Exit status 0 when all hold; 77 (skipped) when Slurm or munge is not installed.
+Exit status 0 when all hold; 77 (skipped) when Slurm or munge is not installed, a failure
+instead under CI=true or LONGSTREAM_REQUIRE_SLURM=1.
 """
 import argparse
 import json
@@ -172,7 +173,8 @@ def main():
     missing = [t for t in TOOLS if not shutil.which(t, path=os.environ.get("PATH", "") + ":/usr/sbin:/sbin")]
     if missing:
         print("SKIP: not installed: %s (Debian packages slurm-wlm, munge)" % " ".join(missing))
-        return 1 if os.environ.get("LONGSTREAM_REQUIRE_SLURM") == "1" else 77
+        required = os.environ.get("LONGSTREAM_REQUIRE_SLURM") == "1" or os.environ.get("CI") == "true"
+        return 1 if required else 77
     os.environ["PATH"] = os.path.join(os.path.abspath(args.build), "cli") + ":" + os.environ["PATH"] + ":/usr/sbin:/sbin"
     work = os.path.abspath(args.work)
     shutil.rmtree(work, ignore_errors=True)
