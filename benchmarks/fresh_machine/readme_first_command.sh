@@ -2,10 +2,11 @@
 # README's first command, timed as a newcomer meets it: in a fresh minimal Debian 12 chroot
 # (debootstrap --variant=minbase bookworm), on a copy of the committed tree (git archive
 # HEAD), as root. Prints the packages apt installed, the MB it fetched and installed, the
-# time of each `&&` part and in all, and the example's first-frame time. Needs root,
-# debootstrap and the network to deb.debian.org; everything lives under WORK (default: a
-# temp folder; the chroot is removed at the end unless KEEP=1, its tarball kept for the next
-# time, or taken from LONGSTREAM_CHROOT_TARBALL).
+# wall and CPU time of each `&&` part (the CPU time tells the cost on a busy machine too),
+# the time in all, and the example's first-frame time. Needs root, debootstrap and the
+# network to deb.debian.org; everything lives under WORK (default: a temp folder; the chroot
+# is removed at the end unless KEEP=1, its tarball kept for the next time, or taken from
+# LONGSTREAM_CHROOT_TARBALL).
 # CCACHE_DIR=... checks the command quickly instead (compilers through that ccache, installed
 # in the chroot first): it still proves the command works on a fresh machine, not its time.
 #   benchmarks/fresh_machine/readme_first_command.sh [WORK]
@@ -41,7 +42,7 @@ cmd=$(awk '/^    apt-get update/ {sub(/^    /, ""); print; exit}' "$src/README.m
   echo 'set -eo pipefail; cd /src'
   awk -v RS=' && ' 'NF {
     sub(/\n$/, ""); split($0, w, " ");
-    printf "s=$(date +%%s); %s; echo \"part %s %s: $(( $(date +%%s) - s )) s\" >&2\n", $0, w[1], w[2] }' <<<"$cmd"
+    printf "TIMEFORMAT=\"part %s %s: %%0R s (CPU: %%0U s user, %%0S s system)\"; time { %s; }\n", w[1], w[2], $0 }' <<<"$cmd"
 } >"$root/src/first_command.sh"
 launcher=()
 if [ -n "${CCACHE_DIR:-}" ]; then
