@@ -114,5 +114,6 @@ if(LONGSTREAM_BUILD_TESTS AND TARGET longstream AND TARGET longstream-bench AND 
    AND LONGSTREAM_WITH_OPENCV)
   add_test(NAME Package.InstallsInChroot
            COMMAND bash "${PROJECT_SOURCE_DIR}/tests/package/install_in_chroot.sh" "${PROJECT_BINARY_DIR}")
-  set_tests_properties(Package.InstallsInChroot PROPERTIES LABELS package SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # COST: the longest test; started first so that ctest -j2 runs the short ones beside it.
+  set_tests_properties(Package.InstallsInChroot PROPERTIES LABELS package SKIP_RETURN_CODE 77 TIMEOUT 1800 COST 1000)
 endif()

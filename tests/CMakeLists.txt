@@ -119,7 +119,7 @@ if(TARGET longstream AND LONGSTREAM_WITH_OPENCV)
                    --build "${PROJECT_BINARY_DIR}" --source "${PROJECT_SOURCE_DIR}" --golden "${LONGSTREAM_GOLDEN_DIR}"
                    --work "${PROJECT_BINARY_DIR}/test_tmp/slurm_job_array")
   # Its jobs keep both cores busy.
-  set_tests_properties(Scheduler.SlurmJobArray PROPERTIES LABELS scheduler TIMEOUT 900 SKIP_RETURN_CODE 77
+  set_tests_properties(Scheduler.SlurmJobArray PROPERTIES LABELS scheduler TIMEOUT 1200 COST 900 SKIP_RETURN_CODE 77
                        PROCESSORS 2 ENVIRONMENT "LONGSTREAM_VALIDATION=1")
 endif()
 
