@@ -2,11 +2,15 @@
 # generates their typed C++ interface (shaders/shader_interface.hpp in the build tree).
 #
 # Every shaders/*.comp is one shader family. One optional line declares its variants:
-#   // variants: <suffix>=<DEFINE> [<suffix>=<DEFINE> ...]
-# Each pair is an independent axis; every combination is compiled (defines set to 1),
-# named "<stem>[_<suffix>...]" with the suffixes in declared order. In C++ a variant is
-# chosen by name, e.g. shaders::attention_tiled::id({.nosg = true, .f16kv = true}), so a
-# misspelt variant fails the build.
+#   // variants: <suffix>=<DEFINE> [<suffix>=<DEFINE>|<suffix>=<DEFINE> ...]
+# Each item is an independent axis; every combination is compiled (defines set to 1),
+# named "<stem>[_<suffix>...]" with the suffixes in declared order. Pairs joined by '|' are
+# one axis of alternatives: none of them, or exactly one (emu=COOPMAT_EMULATED|khr=COOPMAT_KHR
+# gives the NV, emulated and KHR fragments). In C++ a variant is chosen by name, e.g.
+# shaders::attention_tiled::id({.nosg = true, .f16kv = true}), so a misspelt variant fails
+# the build; two alternatives of one axis set at once is a std::logic_error.
+# A variant defining COOPMAT_KHR is compiled by the KHR compiler (cmake/KhrShaderCompiler.cmake);
+# without one its table entry is empty (no words) and shaders::kKhrModulesBuilt is false.
 #
 # From the shader and the files it includes, the generator also reads
 #   layout(local_size_x_id = 0) in;                       -> Constants::workgroup_size
@@ -21,6 +25,7 @@
 # Everything is read at configure time: editing a shader or an include re-runs the
 # configure step.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+include("${CMAKE_CURRENT_LIST_DIR}/KhrShaderCompiler.cmake")
 
 # The lines of a file as a CMake list, with ';', '[' and ']' (which CMake lists treat
 # specially) replaced by placeholders.
@@ -160,14 +165,29 @@ function(_shader_interface src include_dir stem first_id axes out)
     set(id_list "0")  # C++ has no empty arrays; kConstantCount says how many are real
   endif()
 
-  # Variant selector: bit i of the offset from the family's first id is axis i.
+  # Variant selector: the offset from the family's first id in mixed radix, axis i its
+  # digit (0: none of its alternatives, j: the j-th), the first axis the lowest digit.
   set(variant_fields "")
   set(offset "")
-  set(bit 1)
+  set(conflicts "")
+  set(stride 1)
   foreach(axis IN LISTS axes)
-    string(APPEND variant_fields " bool ${axis} = false;")
-    string(APPEND offset " + (v.${axis} ? ${bit}u : 0u)")
-    math(EXPR bit "${bit} * 2")
+    string(REPLACE "|" ";" alternatives "${axis}")
+    set(digit 1)
+    set(names "")
+    foreach(alt IN LISTS alternatives)
+      string(APPEND variant_fields " bool ${alt} = false;")
+      math(EXPR value "${digit} * ${stride}")
+      string(APPEND offset " + (v.${alt} ? ${value}u : 0u)")
+      list(APPEND names "v.${alt}")
+      math(EXPR digit "${digit} + 1")
+    endforeach()
+    list(LENGTH alternatives n_alternatives)
+    if(n_alternatives GREATER 1)
+      list(JOIN names " + " sum)
+      string(APPEND conflicts "    if (int(${sum}) > 1) throw std::logic_error(\"${stem}: one of ${axis} at most\");\n")
+    endif()
+    math(EXPR stride "${stride} * ${digit}")
   endforeach()
   # (Declared outside the family struct: a nested struct's member defaults are not
   # usable in a default argument of the enclosing class.)
@@ -175,7 +195,7 @@ function(_shader_interface src include_dir stem first_id axes out)
   if(variant_fields STREQUAL "")
     set(variant_body "  using Variant = ${stem}_variant;\n  static constexpr ShaderId id(Variant = {}) { return ShaderId(${first_id}u); }\n")
   else()
-    set(variant_body "  using Variant = ${stem}_variant;\n  static constexpr ShaderId id(Variant v = {}) { return ShaderId(${first_id}u${offset}); }\n")
+    set(variant_body "  using Variant = ${stem}_variant;\n  static constexpr ShaderId id(Variant v = {}) {\n${conflicts}    return ShaderId(${first_id}u${offset});\n  }\n")
   endif()
   # A push block from an include is one struct shared by every family including it.
   set(push_struct "struct ${push_file}_push {\n  static constexpr uint32_t kAddressSlots = ${addresses};\n${push}};\n")
@@ -214,10 +234,12 @@ function(longstream_embed_shaders target shader_dir)
   set(families "")
   set(next_id 0)
   set_property(GLOBAL PROPERTY LONGSTREAM_EMITTED_PUSH_STRUCTS "")
+  set_property(GLOBAL PROPERTY LONGSTREAM_KHR_COOPMAT_MODULES "")
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${shader_sources} ${shader_includes})
   foreach(src IN LISTS shader_sources)
     get_filename_component(stem "${src}" NAME_WE)
-    # Axes: "suffix=DEFINE" pairs from the one `// variants:` line.
+    # Axes: "suffix=DEFINE[|suffix=DEFINE...]" items from the one `// variants:` line, as
+    # "a|b" (suffixes) and "A|B" (defines) per axis.
     set(axes "")
     set(axis_defines "")
     file(STRINGS "${src}" variant_lines REGEX "^// variants?: ")
@@ -231,48 +253,82 @@ function(longstream_embed_shaders target shader_dir)
         message(FATAL_ERROR "${src}: write '// variants: suffix=DEFINE ...'")
       endif()
       string(REGEX REPLACE " +" ";" pairs "${spec}")
-      foreach(pair IN LISTS pairs)
-        if(NOT pair MATCHES "^([a-z0-9]+)=([A-Z0-9_]+)$")
-          message(FATAL_ERROR "${src}: variant '${pair}' is not suffix=DEFINE")
-        endif()
-        list(APPEND axes "${CMAKE_MATCH_1}")
-        list(APPEND axis_defines "${CMAKE_MATCH_2}")
+      foreach(item IN LISTS pairs)
+        string(REPLACE "|" ";" alternatives "${item}")
+        set(suffixes "")
+        set(defines "")
+        foreach(pair IN LISTS alternatives)
+          if(NOT pair MATCHES "^([a-z0-9]+)=([A-Z0-9_]+)$")
+            message(FATAL_ERROR "${src}: variant '${pair}' is not suffix=DEFINE")
+          endif()
+          list(APPEND suffixes "${CMAKE_MATCH_1}")
+          list(APPEND defines "${CMAKE_MATCH_2}")
+        endforeach()
+        list(JOIN suffixes "|" suffixes)
+        list(JOIN defines "|" defines)
+        list(APPEND axes "${suffixes}")
+        list(APPEND axis_defines "${defines}")
       endforeach()
     endif()
     _shader_interface("${src}" "${shader_dir}/include" "${stem}" "${next_id}" "${axes}" family)
     string(APPEND families "${family}")
 
     list(LENGTH axes n_axes)
-    math(EXPR n_variants "1 << ${n_axes}")
+    set(n_variants 1)
+    foreach(axis IN LISTS axes)
+      string(REPLACE "|" ";" alternatives "${axis}")
+      list(LENGTH alternatives n_alternatives)
+      math(EXPR n_variants "${n_variants} * (${n_alternatives} + 1)")
+    endforeach()
     math(EXPR last_variant "${n_variants} - 1")
-    foreach(mask RANGE 0 ${last_variant})
+    foreach(index RANGE 0 ${last_variant})
       set(name "${stem}")
       set(define_flags "")
-      set(bit 1)
+      set(rest ${index})
       if(n_axes GREATER 0)
         math(EXPR last_axis "${n_axes} - 1")
         foreach(i RANGE 0 ${last_axis})
-          math(EXPR axis_set "${mask} & ${bit}")
-          if(axis_set)
-            list(GET axes ${i} suffix)
-            list(GET axis_defines ${i} define)
+          list(GET axes ${i} suffixes)
+          list(GET axis_defines ${i} defines)
+          string(REPLACE "|" ";" suffixes "${suffixes}")
+          string(REPLACE "|" ";" defines "${defines}")
+          list(LENGTH suffixes n_alternatives)
+          math(EXPR radix "${n_alternatives} + 1")
+          math(EXPR digit "${rest} % ${radix}")
+          math(EXPR rest "${rest} / ${radix}")
+          if(digit GREATER 0)
+            math(EXPR at "${digit} - 1")
+            list(GET suffixes ${at} suffix)
+            list(GET defines ${at} define)
             string(APPEND name "_${suffix}")
             list(APPEND define_flags "-D${define}=1")
           endif()
-          math(EXPR bit "${bit} * 2")
         endforeach()
       endif()
       set(spv "${gen_dir}/${name}.spv")
       set(cpp "${gen_dir}/${name}.spv.cpp")
-      add_custom_command(
-        OUTPUT "${cpp}"
-        COMMAND "${GLSLANG_VALIDATOR}" -V --target-env vulkan1.3 -I${shader_dir}/include
-                ${define_flags} -o "${spv}" "${src}"
-        COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DCPP=${cpp} -DNAME=${name}
-                -P "${PROJECT_SOURCE_DIR}/cmake/SpvToCpp.cmake"
-        DEPENDS "${src}" ${shader_includes} "${PROJECT_SOURCE_DIR}/cmake/SpvToCpp.cmake"
-        COMMENT "GLSL -> SPIR-V ${name}"
-        VERBATIM)
+      set(compiler "${GLSLANG_VALIDATOR}")
+      if("-DCOOPMAT_KHR=1" IN_LIST define_flags)
+        set(compiler "${LONGSTREAM_KHR_COMPILER}")
+        set_property(GLOBAL APPEND PROPERTY LONGSTREAM_KHR_COOPMAT_MODULES "${name}")
+      endif()
+      if(compiler)
+        add_custom_command(
+          OUTPUT "${cpp}"
+          COMMAND "${compiler}" -V --target-env vulkan1.3 -I${shader_dir}/include
+                  ${define_flags} -o "${spv}" "${src}"
+          COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DCPP=${cpp} -DNAME=${name}
+                  -P "${PROJECT_SOURCE_DIR}/cmake/SpvToCpp.cmake"
+          DEPENDS "${src}" ${shader_includes} "${PROJECT_SOURCE_DIR}/cmake/SpvToCpp.cmake"
+          COMMENT "GLSL -> SPIR-V ${name}"
+          VERBATIM)
+      else()
+        # Left out (no KHR compiler): an empty module, so every ShaderId stays the same.
+        file(CONFIGURE OUTPUT "${cpp}" CONTENT "#include <cstddef>\n#include <cstdint>\nnamespace longstream::shaders {\n\
+extern const uint32_t spv_${name}[];\nextern const size_t spv_${name}_words;\n\
+const uint32_t spv_${name}[] = {0u};\nconst size_t spv_${name}_words = 0;\n}\n")
+        file(REMOVE "${spv}")
+      endif()
       list(APPEND generated_sources "${cpp}")
       string(APPEND extern_decls "extern const uint32_t spv_${name}[];\nextern const size_t spv_${name}_words;\n")
       string(APPEND table_entries
@@ -282,6 +338,11 @@ function(longstream_embed_shaders target shader_dir)
     endforeach()
   endforeach()
 
+  if(LONGSTREAM_KHR_COMPILER)
+    set(khr_built true)
+  else()
+    set(khr_built false)
+  endif()
   set(header "${header_dir}/shaders/shader_interface.hpp")
   file(CONFIGURE OUTPUT "${header}.in" CONTENT
 "// Generated by cmake/EmbedShaders.cmake from shaders/*.comp: do not edit.
@@ -289,6 +350,7 @@ function(longstream_embed_shaders target shader_dir)
 // its specialization constants by name and its push-constant block.
 #pragma once
 #include <cstdint>
+#include <stdexcept>
 
 #include \"runtime/shader_table.hpp\"
 
@@ -297,6 +359,9 @@ namespace longstream::shaders {
 enum class ShaderId : uint32_t {
 @enum_entries@};
 inline constexpr uint32_t kShaderCount = @next_id@;
+// Whether the KHR cooperative-matrix variants were compiled (a glslang >= 13 was configured);
+// without it their table entries have no words.
+inline constexpr bool kKhrModulesBuilt = @khr_built@;
 
 @families@}  // namespace longstream::shaders
 " @ONLY)

@@ -1,13 +1,21 @@
 # ctest Shaders.SpirvValidates: every embedded SPIR-V module passes spirv-val for the
 # environment it was compiled for (Vulkan 1.3). This is the CI check of the modules no CI
-# device can run: the real cooperative-matrix variants (GL_NV_cooperative_matrix), which
-# must be present (REQUIRED: module names without .spv, comma-separated) and declare
-# CooperativeMatrixNV.
-#   cmake -DSPIRV_VAL=... -DSPIRV_DIS=... -DDIR=<build>/shaders/spirv -DREQUIRED=a,b -P SpirvValidate.cmake
+# device can run: the real cooperative-matrix variants, which must be present: REQUIRED
+# (GL_NV_cooperative_matrix, declaring CooperativeMatrixNV) and, where the KHR compiler is
+# configured, KHR (GL_KHR_cooperative_matrix, declaring CooperativeMatrixKHR), validated by
+# KHR_VAL (a spirv-val that knows SPV_KHR_cooperative_matrix; Debian 12's does not).
+# Module names without .spv, comma-separated.
+#   cmake -DSPIRV_VAL=... -DSPIRV_DIS=... -DDIR=<build>/shaders/spirv -DREQUIRED=a,b
+#         [-DKHR=a_khr,b_khr -DKHR_VAL=...] -P SpirvValidate.cmake
+cmake_policy(SET CMP0057 NEW)  # if(IN_LIST) in script mode
 if(NOT SPIRV_VAL OR NOT SPIRV_DIS)
   message(FATAL_ERROR "spirv-val / spirv-dis not found (Debian: apt-get install spirv-tools)")
 endif()
+if(KHR AND NOT KHR_VAL)
+  message(FATAL_ERROR "KHR modules configured but no spirv-val for them (-DLONGSTREAM_SPIRV_VAL_KHR=...)")
+endif()
 string(REPLACE "," ";" REQUIRED "${REQUIRED}")
+string(REPLACE "," ";" KHR "${KHR}")
 file(GLOB modules "${DIR}/*.spv")
 list(LENGTH modules count)
 if(count EQUAL 0)
@@ -15,23 +23,48 @@ if(count EQUAL 0)
 endif()
 set(failed "")
 foreach(spv IN LISTS modules)
-  execute_process(COMMAND "${SPIRV_VAL}" --target-env vulkan1.3 "${spv}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  get_filename_component(name "${spv}" NAME_WE)
+  set(validator "${SPIRV_VAL}")
+  if(name IN_LIST KHR)
+    set(validator "${KHR_VAL}")
+  endif()
+  execute_process(COMMAND "${validator}" --target-env vulkan1.3 "${spv}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
   if(NOT rc EQUAL 0)
-    get_filename_component(name "${spv}" NAME_WE)
     message("${name}: ${out}")
     list(APPEND failed "${name}")
   endif()
 endforeach()
-foreach(name IN LISTS REQUIRED)
+
+# `name` must exist and declare `capability` (disassembled by `dis`).
+function(require_capability name capability dis)
   if(NOT EXISTS "${DIR}/${name}.spv")
     message(FATAL_ERROR "${name}.spv is missing from ${DIR}")
   endif()
-  execute_process(COMMAND "${SPIRV_DIS}" "${DIR}/${name}.spv" OUTPUT_VARIABLE text RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0 OR NOT text MATCHES "OpCapability CooperativeMatrixNV")
-    message(FATAL_ERROR "${name} does not declare CooperativeMatrixNV: not the real cooperative-matrix variant")
+  execute_process(COMMAND "${dis}" "${DIR}/${name}.spv" OUTPUT_VARIABLE text RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0 OR NOT text MATCHES "OpCapability ${capability}")
+    message(FATAL_ERROR "${name} does not declare ${capability}: not the real cooperative-matrix variant")
   endif()
+endfunction()
+foreach(name IN LISTS REQUIRED)
+  require_capability("${name}" CooperativeMatrixNV "${SPIRV_DIS}")
+endforeach()
+if(KHR)
+  # The spirv-dis of the same SPIRV-Tools as KHR_VAL (an older one cannot read CooperativeMatrixKHR).
+  get_filename_component(khr_tools "${KHR_VAL}" DIRECTORY)
+  find_program(KHR_DIS spirv-dis HINTS "${khr_tools}" NO_DEFAULT_PATH)
+  if(NOT KHR_DIS)
+    set(KHR_DIS "${SPIRV_DIS}")
+  endif()
+endif()
+foreach(name IN LISTS KHR)
+  require_capability("${name}" CooperativeMatrixKHR "${KHR_DIS}")
 endforeach()
 if(failed)
   message(FATAL_ERROR "spirv-val rejected: ${failed}")
 endif()
-message("spirv-val: ${count} modules valid for vulkan1.3; cooperative-matrix modules: ${REQUIRED}")
+list(JOIN REQUIRED ", " nv_names)
+list(JOIN KHR ", " khr_names)
+if(NOT KHR)
+  set(khr_names "none (no KHR compiler configured)")
+endif()
+message("spirv-val: ${count} modules valid for vulkan1.3; cooperative-matrix modules NV: ${nv_names}; KHR: ${khr_names}")

@@ -16,7 +16,7 @@
 // writes zeros) as attention.comp, the portable path; keep those in step.
 // Only the fragment primitives (coopmat_fragments.glsl) differ between the real variant
 // (GL_NV_cooperative_matrix) and the emulated one (emu), which lavapipe runs in the tests.
-// variants: emu=COOPMAT_EMULATED f16kv=KV_F16
+// variants: emu=COOPMAT_EMULATED|khr=COOPMAT_KHR f16kv=KV_F16
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"

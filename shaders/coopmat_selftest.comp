@@ -7,7 +7,7 @@
 // and c are loaded from buffers, d is stored to shared memory and copied out by the lanes.
 // The start-up self-test of the real fragments (runtime/cooperative_matrix.cpp) and the op
 // test of the emulated ones. One workgroup of one subgroup (CM_SG invocations).
-// variants: emu=COOPMAT_EMULATED
+// variants: emu=COOPMAT_EMULATED|khr=COOPMAT_KHR
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "coopmat_fragments.glsl"

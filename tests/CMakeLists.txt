@@ -110,13 +110,20 @@ if(TARGET longstream_vk AND TARGET longstream AND LONGSTREAM_WITH_OPENCV)
 endif()
 
 # Every embedded SPIR-V module through spirv-val, the real cooperative-matrix variants named
-# (no CI device can run them; cmake/SpirvValidate.cmake).
+# (no CI device can run them; cmake/SpirvValidate.cmake): the NV ones always, every KHR one
+# where the KHR compiler is configured (cmake/KhrShaderCompiler.cmake), with its spirv-val.
 find_program(SPIRV_VAL spirv-val)
 find_program(SPIRV_DIS spirv-dis)
+set(khr_modules "")
+if(LONGSTREAM_KHR_COMPILER)
+  get_property(khr_modules GLOBAL PROPERTY LONGSTREAM_KHR_COOPMAT_MODULES)
+endif()
+list(JOIN khr_modules "," khr_modules)
 add_test(NAME Shaders.SpirvValidates
          COMMAND "${CMAKE_COMMAND}" "-DSPIRV_VAL=${SPIRV_VAL}" "-DSPIRV_DIS=${SPIRV_DIS}"
                  "-DDIR=${PROJECT_BINARY_DIR}/shaders/spirv"
                  "-DREQUIRED=coopmat_selftest,linear_coopmat,linear_coopmat_f16w,attention_flash,attention_flash_f16kv"
+                 "-DKHR=${khr_modules}" "-DKHR_VAL=${LONGSTREAM_SPIRV_VAL_KHR_FOUND}"
                  -P "${PROJECT_SOURCE_DIR}/cmake/SpirvValidate.cmake")
 
 # libFuzzer targets (clang only, off by default).

@@ -1,8 +1,11 @@
 // Cooperative-matrix fragments: the only code that differs between a tensor-core kernel
-// and its emulation. A kernel written on these primitives is built twice (a `// variants:`
-// axis defining COOPMAT_EMULATED): the real one on GL_NV_cooperative_matrix, and a
-// plain-GLSL emulation (subgroup shuffles, per-lane arrays) with the same semantics, which
-// lavapipe runs, so everything except these primitives is tested without a GPU.
+// and its emulation. A kernel written on these primitives is built three times (the
+// `// variants:` alternatives emu=COOPMAT_EMULATED|khr=COOPMAT_KHR): the real one on
+// GL_NV_cooperative_matrix (neither defined), the real one on GL_KHR_cooperative_matrix
+// (COOPMAT_KHR: AMD, Intel and current NVIDIA drivers; needs glslang >= 13, so it is built
+// only where one is configured), and a plain-GLSL emulation (subgroup shuffles, per-lane
+// arrays) with the same semantics, which lavapipe runs, so everything except these
+// primitives is tested without a GPU.
 // Include after common.glsl (16-bit types, buffer references).
 //
 // Shapes (specialization constants 20-23, set by the host):
@@ -29,7 +32,8 @@
 //       address, e.g. Halfs(p.w).v. Element (r, c) is ARRAY[offset + r * stride + c]
 //       (row-major) or ARRAY[offset + c * stride + r] (col_major true); offset and stride
 //       are in elements. For the real variant keep offset and stride multiples of 16 bytes
-//       (8 halves, 4 floats) and the start 16-byte aligned. A transposed operand is a
+//       (8 halves, 4 floats) and the start 16-byte aligned. col_major must be a constant
+//       expression (KHR takes the layout as a SPIR-V constant). A transposed operand is a
 //       column-major load: Q * K^T takes K rows [keys, d] as B with col_major = true and
 //       stride = the row stride of K; x * W^T takes W [N, K] the same way. The macros may
 //       evaluate offset and stride more than once: pass expressions without side effects.
@@ -58,9 +62,10 @@
 // a shared area needs the same barrier after its last reader. The primitives themselves
 // neither read nor write shared memory beyond their ARRAY arguments.
 //
-// Real variant: the module declares CooperativeMatrixNV and the Vulkan memory model, so
-// the device must have VK_NV_cooperative_matrix with its cooperativeMatrix feature and
-// vulkanMemoryModel enabled (runtime/device.cpp does, where the policy allows it).
+// Real variants: the module declares CooperativeMatrixNV (or CooperativeMatrixKHR) and the
+// Vulkan memory model, so the device must have VK_NV_cooperative_matrix (or
+// VK_KHR_cooperative_matrix) with its cooperativeMatrix feature and vulkanMemoryModel
+// enabled (runtime/device.cpp does, where the policy allows it).
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_EXT_control_flow_attributes : require
 
@@ -75,7 +80,35 @@ layout(constant_id = 23) const uint CM_SG = 32;
     subgroupBarrier();     \
   }
 
-#ifndef COOPMAT_EMULATED
+#if defined(COOPMAT_KHR)
+// ---- GL_KHR_cooperative_matrix ----------------------------------------------------------
+#extension GL_KHR_cooperative_matrix : require
+#extension GL_KHR_memory_scope_semantics : require
+
+#define CmA coopmat<float16_t, gl_ScopeSubgroup, CM_M, CM_K, gl_MatrixUseA>
+#define CmB coopmat<float16_t, gl_ScopeSubgroup, CM_K, CM_N, gl_MatrixUseB>
+#define CmAcc coopmat<float, gl_ScopeSubgroup, CM_M, CM_N, gl_MatrixUseAccumulator>
+#define cm_layout(col_major) ((col_major) ? gl_CooperativeMatrixLayoutColumnMajor : gl_CooperativeMatrixLayoutRowMajor)
+
+#define cm_fill_acc(frag, VALUE) frag = CmAcc(float(VALUE))
+#define cm_fill_a(frag, VALUE) frag = CmA(float16_t(VALUE))
+#define cm_fill_b(frag, VALUE) frag = CmB(float16_t(VALUE))
+
+#define cm_load_a(frag, ARRAY, offset, stride, col_major) coopMatLoad(frag, ARRAY, offset, stride, cm_layout(col_major))
+#define cm_load_b(frag, ARRAY, offset, stride, col_major) coopMatLoad(frag, ARRAY, offset, stride, cm_layout(col_major))
+#define cm_load_acc(frag, ARRAY, offset, stride, col_major) coopMatLoad(frag, ARRAY, offset, stride, cm_layout(col_major))
+#define cm_store_acc(frag, ARRAY, offset, stride, col_major) coopMatStore(frag, ARRAY, offset, stride, cm_layout(col_major))
+
+void cm_mul_add(inout CmAcc c, CmA a, CmB b) { c = coopMatMulAdd(a, b, c); }
+void cm_acc_scale(inout CmAcc c, float s) { c = c * s; }
+void cm_acc_add(inout CmAcc c, CmAcc d) { c = c + d; }
+
+#define cm_acc_apply(frag, FUNC)                                    \
+  {                                                                 \
+    for (int cm_e = 0; cm_e < frag.length(); ++cm_e) frag[cm_e] = FUNC(frag[cm_e]); \
+  }
+
+#elif !defined(COOPMAT_EMULATED)
 // ---- GL_NV_cooperative_matrix -----------------------------------------------------------
 #extension GL_NV_cooperative_matrix : require
 #extension GL_KHR_memory_scope_semantics : require
