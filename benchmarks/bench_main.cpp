@@ -93,6 +93,8 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
     const graph::CompiledGraph* timed = session->last_graph();
     if (rc.options.timestamps && timed && !out.empty()) {
       for (const auto& t : timed->timings()) stats.add_op_time(t.label, t.ms);
+      for (const auto& n : timed->graph().nodes())
+        if (!n.choice.empty()) stats.add_op_choice(n.label, n.choice);
       stats.add_op_frames(out.size());
     }
     if (!quiet && std::chrono::duration<double>(Clock::now() - last_print).count() > 2.0) {

@@ -51,9 +51,11 @@ nlohmann::json FrameStats::summary() const {
   j["peak_device_memory_bytes"] = peak_device;
   j["peak_host_memory_bytes"] = peak_host_bytes();
   nlohmann::json ops = nlohmann::json::array();
-  for (const auto& o : op_breakdown())
+  for (const auto& o : op_breakdown()) {
     ops.push_back({{"op", o.label}, {"ms_per_frame", o.ms_per_frame}, {"share", o.share},
                    {"dispatches_per_frame", o.dispatches_per_frame}});
+    if (auto c = op_choices_.find(o.label); c != op_choices_.end()) ops.back()["choices"] = c->second;
+  }
   j["ops"] = ops;
   j["ops_profiled_frames"] = op_frames_;
   return j;

@@ -2,6 +2,7 @@
 // Per-frame measurements of a benchmark run and their summary.
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -32,11 +33,14 @@ class FrameStats {
     op_count_[label] += 1;
   }
   void add_op_frames(size_t n) { op_frames_ += n; }  // frames whose op times were added
+  // A kernel's per-problem choice for an op (graph::Node::choice), listed with the op.
+  void add_op_choice(const std::string& label, const std::string& choice) { op_choices_[label].insert(choice); }
   // The op breakdown of another (profiling) run replaces this run's.
   void take_ops(const FrameStats& profile) {
     op_ms_ = profile.op_ms_;
     op_count_ = profile.op_count_;
     op_frames_ = profile.op_frames_;
+    op_choices_ = profile.op_choices_;
   }
   void set_time_to_first_frame(double ms) { first_frame_ms_ = ms; }
 
@@ -53,6 +57,7 @@ class FrameStats {
   std::vector<FrameSample> samples_;
   std::map<std::string, double> op_ms_;
   std::map<std::string, double> op_count_;
+  std::map<std::string, std::set<std::string>> op_choices_;
   size_t op_frames_ = 0;
   double first_frame_ms_ = 0;
 };

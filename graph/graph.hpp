@@ -47,6 +47,9 @@ struct Node {
   uint32_t groups[3] = {1, 1, 1};
   double flops = 0;        // for the perf mode
   double bytes_moved = 0;  // for the perf mode
+  // The per-problem choice of a kernel that makes one (the cooperative-matrix GEMM and flash
+  // attention: extension, fragment shape, tiles), for the bench JSON; empty for the others.
+  std::string choice;
 
   shaders::Address address(const Tensor& t) {
     addresses.push_back(t);

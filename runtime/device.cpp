@@ -1,8 +1,13 @@
 #include "runtime/device.hpp"
 
+#include <utility>
+#include <vector>
+
 #include "runtime/cooperative_matrix.hpp"
 #include "runtime/device_catalog.hpp"
+#include "runtime/fragment_self_test.hpp"
 #include "runtime/vk_error.hpp"
+#include "runtime/vulkan_khr_cooperative_matrix.hpp"
 
 namespace longstream::vk {
 
@@ -16,15 +21,30 @@ Device::Device(DeviceOptions options) {
     throw DeviceUnsupported(caps_.name + " lacks bufferDeviceAddress (required by Vulkan 1.3)");
 
   const KernelOverrides overrides = environment_kernel_overrides().then(options.kernels);
-  // The real cooperative-matrix fragments: the extension, its feature and the Vulkan memory
-  // model their modules declare are enabled only where the policy may use them, and then
-  // checked by the self-test below.
-  const bool try_fragments = real_fragments_wanted(caps_, overrides);
+  // The real cooperative-matrix fragments of each extension: the extension, its feature and
+  // the Vulkan memory model their modules declare are enabled only where the policy may use
+  // them (both where the device has both and the overrides name neither), and then checked
+  // by the self-test below.
+  const bool try_nv = real_fragments_wanted(caps_, overrides, FragmentApi::Nv);
+  const bool try_khr = real_fragments_wanted(caps_, overrides, FragmentApi::Khr);
+  const bool try_fragments = try_nv || try_khr;
 
-  VkPhysicalDeviceCooperativeMatrixFeaturesNV fragments{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
-  fragments.cooperativeMatrix = VK_TRUE;
-  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
-                                       try_fragments ? &fragments : nullptr};
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV nv_fragments{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
+  nv_fragments.cooperativeMatrix = VK_TRUE;
+  khr::CooperativeMatrixFeatures khr_fragments;
+  khr_fragments.cooperativeMatrix = VK_TRUE;
+  std::vector<const char*> extensions;
+  void* fragment_features = nullptr;
+  if (try_nv) {
+    extensions.push_back("VK_NV_cooperative_matrix");
+    fragment_features = &nv_fragments;
+  }
+  if (try_khr) {
+    extensions.push_back(khr::kCooperativeMatrixExtension);
+    khr_fragments.pNext = fragment_features;
+    fragment_features = &khr_fragments;
+  }
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES, fragment_features};
   f13.subgroupSizeControl = caps_.subgroup_size_control;
   f13.computeFullSubgroups = caps_.subgroup_size_control;
   f13.synchronization2 = VK_TRUE;
@@ -50,21 +70,19 @@ Device::Device(DeviceOptions options) {
   VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &feats};
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue_info;
-  const char* extensions[] = {"VK_NV_cooperative_matrix"};
-  if (try_fragments) {
-    info.enabledExtensionCount = 1;
-    info.ppEnabledExtensionNames = extensions;
-  }
+  info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  info.ppEnabledExtensionNames = extensions.empty() ? nullptr : extensions.data();
   check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
   vkGetDeviceQueue(device_, caps_.compute_queue_family, 0, &queue_);
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
 
-  caps_.cooperative_matrix_enabled = try_fragments;
   try {
-    if (try_fragments) {
-      const FragmentSelfTest t = run_fragment_self_test(*this, false);
-      caps_.cooperative_matrix_self_test = t.passed ? FragmentSelfTestState::Passed : FragmentSelfTestState::Failed;
-      caps_.cooperative_matrix_self_test_detail = t.detail;
+    for (const auto& [api, wanted] : {std::pair{FragmentApi::Nv, try_nv}, std::pair{FragmentApi::Khr, try_khr}}) {
+      if (!wanted) continue;
+      caps_.fragments(api).enabled = true;
+      FragmentApiState state = self_test_fragments(*this, api);
+      state.enabled = true;
+      caps_.fragments(api) = std::move(state);
     }
     policy_ = resolve_kernel_policy(caps_, overrides);
   } catch (...) {

@@ -31,7 +31,7 @@ std::string lower(std::string s) {
 // for a device that could use them, so that its report and kernel choices include the
 // result.
 DeviceCaps with_fragment_self_test(const DeviceCaps& d) {
-  if (!d.nv_cooperative_matrix || !usable_fragment_shape(d)) return d;
+  if (usable_fragment_shapes(d, FragmentApi::Nv).empty() && usable_fragment_shapes(d, FragmentApi::Khr).empty()) return d;
   try {
     DeviceOptions options;
     options.selector = std::to_string(d.index);
@@ -39,7 +39,8 @@ DeviceCaps with_fragment_self_test(const DeviceCaps& d) {
     return device.caps();
   } catch (const std::exception& e) {
     DeviceCaps c = d;
-    c.cooperative_matrix_self_test_detail = std::string("could not create the device: ") + e.what();
+    for (FragmentApi api : {FragmentApi::Nv, FragmentApi::Khr})
+      if (c.offers(api)) c.fragments(api).self_test_detail = std::string("could not create the device: ") + e.what();
     return c;
   }
 }

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "runtime/vulkan_khr_cooperative_matrix.hpp"
 
 namespace longstream::vk {
 namespace {
@@ -22,19 +23,6 @@ std::string mib(uint64_t bytes) {
   o << bytes / (1024 * 1024) << " MiB";
   return o.str();
 }
-
-// VK_KHR_cooperative_matrix is newer than Debian 12's Vulkan headers (1.3.239): its
-// properties struct and query, as the specification defines them.
-struct CooperativeMatrixPropertiesKHR {
-  VkStructureType sType;
-  void* pNext;
-  uint32_t MSize, NSize, KSize;
-  uint32_t AType, BType, CType, ResultType;  // VkComponentTypeKHR
-  VkBool32 saturatingAccumulation;
-  uint32_t scope;  // VkScopeKHR
-};
-constexpr auto kCooperativeMatrixPropertiesKHR = static_cast<VkStructureType>(1000506001);
-using GetCooperativeMatrixPropertiesKHR = VkResult(VKAPI_PTR*)(VkPhysicalDevice, uint32_t*, CooperativeMatrixPropertiesKHR*);
 
 std::string component_name(uint32_t t) {  // VkComponentTypeKHR (the NV values are the same)
   switch (t) {
@@ -68,16 +56,16 @@ std::string scope_name(uint32_t s) {  // VkScopeKHR / VkScopeNV
   }
 }
 
-// The shapes the driver lists, KHR ones then NV ones (the kernels use the NV ones);
-// empty when it lists none or the query is unavailable.
+// The shapes the driver lists, KHR ones then NV ones; empty when it lists none or the
+// query is unavailable.
 std::vector<CooperativeMatrixShape> cooperative_matrix_shapes(VkInstance instance, VkPhysicalDevice pd, bool khr, bool nv) {
   std::vector<CooperativeMatrixShape> out;
   if (khr) {
-    auto get = reinterpret_cast<GetCooperativeMatrixPropertiesKHR>(
-        vkGetInstanceProcAddr(instance, "vkGetPhysicalDeviceCooperativeMatrixPropertiesKHR"));
+    auto get = reinterpret_cast<khr::GetCooperativeMatrixProperties>(
+        vkGetInstanceProcAddr(instance, khr::kGetCooperativeMatrixProperties));
     uint32_t n = 0;
     if (get && get(pd, &n, nullptr) == VK_SUCCESS && n > 0) {
-      std::vector<CooperativeMatrixPropertiesKHR> props(n, CooperativeMatrixPropertiesKHR{kCooperativeMatrixPropertiesKHR});
+      std::vector<khr::CooperativeMatrixProperties> props(n);
       if (const VkResult r = get(pd, &n, props.data()); r == VK_SUCCESS || r == VK_INCOMPLETE) {
         props.resize(n);
         for (const auto& p : props)
@@ -103,7 +91,25 @@ std::vector<CooperativeMatrixShape> cooperative_matrix_shapes(VkInstance instanc
   return out;
 }
 
+// "    cooperative-matrix self-test (NV): passed (...)\n", nothing where it was not run.
+std::string describe_fragments(FragmentApi api, const FragmentApiState& f) {
+  if (f.self_test == FragmentSelfTestState::NotRun && f.self_test_detail.empty()) return "";
+  std::string s = std::string("    cooperative-matrix self-test (") + fragment_api_name(api) + "): ";
+  switch (f.self_test) {
+    case FragmentSelfTestState::NotRun: s += "not run"; break;
+    case FragmentSelfTestState::Passed: s += "passed"; break;
+    case FragmentSelfTestState::Failed: s += "FAILED"; break;
+  }
+  s += (f.self_test_detail.empty() ? "" : " (" + f.self_test_detail + ")") + "\n";
+  if (!f.timing_detail.empty())
+    s += std::string("    fragment GEMM vs tiled (") + fragment_api_name(api) + "): " + f.timing_detail +
+         (f.faster_than_tiled ? "" : "; the fragments are not used") + "\n";
+  return s;
+}
+
 }  // namespace
+
+const char* fragment_api_name(FragmentApi api) { return api == FragmentApi::Nv ? "NV" : "KHR"; }
 
 std::string CooperativeMatrixShape::describe() const {
   return std::to_string(m) + "x" + std::to_string(n) + "x" + std::to_string(k) + " " + a + "*" + b + "+" + c + "->" + result +
@@ -160,21 +166,13 @@ std::string DeviceCaps::describe() const {
     << ", shaderInt64: " << (shader_int64 ? "yes" : "no")
     << ", bufferDeviceAddress: " << (buffer_device_address ? "yes" : "no") << "\n"
     << "    cooperative matrix: NV " << (nv_cooperative_matrix ? "yes" : "no") << ", KHR "
-    << (khr_cooperative_matrix ? "yes (not used: Debian 12 glslang cannot compile it)" : "no") << "\n";
+    << (khr_cooperative_matrix ? "yes" : "no") << "\n";
   if (!cooperative_matrix_shapes.empty()) {
     o << "    cooperative matrix shapes (MxNxK A*B+C->D):";
     for (const auto& shape : cooperative_matrix_shapes) o << "\n      " << shape.describe();
     o << "\n";
   }
-  if (nv_cooperative_matrix) {
-    o << "    cooperative-matrix self-test: ";
-    switch (cooperative_matrix_self_test) {
-      case FragmentSelfTestState::NotRun: o << "not run"; break;
-      case FragmentSelfTestState::Passed: o << "passed"; break;
-      case FragmentSelfTestState::Failed: o << "FAILED"; break;
-    }
-    o << (cooperative_matrix_self_test_detail.empty() ? "" : " (" + cooperative_matrix_self_test_detail + ")") << "\n";
-  }
+  o << describe_fragments(FragmentApi::Khr, khr_fragments) << describe_fragments(FragmentApi::Nv, nv_fragments);
   o
     << "    timestamps: period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " valid bits\n";
   return o.str();
@@ -220,16 +218,25 @@ DeviceCaps query_device(VkInstance instance, VkPhysicalDevice pd, uint32_t index
   vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, nullptr);
   std::vector<VkExtensionProperties> exts(ext_count);
   vkEnumerateDeviceExtensionProperties(pd, nullptr, &ext_count, exts.data());
-  bool nv_extension = false;
+  bool nv_extension = false, khr_extension = false;
   for (const auto& e : exts) {
     if (std::strcmp(e.extensionName, "VK_NV_cooperative_matrix") == 0) nv_extension = true;
-    if (std::strcmp(e.extensionName, "VK_KHR_cooperative_matrix") == 0) c.khr_cooperative_matrix = true;
+    if (std::strcmp(e.extensionName, khr::kCooperativeMatrixExtension) == 0) khr_extension = true;
   }
 
-  // The NV cooperative-matrix feature struct may be chained only where the extension exists.
+  // A cooperative-matrix feature struct may be chained only where its extension exists.
   VkPhysicalDeviceCooperativeMatrixFeaturesNV nv_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
-  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
-                                       nv_extension ? &nv_features : nullptr};
+  khr::CooperativeMatrixFeatures khr_features;
+  void* fragment_features = nullptr;
+  if (nv_extension) {
+    nv_features.pNext = fragment_features;
+    fragment_features = &nv_features;
+  }
+  if (khr_extension) {
+    khr_features.pNext = fragment_features;
+    fragment_features = &khr_features;
+  }
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES, fragment_features};
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
   VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
   VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
@@ -242,8 +249,9 @@ DeviceCaps query_device(VkInstance instance, VkPhysicalDevice pd, uint32_t index
   c.subgroup_size_control = f13.subgroupSizeControl && f13.computeFullSubgroups;
   c.vulkan_memory_model = f12.vulkanMemoryModel;
   c.nv_cooperative_matrix = nv_extension && nv_features.cooperativeMatrix;
-  if (c.khr_cooperative_matrix || nv_extension)
-    c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, c.khr_cooperative_matrix, nv_extension);
+  c.khr_cooperative_matrix = khr_extension && khr_features.cooperativeMatrix;
+  if (khr_extension || nv_extension)
+    c.cooperative_matrix_shapes = cooperative_matrix_shapes(instance, pd, khr_extension, nv_extension);
 
   VkPhysicalDeviceMemoryProperties mem;
   vkGetPhysicalDeviceMemoryProperties(pd, &mem);

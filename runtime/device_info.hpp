@@ -25,9 +25,34 @@ struct CooperativeMatrixShape {
   std::string describe() const;  // "16x16x16 f16*f16+f32->f32 (subgroup, KHR)"
 };
 
+// One fragment multiply-accumulate: D (m x n, f32) += A (m x k, f16) * B (k x n, f16).
+struct FragmentShape {
+  uint32_t m = 16, n = 16, k = 16;
+  bool operator==(const FragmentShape&) const = default;
+};
+
+// The two extensions that give real fragments (shaders/include/coopmat_fragments.glsl).
+enum class FragmentApi { Nv, Khr };
+const char* fragment_api_name(FragmentApi api);  // "NV", "KHR"
+
 // The start-up self-test of the real cooperative-matrix fragments (runtime/cooperative_matrix.hpp):
-// run by a Device that enabled VK_NV_cooperative_matrix, never by query_device.
+// run by a Device that enabled the extension, never by query_device.
 enum class FragmentSelfTestState { NotRun, Passed, Failed };
+
+// One extension's real fragments on a device, as a Device found them.
+struct FragmentApiState {
+  // The Device enabled the extension, its cooperativeMatrix feature and vulkanMemoryModel
+  // (where the policy may use them): modules declaring them may then be built.
+  bool enabled = false;
+  // Passed: at least one usable shape passed (those are `passed`); Failed: none did.
+  FragmentSelfTestState self_test = FragmentSelfTestState::NotRun;
+  std::string self_test_detail;       // one clause per shape tested, "; "-joined
+  std::vector<FragmentShape> passed;  // the usable shapes whose self-test passed, in driver order
+  // Whether a fragment GEMM beat the tiled kernel in the start-up timing (drivers exist
+  // that advertise fragments without the hardware); only where the self-test passed.
+  bool faster_than_tiled = true;
+  std::string timing_detail;  // one line, when it was timed
+};
 
 struct DeviceCaps {
   uint32_t index = 0;
@@ -57,14 +82,13 @@ struct DeviceCaps {
   bool shader_int64 = false;
   bool host_query_reset = false;
   bool nv_cooperative_matrix = false;   // VK_NV_cooperative_matrix and its cooperativeMatrix feature (GL_NV_cooperative_matrix)
+  bool khr_cooperative_matrix = false;  // VK_KHR_cooperative_matrix and its cooperativeMatrix feature (GL_KHR_cooperative_matrix)
   bool vulkan_memory_model = false;     // vulkanMemoryModel: cooperative-matrix modules declare it
-  bool khr_cooperative_matrix = false;  // reported only; Debian 12 glslang cannot compile it
-  std::vector<CooperativeMatrixShape> cooperative_matrix_shapes;  // NV shapes are used (runtime/cooperative_matrix.hpp)
-  // Set by a Device that enabled VK_NV_cooperative_matrix, its feature and vulkanMemoryModel
-  // (where the real fragments may be used): modules declaring them may then be built.
-  bool cooperative_matrix_enabled = false;
-  FragmentSelfTestState cooperative_matrix_self_test = FragmentSelfTestState::NotRun;
-  std::string cooperative_matrix_self_test_detail;  // one line, when it ran
+  std::vector<CooperativeMatrixShape> cooperative_matrix_shapes;  // KHR ones, then NV ones (runtime/cooperative_matrix.hpp)
+  FragmentApiState nv_fragments, khr_fragments;  // set by a Device
+  bool offers(FragmentApi api) const { return api == FragmentApi::Nv ? nv_cooperative_matrix : khr_cooperative_matrix; }
+  const FragmentApiState& fragments(FragmentApi api) const { return api == FragmentApi::Nv ? nv_fragments : khr_fragments; }
+  FragmentApiState& fragments(FragmentApi api) { return api == FragmentApi::Nv ? nv_fragments : khr_fragments; }
   float timestamp_period_ns = 0;
   uint32_t timestamp_valid_bits = 0;
   uint32_t compute_queue_family = UINT32_MAX;

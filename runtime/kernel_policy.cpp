@@ -61,11 +61,12 @@ std::string emulated_fragments_problem(const DeviceCaps& c, const KernelPolicy& 
   return "";
 }
 // Why gemm=coopmat cannot be used ("" when it can), as a whole clause: the policy's switches
-// and the device's real fragments (runtime/cooperative_matrix.hpp).
+// and the device's real fragments of the extension it names (runtime/cooperative_matrix.hpp).
 std::string coopmat_refusal(const DeviceCaps& c, const KernelPolicy& p) {
-  if (const std::string e = real_fragments_problem(c); !e.empty()) return c.name + " " + e;
+  const std::string e = p.real_coopmat() ? real_fragments_problem(c, p.fragment_api()) : real_fragments_problem(c);
+  if (!e.empty()) return c.name + " " + e;
   if (!p.fp16) return "f16 is switched off (f16=off or LONGSTREAM_FORCE_FP32)";
-  if (!p.cooperative_matrix) return "cooperative matrices are switched off (coopmat=off or LONGSTREAM_NO_COOPMAT)";
+  if (!p.real_coopmat()) return "cooperative matrices are switched off (coopmat=off or LONGSTREAM_NO_COOPMAT)";
   return "";
 }
 
@@ -117,10 +118,16 @@ KernelPolicy validated(const DeviceCaps& c, KernelPolicy p, const std::string& s
   if (p.subgroups && !subgroups_possible(c)) refuse_switch("subgroups=on", "needs subgroup arithmetic in compute shaders");
   if (p.fp16 && !fp16_possible(c)) refuse_switch("f16=on", "needs shaderFloat16 and 16-bit storage buffers");
   if (p.int64 && !int64_possible(c)) refuse_switch("int64=on", "needs shaderInt64");
-  if (p.cooperative_matrix) {
-    if (const std::string e = real_fragments_problem(c); !e.empty())
-      throw KernelPolicyError(label("coopmat=on") + ": " + c.name + " " + e);
-    if (!p.fp16) throw KernelPolicyError(label("coopmat=on") + ": needs f16, which f16=off switches off");
+  if (p.cooperative_matrix == CoopmatApi::On) {
+    const std::optional<FragmentApi> api = preferred_fragment_api(c);
+    if (!api) throw KernelPolicyError(label("coopmat=on") + ": " + c.name + " " + real_fragments_problem(c));
+    p.cooperative_matrix = *api == FragmentApi::Khr ? CoopmatApi::Khr : CoopmatApi::Nv;
+  }
+  if (p.real_coopmat()) {
+    const std::string what = std::string("coopmat=") + name_of<CoopmatApi>(kCoopmatApis, p.cooperative_matrix);
+    if (const std::string e = real_fragments_problem(c, p.fragment_api()); !e.empty())
+      throw KernelPolicyError(label(what) + ": " + c.name + " " + e);
+    if (!p.fp16) throw KernelPolicyError(label(what) + ": needs f16, which f16=off switches off");
   }
   if (p.gemm == GemmKernel::CooperativeMatrix)
     if (const std::string e = coopmat_refusal(c, p); !e.empty()) throw KernelPolicyError(label("gemm=coopmat") + ": " + e);
@@ -130,16 +137,22 @@ KernelPolicy validated(const DeviceCaps& c, KernelPolicy p, const std::string& s
   if (auto e = attention_problem(c, p); !e.empty())
     refuse(c, label(std::string("attention=") + name_of<AttentionKernel>(kAttentionKernels, p.attention)), e);
   if (auto e = norm_problem(c, p); !e.empty()) refuse(c, label(std::string("norm=") + name_of<NormKernel>(kNormKernels, p.norm)), e);
-  p.real_fragments = p.cooperative_matrix ? usable_fragment_shape(c) : std::nullopt;
+  p.real_fragments = p.real_coopmat() ? c.fragments(p.fragment_api()).passed : std::vector<FragmentShape>{};
   return p;
 }
 
 }  // namespace
 
-FragmentShape KernelPolicy::fragments(bool emulated) const {
-  if (emulated) return emulated_fragment_shape();
-  if (!real_fragments) throw std::logic_error("a real cooperative-matrix kernel under a policy without the device's fragments");
-  return *real_fragments;
+std::vector<FragmentShape> KernelPolicy::fragments(bool emulated) const {
+  if (emulated) return {emulated_fragment_shape()};
+  if (real_fragments.empty())
+    throw std::logic_error("a real cooperative-matrix kernel under a policy without the device's fragments");
+  return real_fragments;
+}
+
+FragmentApi KernelPolicy::fragment_api() const {
+  if (!real_coopmat()) throw std::logic_error("a real cooperative-matrix kernel under a policy with coopmat off");
+  return cooperative_matrix == CoopmatApi::Khr ? FragmentApi::Khr : FragmentApi::Nv;
 }
 
 std::vector<std::pair<std::string, std::string>> KernelPolicy::fields() const {
@@ -204,8 +217,8 @@ KernelOverrides environment_kernel_overrides() {
     o.sources.push_back(std::string(row.variable) + "=" + v);
     if (row.kind == KernelVariable::Value) {
       o.set(row.member, lookup(row.values, v, row.variable));
-    } else if constexpr (std::is_same_v<decltype(row.member), bool KernelPolicy::*>) {
-      if (lookup<bool>(kFlag, v, row.variable)) o.set(row.member, false);
+    } else if (lookup<bool>(kFlag, v, row.variable)) {
+      o.set(row.member, lookup(row.values, "off", row.variable));
     }
   });
   return o;
@@ -218,13 +231,19 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
   p.subgroups = o.get(&KernelPolicy::subgroups).value_or(subgroups_possible(c));
   p.fp16 = o.get(&KernelPolicy::fp16).value_or(fp16_possible(c));
   p.int64 = o.get(&KernelPolicy::int64).value_or(int64_possible(c));
-  // Tensor cores where the device has usable NV shapes and passed the start-up self-test
-  // (switched on where it cannot, validated() refuses it before any family).
-  p.cooperative_matrix = o.get(&KernelPolicy::cooperative_matrix).value_or(real_fragments_problem(c).empty() && p.fp16);
+  // Tensor cores where the device has usable shapes and passed the start-up self-test, on
+  // KHR where both extensions did (switched on where it cannot, validated() refuses it
+  // before any family).
+  const std::optional<FragmentApi> preferred = p.fp16 ? preferred_fragment_api(c) : std::nullopt;
+  p.cooperative_matrix = o.get(&KernelPolicy::cooperative_matrix)
+                             .value_or(!preferred                       ? CoopmatApi::Off
+                                       : *preferred == FragmentApi::Khr ? CoopmatApi::Khr
+                                                                        : CoopmatApi::Nv);
+  const bool tensor_cores = p.cooperative_matrix != CoopmatApi::Off;
   const bool cpu = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-  p.gemm = p.cooperative_matrix ? GemmKernel::CooperativeMatrix : cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
+  p.gemm = tensor_cores ? GemmKernel::CooperativeMatrix : cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
   if (p.gemm == GemmKernel::RegisterBlocked && !gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
-  p.attention = cpu ? AttentionKernel::Lanes : p.cooperative_matrix ? AttentionKernel::Flash : AttentionKernel::Tiled;
+  p.attention = cpu ? AttentionKernel::Lanes : tensor_cores ? AttentionKernel::Flash : AttentionKernel::Tiled;
   if (p.attention == AttentionKernel::Flash && !attention_problem(c, p).empty()) p.attention = AttentionKernel::Tiled;
   if (!attention_problem(c, p).empty())
     p.attention = p.attention == AttentionKernel::Lanes ? AttentionKernel::Simple : AttentionKernel::TiledNoSubgroups;
@@ -238,11 +257,13 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
 
 KernelPolicy check_kernel_policy(const DeviceCaps& c, const KernelPolicy& p) { return validated(c, p, ""); }
 
-bool real_fragments_wanted(const DeviceCaps& c, const KernelOverrides& o) {
-  DeviceCaps tested = c;  // as if the self-test the answer leads to had passed
-  tested.cooperative_matrix_self_test = FragmentSelfTestState::Passed;
-  return o.get(&KernelPolicy::cooperative_matrix).value_or(true) && o.get(&KernelPolicy::fp16).value_or(true) &&
-         real_fragments_problem(tested).empty();
+bool real_fragments_wanted(const DeviceCaps& c, const KernelOverrides& o, FragmentApi api) {
+  DeviceCaps tested = c;  // as if the self-test (and timing) the answer leads to had passed
+  tested.fragments(api).self_test = FragmentSelfTestState::Passed;
+  tested.fragments(api).faster_than_tiled = true;
+  const CoopmatApi choice = o.get(&KernelPolicy::cooperative_matrix).value_or(CoopmatApi::On);
+  const bool named = choice == CoopmatApi::On || choice == (api == FragmentApi::Khr ? CoopmatApi::Khr : CoopmatApi::Nv);
+  return named && o.get(&KernelPolicy::fp16).value_or(true) && real_fragments_problem(tested, api).empty();
 }
 
 std::vector<std::pair<std::string, std::vector<std::string>>> kernel_override_values() {

@@ -7,11 +7,13 @@
 //
 // Overrides, by key (`--kernels key=value,...`) and environment variable: the table
 // kKernelKeys below (README's table describes each row).
-// gemm=coopmat (tensor cores, VK_NV_cooperative_matrix) is allowed, and the default, only
-// where the device lists a usable f16 shape and passed the start-up fragment self-test
-// (runtime/cooperative_matrix.hpp), with coopmat and f16 on. gemm=coopmat-emulated is the
-// same kernel on emulated fragments: any device with f16 and pinned subgroup shuffles,
-// never a default (it is how the tensor-core kernels are tested on CPU Vulkan).
+// gemm=coopmat (tensor cores) is allowed, and the default, only where the device lists a
+// usable f16 shape of the extension coopmat names (khr: VK_KHR_cooperative_matrix, nv:
+// VK_NV_cooperative_matrix; on: the device's preferred one, KHR where both pass) and passed
+// the start-up fragment self-test (runtime/cooperative_matrix.hpp), with f16 on.
+// gemm=coopmat-emulated is the same kernel on emulated fragments: any device with f16 and
+// pinned subgroup shuffles, never a default (it is how the tensor-core kernels are tested
+// on CPU Vulkan).
 // An unknown key or value, or a kernel the device cannot run, is a KernelPolicyError.
 #include <array>
 #include <cstddef>
@@ -35,6 +37,9 @@ enum class GemmKernel { RegisterBlocked, RegisterBlockedNoSubgroups, SharedTiled
 // storage and subgroup shuffles; slow, for tests and for checking a device's real variant).
 enum class AttentionKernel { Simple, Lanes, Tiled, TiledNoSubgroups, Flash, FlashEmulated };
 enum class NormKernel { Subgroup, Shared };
+// Which extension's real fragments the tensor-core kernels use. On is an override only
+// ("the device's preferred one"): a resolved or checked policy holds Off, Nv or Khr.
+enum class CoopmatApi { Off, On, Nv, Khr };
 
 struct KernelPolicy {
   GemmKernel gemm = GemmKernel::SharedTiled;
@@ -46,7 +51,9 @@ struct KernelPolicy {
   // attention_lanes; off selects their noint64 variants (uvec2 loads). Addresses never
   // need it (they are uvec2 in every kernel). Default: the device's shaderInt64.
   bool int64 = false;
-  bool cooperative_matrix = false;  // the real tensor-core kernels may be used (default: where they passed the self-test)
+  // The real tensor-core kernels may be used, on which extension (default: KHR where its
+  // fragments passed the self-test, else NV where those did, else off).
+  CoopmatApi cooperative_matrix = CoopmatApi::Off;
   // Streaming blocks append their keys and values to the cache in the QK-norm + RoPE kernel
   // instead of a separate ring_write pass (one dispatch and one read of k, v fewer). On
   // everywhere by default; off keeps the two-pass path testable.
@@ -56,13 +63,18 @@ struct KernelPolicy {
   // the GEMMs stage x through shared memory; off on CPU devices, where it did not pay
   // (docs/performance.md, "Fusions").
   bool fuse_ln = false;
-  // Not a key: the device's real fragment shape where cooperative_matrix is on (set by
-  // resolve_kernel_policy and check_kernel_policy), so ops need not ask the device.
-  std::optional<FragmentShape> real_fragments;
+  // Not a key: the device's real fragment shapes (those that passed the self-test) of the
+  // extension in use where cooperative_matrix is on (set by resolve_kernel_policy and
+  // check_kernel_policy), so ops need not ask the device.
+  std::vector<FragmentShape> real_fragments;
 
-  // The fragments a cooperative-matrix kernel is built on: the emulation's shape, or the
-  // device's real one (std::logic_error where the policy has none).
-  FragmentShape fragments(bool emulated) const;
+  bool real_coopmat() const { return cooperative_matrix == CoopmatApi::Nv || cooperative_matrix == CoopmatApi::Khr; }
+  // The fragments a cooperative-matrix kernel may be built on: the emulation's shape, or the
+  // device's real ones, a kernel choosing among them per problem (runtime/fragment_choice.hpp;
+  // std::logic_error where the policy has none).
+  std::vector<FragmentShape> fragments(bool emulated) const;
+  // The extension of the real fragments (std::logic_error where coopmat is off).
+  FragmentApi fragment_api() const;
 
   // "gemm=regblock attention=lanes norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=off"
   std::string describe() const;
@@ -84,7 +96,8 @@ struct KernelValue {
 };
 
 // How a key's variable is written: its value (LONGSTREAM_GEMM=tiled), or a kill switch
-// (LONGSTREAM_NO_SUBGROUPS=1|true|yes|on switches the key off; 0|false|no|off leaves it).
+// (LONGSTREAM_NO_SUBGROUPS=1|true|yes|on sets the key to its value named "off";
+// 0|false|no|off leaves it).
 enum class KernelVariable { Value, KillSwitch };
 
 template <class T>
@@ -109,6 +122,8 @@ inline constexpr KernelValue<AttentionKernel> kAttentionKernels[] = {{"simple", 
                                                                      {"flash-emulated", AttentionKernel::FlashEmulated}};
 inline constexpr KernelValue<NormKernel> kNormKernels[] = {{"subgroup", NormKernel::Subgroup}, {"shared", NormKernel::Shared}};
 inline constexpr KernelValue<bool> kSwitch[] = {{"on", true}, {"off", false}};
+inline constexpr KernelValue<CoopmatApi> kCoopmatApis[] = {
+    {"khr", CoopmatApi::Khr}, {"nv", CoopmatApi::Nv}, {"on", CoopmatApi::On}, {"off", CoopmatApi::Off}};
 
 // In report order (describe(), fields(), the help text, the `devices --json` choices).
 inline constexpr std::tuple kKernelKeys{
@@ -119,8 +134,8 @@ inline constexpr std::tuple kKernelKeys{
     KernelKey<bool>{"subgroups", "LONGSTREAM_NO_SUBGROUPS", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::subgroups},
     KernelKey<bool>{"f16", "LONGSTREAM_FORCE_FP32", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::fp16},
     KernelKey<bool>{"int64", "LONGSTREAM_NO_INT64", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::int64},
-    KernelKey<bool>{"coopmat", "LONGSTREAM_NO_COOPMAT", KernelVariable::KillSwitch, kSwitch,
-                    &KernelPolicy::cooperative_matrix},
+    KernelKey<CoopmatApi>{"coopmat", "LONGSTREAM_NO_COOPMAT", KernelVariable::KillSwitch, kCoopmatApis,
+                          &KernelPolicy::cooperative_matrix},
     KernelKey<bool>{"fuse-qkv", "LONGSTREAM_NO_FUSE_QKV", KernelVariable::KillSwitch, kSwitch, &KernelPolicy::fuse_qkv},
     KernelKey<bool>{"fuse-ln", "LONGSTREAM_FUSE_LN", KernelVariable::Value, kSwitch, &KernelPolicy::fuse_ln},
 };
@@ -184,9 +199,10 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& caps, const KernelOverrides
 // Throws KernelPolicyError when the device cannot run `policy` (for policies set directly);
 // returns it with the device's fragment shape filled in.
 KernelPolicy check_kernel_policy(const DeviceCaps& caps, const KernelPolicy& policy);
-// Whether a device should enable, and self-test, its real cooperative-matrix fragments: it
-// has them, and the overrides switch neither coopmat nor f16 off.
-bool real_fragments_wanted(const DeviceCaps& caps, const KernelOverrides& overrides);
+// Whether a device should enable, and self-test, its real cooperative-matrix fragments of
+// `api`: this build and the device have them, and the overrides switch neither f16 off nor
+// coopmat off or to the other extension.
+bool real_fragments_wanted(const DeviceCaps& caps, const KernelOverrides& overrides, FragmentApi api);
 
 // What the keys accept, for help texts.
 std::string kernel_override_help();

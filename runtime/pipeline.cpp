@@ -105,6 +105,7 @@ std::vector<uint32_t> shader_capabilities(shaders::ShaderId id) {
 
 std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id) {
   auto need = [&](const char* what) { return std::string(shader_name(id)) + " needs " + what; };
+  if (blob_of(id).word_count == 0) return need("a glslang >= 13 at build time (-DLONGSTREAM_GLSLANG_KHR); this build left it out");
   for (uint32_t c : shader_capabilities(id)) {
     switch (c) {
       case 9: if (!caps.shader_float16) return need("Float16 (shaderFloat16)"); break;
@@ -125,10 +126,14 @@ std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id) {
         break;
       // Enabled by a Device only where the real cooperative-matrix fragments may be used.
       case 5345:
-        if (!caps.cooperative_matrix_enabled) return need("VulkanMemoryModel (enabled only with VK_NV_cooperative_matrix)");
+        if (!caps.nv_fragments.enabled && !caps.khr_fragments.enabled)
+          return need("VulkanMemoryModel (enabled only with a cooperative-matrix extension)");
         break;
       case 5357:
-        if (!caps.cooperative_matrix_enabled) return need("CooperativeMatrixNV (VK_NV_cooperative_matrix, enabled)");
+        if (!caps.nv_fragments.enabled) return need("CooperativeMatrixNV (VK_NV_cooperative_matrix, enabled)");
+        break;
+      case 6022:
+        if (!caps.khr_fragments.enabled) return need("CooperativeMatrixKHR (VK_KHR_cooperative_matrix, enabled)");
         break;
       default: break;
     }

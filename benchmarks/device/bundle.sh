@@ -188,11 +188,17 @@ for f in "$OUTPUT"/* "$OUTPUT"/lib/*; do [ -f "$f" ] && [ "$(head -c4 "$f" | tai
 glibc_needed="$(for f in "${elf_files[@]}"; do objdump -T "$f" 2>/dev/null; done | grep -o 'GLIBC_[0-9][0-9.]*' |
   sed 's/GLIBC_//' | sort -V | tail -n1)"
 
+# Whether the build compiled the KHR cooperative-matrix kernels (cmake/KhrShaderCompiler.cmake).
+khr_kernels=false
+grep -q 'kKhrModulesBuilt = true' "$BUILD/shaders/generated/shaders/shader_interface.hpp" 2>/dev/null && khr_kernels=true
+[ "$khr_kernels" = true ] || echo "bundle.sh: note: $BUILD has no KHR cooperative-matrix kernels (no glslang >= 13" \
+  "configured: -DLONGSTREAM_GLSLANG_KHR); the device check can run coopmat=nv only" >&2
 commit="$(git -C "$SOURCE" rev-parse --short HEAD 2>/dev/null || echo unknown)"
 dirty="$(git -C "$SOURCE" status --porcelain --untracked-files=no 2>/dev/null || true)"
-python3 - "$OUTPUT" "$MAX_MIB" "$commit${dirty:+ (with uncommitted changes)}" "$glibc_needed" "$LAYER_NOTE" "$BUILD" <<'PY'
+python3 - "$OUTPUT" "$MAX_MIB" "$commit${dirty:+ (with uncommitted changes)}" "$glibc_needed" "$LAYER_NOTE" "$BUILD" "$khr_kernels" <<'PY'
 import json, os, subprocess, sys
 out, max_mib, commit, glibc, layer_note, build = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6]
+khr_kernels = sys.argv[7] == "true"
 files, groups = {}, {}
 for root, _, names in os.walk(out):
     for n in names:
@@ -218,7 +224,7 @@ total = sum(files.values())
 manifest = {"source_commit": commit, "build": build, "glibc_needed": glibc,
             "host_needs": f"x86-64 Linux, glibc >= {glibc}, libgcc_s.so.1, a Vulkan ICD of the GPU driver; "
                           "the validation layer also needs libstdc++.so.6 with GLIBCXX_3.4.30 (GCC 12)",
-            "validation_layer": layer_note,
+            "validation_layer": layer_note, "khr_kernels": khr_kernels,
             "total_bytes": total, "total_mib": round(total / 2**20, 2), "max_mib": max_mib,
             "groups_mib": {k: round(v / 2**20, 2) for k, v in sorted(groups.items())},
             "files": {}}

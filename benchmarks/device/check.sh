@@ -13,6 +13,9 @@
 #             turn (quick: the default only)
 #   bench     longstream-bench --random-weights at each size, mode and dtype, with the per-op
 #             breakdown (quick: the first size, stream-causal, f32)
+#   coopmat   where the device can run both VK_NV_cooperative_matrix and VK_KHR_cooperative_matrix
+#             kernels: verify and one bench (first size, stream-causal, f32) with coopmat=nv and
+#             with coopmat=khr, shown side by side (and beside the official code's FPS)
 #   official  the official PyTorch code on the same weights, frames and settings
 #             (compare_official.py) at fp32, tf32 and bf16, with the FPS ratios (needs --official)
 # and then summary.md + summary.json in the output folder.
@@ -82,7 +85,7 @@ trap 'exit 143' TERM INT
 mkdir -p "$CACHE" && CACHE="$(cd "$CACHE" && pwd)"
 case "$SCALE" in ''|*[!0-9.]*) echo "check.sh: --budget-scale must be a number" >&2; exit 2 ;; esac
 if [ -z "$STEPS" ]; then
-  if [ "$QUICK" = 1 ]; then STEPS="devices,tests,verify,bench"; else STEPS="devices,tests,verify,bench,official"; fi
+  if [ "$QUICK" = 1 ]; then STEPS="devices,tests,verify,bench"; else STEPS="devices,tests,verify,bench,coopmat,official"; fi
 fi
 if [ "$QUICK" = 1 ]; then
   : "${SIZES:=154x518}" "${FRAMES:=8}"
@@ -96,12 +99,14 @@ mkdir -p "$OUTPUT/logs" "$SCRATCH/tmp"
 T0=$SECONDS
 
 # Time budgets in seconds on an H100 (docs/performance.md, "Device check", says how they were
-# estimated); their sum is the wall-time bound: 480 s for the full check, 180 s for --quick.
+# estimated); their sum is the wall-time bound: 540 s for the full check, 180 s for --quick.
+# The coopmat step's 60 s are an estimate no GPU has checked yet: two verifies and two short benches.
 if [ "$QUICK" = 1 ]; then
-  B_HOST=10 B_DEVICES=20 B_TESTS=80 B_VERIFY=30 B_BENCH=35 B_OFFICIAL=0 B_OPPERF=0 B_SUMMARY=5
+  B_HOST=10 B_DEVICES=20 B_TESTS=80 B_VERIFY=30 B_BENCH=35 B_COOPMAT=0 B_OFFICIAL=0 B_OPPERF=0 B_SUMMARY=5
 else
-  B_HOST=10 B_DEVICES=20 B_TESTS=130 B_VERIFY=75 B_BENCH=130 B_OFFICIAL=100 B_OPPERF=0 B_SUMMARY=15
+  B_HOST=10 B_DEVICES=20 B_TESTS=130 B_VERIFY=75 B_BENCH=130 B_COOPMAT=60 B_OFFICIAL=100 B_OPPERF=0 B_SUMMARY=15
 fi
+[ "$B_COOPMAT" -eq 0 ] && has_step coopmat && B_COOPMAT=60  # asked for with --quick
 has_step op-perf && B_OPPERF=60
 # verify's bound on every output's max |x - ref| / max|ref|, f16 paths included (they are
 # reported, not failed, without one). f16 weights, caches, cooperative-matrix GEMMs and flash
@@ -246,6 +251,10 @@ if what == "alternatives":  # every kernel choice the device can run that is not
                 print(f"{key}={value}")
 elif what == "f16":
     print((d["kernels"] or {}).get("f16", "off"))
+elif what == "coopmat":  # the cooperative-matrix extensions whose kernels the device can run
+    for api in ("nv", "khr"):
+        if d["kernel_choices"].get("coopmat", {}).get(api) == "ok":
+            print(api)
 PY
 }
 
@@ -356,6 +365,48 @@ if has_step bench; then
   record bench $status $(( SECONDS - step_start )) "$(scaled $B_BENCH)" bench/ "${notes%; }"
 fi
 
+# --- 4b. coopmat: the same checks on each cooperative-matrix extension ---------------------
+# Verify and one bench per extension (coopmat=nv, coopmat=khr), so that the NVIDIA driver's
+# two paths to the same tensor cores are compared with figures; where the device has only
+# one, that one alone (its default runs already measured it) and the note says so.
+if has_step coopmat; then
+  step_start=$SECONDS
+  deadline=$(( SECONDS + $(scaled $B_COOPMAT) ))
+  mkdir -p "$OUTPUT/coopmat" "$OUTPUT/verify"
+  mapfile -t apis < <(device_field coopmat)
+  status=pass notes=""
+  if [ ${#apis[@]} -eq 0 ]; then
+    status=skipped notes="no cooperative-matrix extension usable here (devices.json: cooperative_matrix.apis)"
+  else
+    [ ${#apis[@]} -eq 1 ] && notes="only coopmat=${apis[0]} usable here; "
+    for i in "${!apis[@]}"; do
+      api="${apis[$i]}"
+      left=$(remaining $deadline)
+      if [ "$left" -lt 5 ]; then status=partial; notes+="not run (step budget spent): $api; "; continue; fi
+      share=$(( left / (${#apis[@]} - i) ))
+      say "coopmat: $api (${share}s)"
+      run_timed "$(( share / 3 ))" "$OUTPUT/verify/coopmat_$api.txt" "$BUNDLE/longstream" verify \
+        --weights "$BUNDLE/golden/tiny_weights.safetensors" --io "$BUNDLE/golden/tiny_io.safetensors" \
+        --max-error "$VERIFY_MAX_ERROR" --kernels "coopmat=$api" "${DEVICE_ARGS[@]}"
+      rc=$?
+      if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then status=timeout; notes+="verify $api: out of time; "
+      elif [ $rc -ne 0 ]; then [ "$status" = pass ] && status=fail; notes+="verify $api: FAIL; "
+      fi
+      left=$(remaining $deadline)
+      limit=$(awk -v s="$left" -v n="$(( ${#apis[@]} - i ))" 'BEGIN { l = (s / n - 10) / 4; printf "%.1f", (l < 1 ? 1 : l) }')
+      run_timed "$(( left / (${#apis[@]} - i) ))" "$OUTPUT/coopmat/$api.log" "$BUNDLE/longstream-bench" --random-weights \
+        --config "$CONFIG" --input-size "${SIZES%%,*}" --frames "$FRAMES" --mode stream-causal "${SETTINGS[@]}" \
+        --kernels "coopmat=$api" --profile-frames 2 --time-limit "$limit" --json "$OUTPUT/coopmat/$api.json" \
+        --csv "$OUTPUT/coopmat/$api.csv" --quiet "${DEVICE_ARGS[@]}"
+      rc=$?
+      if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then status=timeout; notes+="bench $api: out of time; "
+      elif [ $rc -ne 0 ]; then [ "$status" = pass ] && status=fail; notes+="bench $api: exit $rc (coopmat/$api.log); "
+      fi
+    done
+  fi
+  record coopmat $status $(( SECONDS - step_start )) "$(scaled $B_COOPMAT)" coopmat/ "${notes%; }"
+fi
+
 # --- 5. official ----------------------------------------------------------------------------
 if has_step official; then
   step_start=$SECONDS
@@ -417,7 +468,7 @@ printf '%s\n' "quick=$QUICK" "device=$DEVICE" "config=$CONFIG" "sizes=$SIZES" "f
   "settings=keyframe_stride $STRIDE, refresh $REFRESH, window $WINDOW" "budget_scale=$SCALE" \
   "validation=$LAYER_STATUS" "official=$OFFICIAL" "wall_s=$(( SECONDS - T0 ))" \
   "budget_s=$(( $(scaled $B_HOST) + $(scaled $B_DEVICES) + $(scaled $B_TESTS) + $(scaled $B_VERIFY) + $(scaled $B_BENCH) + \
-     $(scaled $B_OFFICIAL) + $(scaled $B_OPPERF) + $(scaled $B_SUMMARY) ))" > "$OUTPUT/check.env"
+     $(scaled $B_COOPMAT) + $(scaled $B_OFFICIAL) + $(scaled $B_OPPERF) + $(scaled $B_SUMMARY) ))" > "$OUTPUT/check.env"
 say "summary"
 if ! timeout 60 "$PYTHON" "$BUNDLE/summarize.py" "$OUTPUT" > "$OUTPUT/logs/summary.log" 2>&1 &&
    ! timeout 60 python3 "$BUNDLE/summarize.py" "$OUTPUT" >> "$OUTPUT/logs/summary.log" 2>&1; then

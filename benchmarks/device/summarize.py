@@ -82,7 +82,8 @@ def device(out):
             "subgroup_range": [d["subgroup"]["min"], d["subgroup"]["max"]],
             "subgroup_size_control": d["subgroup"]["size_control"],
             "shader_float16": d["shader_float16"], "storage_buffer_16bit": d["storage_buffer_16bit"],
-            "cooperative_matrix": {"nv": coop.get("nv"), "khr": coop.get("khr"),
+            "cooperative_matrix": {"nv": coop.get("nv"), "khr": coop.get("khr"), "api": coop.get("api"),
+                                   "apis": coop.get("apis"),
                                    "shapes": [f"{s['m']}x{s['n']}x{s['k']} {s['a']}*{s['b']}+{s['c']}->{s['result']} "
                                               f"({s['scope']}, {s['api']})" for s in coop.get("shapes", [])]},
             "kernels": d.get("kernels"), "max_shared_memory": d.get("max_shared_memory")}
@@ -166,6 +167,28 @@ def bench(out):
     return runs
 
 
+def coopmat(out, verify_runs, official_runs):
+    """coopmat=nv and coopmat=khr side by side: verify, the bench run, and the official FPS
+    of the same size and mode (every precision it ran)."""
+    rows = []
+    for path in sorted(glob.glob(os.path.join(out, "coopmat", "*.json"))):
+        api = os.path.basename(path)[:-5]
+        j = read_json(path)
+        v = next((x for x in verify_runs if x["kernels"] == f"coopmat_{api}"), None)
+        row = {"api": api, "verify": v["result"] if v else None, "verify_max_abs_err": v["max_abs_err"] if v else None,
+               "runs": []}
+        for r in (j or {}).get("runs", []):
+            size = r.get("size", j["size"])
+            size_text = f"{size['height']}x{size['width']}"
+            ofps = {o["precision"]: o["official_fps"] for o in (official_runs or [])
+                    if o["size"] == size_text and o["mode"] == r["mode"] and not o["official_error"]}
+            row["runs"].append({"size": size_text, "mode": r["mode"], "frames": r["frames"], "fps": r["fps"],
+                                "latency_p50_ms": r["latency_ms"]["p50"], "official_fps": ofps,
+                                "kernels": j.get("kernels")})
+        rows.append(row)
+    return rows
+
+
 def official(out):
     j = read_json(os.path.join(out, "official", "compare.json"))
     if not j:
@@ -192,6 +215,7 @@ def main():
     env = environment(out)
     s = {"steps": steps(out), "check": env, "device": device(out), "tests": tests(out), "verify": verify(out),
          "bench": bench(out), "official": official(out)}
+    s["coopmat"] = coopmat(out, s["verify"], (s["official"] or {}).get("runs"))
     s["passed"] = all(x["status"] in ("pass", "skipped") for x in s["steps"])
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(clean(s), f, indent=2)
@@ -211,7 +235,12 @@ def main():
                   f"size control {'yes' if d['subgroup_size_control'] else 'no'}); shaderFloat16 "
                   f"{'yes' if d['shader_float16'] else 'no'}, 16-bit storage {'yes' if d['storage_buffer_16bit'] else 'no'}")
         md.append(f"- cooperative matrix: NV {'yes' if coop['nv'] else 'no'}, KHR {'yes' if coop['khr'] else 'no'}"
+                  + (f", in use: {coop['api']}" if coop.get("api") else "")
                   + (f"; shapes: {', '.join(coop['shapes'])}" if coop["shapes"] else ""))
+        for api, a in (coop.get("apis") or {}).items():
+            if a.get("self_test", {}).get("state") != "not run" or a.get("problem"):
+                md.append(f"  - {api}: self-test {a['self_test']['state']} ({a['self_test']['detail']})"
+                          + (f"; not used: {a['problem']}" if a.get("problem") else ""))
         if d["kernels"]:
             md.append("- kernel policy: " + " ".join(f"{k}={v}" for k, v in d["kernels"].items()))
     md.append(f"- validation layer: {env.get('validation', '?')}")
@@ -249,6 +278,17 @@ def main():
             md.append(f"| {b['size']} | {b['mode']} | {b['dtype']} | {frames} | {fmt(b['fps'], 3)} | "
                       f"{fmt(b['fps_without_frame0'], 3)} | {fmt(b['latency_p50_ms'], 1)} | {fmt(b['first_frame_ms'], 0)} | "
                       f"{b['peak_device_mib']:.0f} | {b['dispatches_per_frame']:.0f} | {top} |")
+    if s["coopmat"]:
+        md.append("")
+        md.append("| coopmat | verify | largest abs error | size | mode | frames | FPS | p50 ms | official FPS |")
+        md.append("|---|---|---|---|---|---|---|---|---|")
+        for c in s["coopmat"]:
+            err = "–" if c["verify_max_abs_err"] is None else f"{c['verify_max_abs_err']:.3g}"
+            for r in c["runs"] or [{"size": "–", "mode": "–", "frames": "–", "fps": None, "latency_p50_ms": None,
+                                    "official_fps": {}}]:
+                off = ", ".join(f"{p} {fmt(f, 3)}" for p, f in r["official_fps"].items()) or "–"
+                md.append(f"| {c['api']} | {c['verify'] or '–'} | {err} | {r['size']} | {r['mode']} | {r['frames']} | "
+                          f"{fmt(r['fps'], 3)} | {fmt(r['latency_p50_ms'], 1)} | {off} |")
     o = s["official"]
     if o:
         t = o.get("torch") or {}
@@ -270,7 +310,7 @@ def main():
         md.append("")
         md.append(f"Official comparison: {note or 'no results (see logs/official.log)'}.")
     md.append("")
-    md.append("Files: devices.txt / devices.json, tests/*.xml, verify/*.txt, bench/*.json (+ .csv, .log), "
+    md.append("Files: devices.txt / devices.json, tests/*.xml, verify/*.txt, bench/*.json (+ .csv, .log), coopmat/*.json, "
               "official/compare.json, logs/, steps.tsv.")
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write("\n".join(md) + "\n")

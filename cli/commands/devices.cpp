@@ -2,6 +2,8 @@
 // limits the engine depends on and the kernel policy it would get, and which one would
 // be chosen.
 #include <iostream>
+#include <optional>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,6 +31,13 @@ const char* self_test_state(vk::FragmentSelfTestState s) {
   return "not run";
 }
 
+nlohmann::ordered_json shape_json(const vk::FragmentShape& f) { return {{"m", f.m}, {"n", f.n}, {"k", f.k}}; }
+nlohmann::ordered_json shape_list(const std::vector<vk::FragmentShape>& shapes) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const auto& f : shapes) out.push_back(shape_json(f));
+  return out;
+}
+
 // One device for --json: identity, the capabilities the kernel choice reads, the policy it
 // would get, and for every kernel override whether it can run it ("ok" or why not).
 nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOverrides& overrides) {
@@ -54,15 +63,38 @@ nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOver
   for (const auto& s : d.cooperative_matrix_shapes)
     shapes.push_back({{"m", s.m}, {"n", s.n}, {"k", s.k}, {"a", s.a}, {"b", s.b}, {"c", s.c}, {"result", s.result},
                       {"scope", s.scope}, {"saturating", s.saturating}, {"api", s.api}});
+  // Per extension: the shapes the kernels may use, the self-test of each, the timing
+  // against the tiled GEMM and whether its fragments may be used ("" when they may).
+  nlohmann::ordered_json apis;
+  for (vk::FragmentApi api : {vk::FragmentApi::Khr, vk::FragmentApi::Nv}) {
+    const vk::FragmentApiState& f = d.fragments(api);
+    apis[api == vk::FragmentApi::Khr ? "khr" : "nv"] = {
+        {"usable_shapes", shape_list(vk::usable_fragment_shapes(d, api))},
+        {"enabled", f.enabled},
+        {"self_test", {{"state", self_test_state(f.self_test)}, {"detail", f.self_test_detail}}},
+        {"passed_shapes", shape_list(f.passed)},
+        {"faster_than_tiled", f.faster_than_tiled},
+        {"timing", f.timing_detail},
+        {"problem", vk::real_fragments_problem(d, api)}};
+  }
+  // The extension the default policy uses, and (as before) its shapes and self-test.
+  const std::optional<vk::FragmentApi> used = vk::preferred_fragment_api(d);
+  const vk::FragmentApi shown = used ? *used : d.khr_cooperative_matrix || !d.nv_cooperative_matrix ? vk::FragmentApi::Khr
+                                                                                                     : vk::FragmentApi::Nv;
+  const std::vector<vk::FragmentShape> shown_shapes =
+      used ? d.fragments(*used).passed : vk::usable_fragment_shapes(d, shown);
   nlohmann::ordered_json fragment = nullptr;
-  if (auto f = vk::usable_fragment_shape(d)) fragment = {{"m", f->m}, {"n", f->n}, {"k", f->k}};
+  if (!shown_shapes.empty()) fragment = shape_json(shown_shapes.front());
   j["cooperative_matrix"] = {{"nv", d.nv_cooperative_matrix},
                              {"khr", d.khr_cooperative_matrix},
+                             {"khr_kernels_built", vk::khr_kernels_built()},
                              {"vulkan_memory_model", d.vulkan_memory_model},
                              {"shapes", shapes},
+                             {"api", used ? (*used == vk::FragmentApi::Khr ? "khr" : "nv") : "off"},
                              {"fragment_shape", fragment},
-                             {"self_test", {{"state", self_test_state(d.cooperative_matrix_self_test)},
-                                            {"detail", d.cooperative_matrix_self_test_detail}}}};
+                             {"self_test", {{"state", self_test_state(d.fragments(shown).self_test)},
+                                            {"detail", d.fragments(shown).self_test_detail}}},
+                             {"apis", apis}};
   j["timestamp_period_ns"] = d.timestamp_period_ns;
   try {
     for (const auto& [key, value] : vk::resolve_kernel_policy(d, overrides).fields()) j["kernels"][key] = value;

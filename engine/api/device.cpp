@@ -47,7 +47,7 @@ DeviceInfo Device::info() const {
   const vk::Device& device = state_->ctx.device();
   DeviceInfo info = info_of(device.caps());
   info.f16 = device.use_fp16();
-  info.cooperative_matrix = device.kernel_policy().cooperative_matrix;
+  info.cooperative_matrix = device.kernel_policy().real_coopmat();
   return info;
 }
 
@@ -62,7 +62,7 @@ std::vector<DeviceInfo> list_devices() {
       const vk::KernelPolicy policy = vk::resolve_kernel_policy(caps);
       DeviceInfo info = info_of(caps);
       info.f16 = policy.fp16;
-      info.cooperative_matrix = policy.cooperative_matrix;
+      info.cooperative_matrix = policy.real_coopmat();
       out.push_back(std::move(info));
     }
     return out;

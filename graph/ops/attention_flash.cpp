@@ -4,9 +4,11 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
+#include "runtime/fragment_choice.hpp"
 
 namespace longstream::graph::ops {
 namespace {
@@ -47,17 +49,24 @@ FlashTiling flash_tiling(const vk::DeviceCaps& caps, const vk::FragmentShape& fr
 void set_flash_attention_kernel(const Graph& g, uint32_t head_dim, uint32_t mask, int64_t queries, int64_t heads,
                                 bool kv_f16, bool emulated, Node& node) {
   const auto& caps = g.device().caps();
-  // The fragments the cooperative-matrix GEMM and the start-up self-test use, real or emulated.
-  const FlashTiling t = flash_tiling(caps, g.policy().fragments(emulated), head_dim);
+  // Among the fragments the policy allows (those that passed the start-up self-test, or the
+  // emulation's), the shape that pads queries and the head dimension least.
+  const std::vector<vk::FragmentShape> shapes = g.policy().fragments(emulated);
+  const FlashTiling t =
+      flash_tiling(caps, vk::choose_fragment_shape(shapes, static_cast<uint64_t>(queries), head_dim, head_dim), head_dim);
   const uint32_t wg = t.subgroups * t.lanes;
+  const bool khr = !emulated && g.policy().fragment_api() == vk::FragmentApi::Khr;
   // Lanes are pinned to the size the fragments were built for (every lane of a full subgroup).
   node.pipeline = vk::pipeline_key<shaders::attention_flash>(
-      {.emu = emulated, .f16kv = kv_f16},
+      {.emu = emulated, .khr = khr, .f16kv = kv_f16},
       {.workgroup_size = wg, .D = head_dim, .MASK = mask, .DP = t.padded_dim, .BK = t.tile_keys, .NSG = t.subgroups,
        .CM_M = t.m, .CM_N = t.n, .CM_K = t.k, .CM_SG = t.lanes},
       caps.subgroup_size_control ? t.lanes : 0, true);
   const uint64_t blocks = (static_cast<uint64_t>(queries) + t.subgroups * t.m - 1) / (t.subgroups * t.m);
   split_groups(blocks * static_cast<uint64_t>(heads) * wg, wg, node.groups);
+  node.choice = std::string(emulated ? "emulated" : khr ? "khr" : "nv") + " " + std::to_string(t.m) + "x" +
+                std::to_string(t.n) + "x" + std::to_string(t.k) + " " + std::to_string(t.subgroups) + " query fragments, " +
+                std::to_string(t.tile_keys) + "-key tiles";
 }
 
 }  // namespace longstream::graph::ops

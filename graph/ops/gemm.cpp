@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
+#include "runtime/fragment_choice.hpp"
 
 namespace longstream::graph::ops {
 
@@ -44,22 +47,24 @@ void gemm(Graph& g, const GemmArgs& a) {
   const uint32_t x_mode = a.conv ? 1 : ln ? 2 : 0, relu = a.relu_x ? 1 : 0, out_mode = a.shuffle ? 1 : 0;
   const vk::GemmKernel kernel = g.policy().gemm;
   if (kernel == vk::GemmKernel::CooperativeMatrix || kernel == vk::GemmKernel::CooperativeMatrixEmulated) {
-    // Tensor cores (or their emulation): the device's fragment shape, a 2 x 2 grid of
-    // subgroups, each ~32 x 32 outputs (WM x WN fragments), k staged 32 (or CM_K) at a time.
+    // Tensor cores (or their emulation): per GEMM the fragment shape that pads M, N, K least
+    // and tiles by the size class of M within the device's limits (runtime/fragment_choice.hpp).
     // f32 weights are rounded to f16 as they are staged (linear_coopmat.comp). Untuned: no
     // GPU has run it yet.
     const bool emulated = kernel == vk::GemmKernel::CooperativeMatrixEmulated;
+    const bool khr = !emulated && g.policy().fragment_api() == vk::FragmentApi::Khr;
     const auto& caps = g.device().caps();
-    const vk::FragmentShape f = g.policy().fragments(emulated);
-    const uint32_t lanes = caps.subgroup_size, sgm = 2, sgn = 2;
-    const uint32_t wm = std::max(1u, 32 / f.m), wn = std::max(1u, 32 / f.n), bk = std::max(32u, f.k);
-    const uint32_t bm = sgm * wm * f.m, bn = sgn * wn * f.n, wg = sgm * sgn * lanes;
+    const std::vector<vk::FragmentShape> shapes = g.policy().fragments(emulated);
+    const vk::CoopmatGemmTiles t = vk::choose_coopmat_gemm_tiles(caps, shapes, M, N, static_cast<uint64_t>(a.K));
+    const vk::FragmentShape f = t.fragment;
+    const uint32_t bm = t.bm(), bn = t.bn(), wg = t.invocations();
     node.pipeline = vk::pipeline_key<shaders::linear_coopmat>(
-        {.f16w = f16, .emu = emulated},
-        {.workgroup_size = wg, .WM = wm, .WN = wn, .EPILOGUE = epilogue, .SGM = sgm, .SGN = sgn, .BK = bk,
-         .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode, .CM_M = f.m, .CM_N = f.n, .CM_K = f.k, .CM_SG = lanes},
-        caps.subgroup_size_control ? lanes : 0, true);
+        {.f16w = f16, .emu = emulated, .khr = khr},
+        {.workgroup_size = wg, .WM = t.wm, .WN = t.wn, .EPILOGUE = epilogue, .SGM = t.sgm, .SGN = t.sgn, .BK = t.bk,
+         .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode, .CM_M = f.m, .CM_N = f.n, .CM_K = f.k, .CM_SG = t.lanes},
+        caps.subgroup_size_control ? t.lanes : 0, true);
     split_groups(((M + bm - 1) / bm) * ((N + bn - 1) / bn) * wg, wg, node.groups);
+    node.choice = std::string(emulated ? "emulated" : khr ? "khr" : "nv") + " " + t.describe();
   } else if (kernel != vk::GemmKernel::SharedTiled) {
     // Tile shape measured on lavapipe (docs/performance.md): a subgroup owns 24 rows x
     // (lanes * tn) columns; fewer rows when M is small. The policy admits RegisterBlocked

@@ -387,12 +387,12 @@ TEST(FlashTiling, RealFragmentsUseThePolicysShape) {
   caps.max_workgroup_invocations = 1024;
   vk::KernelPolicy policy;
   EXPECT_THROW(policy.fragments(false), std::logic_error);  // coopmat off: no real fragments
-  policy.real_fragments = vk::FragmentShape{16, 8, 16};
-  auto t = ops::flash_tiling(caps, policy.fragments(false), 20);
+  policy.real_fragments = {vk::FragmentShape{16, 8, 16}};
+  auto t = ops::flash_tiling(caps, policy.fragments(false).front(), 20);
   EXPECT_EQ(t.m, 16u);
   EXPECT_EQ(t.n, 8u);
   EXPECT_EQ(t.padded_dim, 32u);  // a multiple of n = 8 and k = 16
-  EXPECT_EQ(ops::flash_tiling(caps, policy.fragments(true), 20).n, 16u);
+  EXPECT_EQ(ops::flash_tiling(caps, policy.fragments(true).front(), 20).n, 16u);
 }
 
 }  // namespace

@@ -47,15 +47,24 @@ DeviceCaps swiftshader_like() {
   return c;
 }
 
-// A GPU with VK_NV_cooperative_matrix (16x16x16 f16) whose device ran the fragment
-// self-test with `state` (NotRun: the device was created with cooperative matrices off).
+// Adds `api` with a 16x16x16 f16 shape whose fragment self-test ran with `state` (NotRun:
+// the device was created with cooperative matrices off).
+void add_fragments(DeviceCaps& c, FragmentApi api, FragmentSelfTestState state) {
+  c.vulkan_memory_model = true;
+  (api == FragmentApi::Nv ? c.nv_cooperative_matrix : c.khr_cooperative_matrix) = true;
+  c.cooperative_matrix_shapes.push_back({16, 16, 16, "f16", "f16", "f32", "f32", "subgroup", false, fragment_api_name(api)});
+  FragmentApiState& f = c.fragments(api);
+  f.enabled = state != FragmentSelfTestState::NotRun;
+  f.self_test = state;
+  if (state == FragmentSelfTestState::Passed) f.passed = {{16, 16, 16}};
+  if (state == FragmentSelfTestState::Failed)
+    f.self_test_detail = std::string("16x16x16 ") + fragment_api_name(api) + ", subgroup 32: FAILED";
+}
+
+// A GPU with VK_NV_cooperative_matrix only (16x16x16 f16), self-tested with `state`.
 DeviceCaps tensor_core_gpu(FragmentSelfTestState state) {
   DeviceCaps c = gpu_like();
-  c.nv_cooperative_matrix = c.vulkan_memory_model = true;
-  c.cooperative_matrix_enabled = state != FragmentSelfTestState::NotRun;
-  c.cooperative_matrix_shapes = {{16, 16, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"}};
-  c.cooperative_matrix_self_test = state;
-  if (state == FragmentSelfTestState::Failed) c.cooperative_matrix_self_test_detail = "16x16x16 NV, subgroup 32: FAILED";
+  add_fragments(c, FragmentApi::Nv, state);
   return c;
 }
 
@@ -160,7 +169,8 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
   EXPECT_NE(error_of(bare(), "f16=on").find("shaderFloat16"), std::string::npos);
   EXPECT_NE(error_of(lavapipe_like(), "subgroups=off,norm=subgroup").find("norm=subgroup"), std::string::npos);
   EXPECT_EQ(error_of(gpu_like(), "coopmat=on"),
-            "--kernels coopmat=on (coopmat=on): NVIDIA H100 lacks VK_NV_cooperative_matrix (with its cooperativeMatrix feature)");
+            "--kernels coopmat=on (coopmat=on): NVIDIA H100 lacks VK_KHR_cooperative_matrix and VK_NV_cooperative_matrix "
+            "(with their cooperativeMatrix feature)");
   KernelPolicy p = resolve_kernel_policy(lavapipe_like());
   p.attention = AttentionKernel::Lanes;
   EXPECT_THROW(check_kernel_policy(bare(), p), KernelPolicyError);
@@ -170,7 +180,7 @@ TEST(KernelPolicy, KernelsTheDeviceCannotRunAreRefused) {
 TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) {
   const DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
   EXPECT_EQ(resolve_kernel_policy(passed).describe(),
-            "gemm=coopmat attention=flash norm=subgroup subgroups=on f16=on int64=on coopmat=on fuse-qkv=on fuse-ln=on");
+            "gemm=coopmat attention=flash norm=subgroup subgroups=on f16=on int64=on coopmat=nv fuse-qkv=on fuse-ln=on");
   // Switched off: by the key, by forcing f32, by the environment.
   EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).describe(),
             "gemm=tiled attention=tiled norm=subgroup subgroups=on f16=on int64=on coopmat=off fuse-qkv=on fuse-ln=on");
@@ -178,14 +188,14 @@ TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) 
   setenv("LONGSTREAM_NO_COOPMAT", "1", 1);
   const KernelOverrides env = environment_kernel_overrides();
   unsetenv("LONGSTREAM_NO_COOPMAT");
-  EXPECT_EQ(env.get(&KernelPolicy::cooperative_matrix), false);
+  EXPECT_EQ(env.get(&KernelPolicy::cooperative_matrix), CoopmatApi::Off);
   EXPECT_EQ(resolve_kernel_policy(passed, env).gemm, GemmKernel::SharedTiled);
   EXPECT_EQ(error_of(passed, "coopmat=off,gemm=coopmat"),
             "--kernels coopmat=off,gemm=coopmat (gemm=coopmat): cooperative matrices are switched off (coopmat=off or "
             "LONGSTREAM_NO_COOPMAT)");
   EXPECT_NE(error_of(passed, "f16=off,gemm=coopmat").find("f16 is switched off"), std::string::npos);
   EXPECT_NE(error_of(passed, "f16=off,coopmat=on").find("needs f16"), std::string::npos);
-  EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("gemm=regblock")).cooperative_matrix, true);
+  EXPECT_EQ(resolve_kernel_policy(passed, parse_kernel_overrides("gemm=regblock")).cooperative_matrix, CoopmatApi::Nv);
 
   // A failed or missing self-test: never the default, and refused when asked for, saying why.
   const DeviceCaps failed = tensor_core_gpu(FragmentSelfTestState::Failed);
@@ -197,33 +207,90 @@ TEST(KernelPolicy, CooperativeMatrixGemmIsTheDefaultOnlyWhereTheSelfTestPassed) 
   EXPECT_EQ(error_of(failed, "coopmat=on"),
             "--kernels coopmat=on (coopmat=on): NVIDIA H100 failed the cooperative-matrix self-test (16x16x16 NV, "
             "subgroup 32: FAILED)");
-  EXPECT_NE(error_of(tensor_core_gpu(FragmentSelfTestState::NotRun), "coopmat=on").find("has not run the cooperative-matrix self-test"),
+  EXPECT_NE(error_of(tensor_core_gpu(FragmentSelfTestState::NotRun), "coopmat=on").find("has not run the VK_NV_cooperative_matrix self-test"),
             std::string::npos);
-  EXPECT_NE(error_of(lavapipe_like(), "coopmat=on").find("llvmpipe lacks VK_NV_cooperative_matrix"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "coopmat=on").find("llvmpipe lacks VK_KHR_cooperative_matrix and VK_NV_cooperative_matrix"),
+            std::string::npos);
   KernelPolicy p = resolve_kernel_policy(passed);
   EXPECT_NO_THROW(check_kernel_policy(passed, p));
   EXPECT_THROW(check_kernel_policy(failed, p), KernelPolicyError);
-  p.cooperative_matrix = false;
+  p.cooperative_matrix = CoopmatApi::Off;
   EXPECT_THROW(check_kernel_policy(passed, p), KernelPolicyError);  // gemm=coopmat with coopmat=off
 }
 
-// The fragment shape is part of the policy: the device's NV f16 shape (16x16x16 where
-// listed) while coopmat is on, none otherwise; the emulation's shape is fixed.
-TEST(KernelPolicy, TheRealFragmentShapeIsPartOfThePolicy) {
+// The fragment shapes are part of the policy: those of the extension in use that passed the
+// device's self-test while coopmat is on, none otherwise; the emulation's shape is fixed.
+TEST(KernelPolicy, TheRealFragmentShapesArePartOfThePolicy) {
+  using Shapes = std::vector<FragmentShape>;
   DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
-  EXPECT_EQ(resolve_kernel_policy(passed).real_fragments, (FragmentShape{16, 16, 16}));
-  EXPECT_EQ(resolve_kernel_policy(passed).fragments(false), (FragmentShape{16, 16, 16}));
-  EXPECT_FALSE(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).real_fragments);
-  EXPECT_FALSE(resolve_kernel_policy(lavapipe_like()).real_fragments);
+  EXPECT_EQ(resolve_kernel_policy(passed).real_fragments, (Shapes{{16, 16, 16}}));
+  EXPECT_EQ(resolve_kernel_policy(passed).fragments(false), (Shapes{{16, 16, 16}}));
+  EXPECT_TRUE(resolve_kernel_policy(passed, parse_kernel_overrides("coopmat=off")).real_fragments.empty());
+  EXPECT_TRUE(resolve_kernel_policy(lavapipe_like()).real_fragments.empty());
   EXPECT_THROW(resolve_kernel_policy(lavapipe_like()).fragments(false), std::logic_error);
-  EXPECT_EQ(resolve_kernel_policy(lavapipe_like()).fragments(true), emulated_fragment_shape());
-  passed.cooperative_matrix_shapes = {{16, 8, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"}};
-  EXPECT_EQ(resolve_kernel_policy(passed).real_fragments, (FragmentShape{16, 8, 16}));
+  EXPECT_EQ(resolve_kernel_policy(lavapipe_like()).fragments(true), (Shapes{emulated_fragment_shape()}));
+  // Two listed shapes, one failed its self-test: only the one that passed.
+  passed.cooperative_matrix_shapes.push_back({16, 8, 16, "f16", "f16", "f32", "f32", "subgroup", false, "NV"});
+  passed.nv_fragments.passed = {{16, 8, 16}};
+  EXPECT_EQ(resolve_kernel_policy(passed).real_fragments, (Shapes{{16, 8, 16}}));
   KernelPolicy set = resolve_kernel_policy(passed);
-  set.real_fragments.reset();
-  EXPECT_EQ(check_kernel_policy(passed, set).real_fragments, (FragmentShape{16, 8, 16}));
+  set.real_fragments.clear();
+  EXPECT_EQ(check_kernel_policy(passed, set).real_fragments, (Shapes{{16, 8, 16}}));
   passed.cooperative_matrix_shapes.clear();  // no usable shape: the real kernels are refused
-  EXPECT_NE(error_of(passed, "coopmat=on").find("lists no f16*f16+f32->f32 subgroup shape"), std::string::npos);
+  EXPECT_NE(error_of(passed, "coopmat=on").find("f16*f16+f32->f32 subgroup shape"), std::string::npos);
+}
+
+// Both extensions: KHR by default where its fragments passed (the one AMD, Intel and
+// NVIDIA share), NV where only NV's did; coopmat=nv|khr picks one, refused where it cannot.
+TEST(KernelPolicy, CoopmatPicksTheExtension) {
+  if (!khr_kernels_built()) GTEST_SKIP() << "this build has no KHR kernels (no glslang >= 13 configured)";
+  DeviceCaps both = tensor_core_gpu(FragmentSelfTestState::Passed);
+  add_fragments(both, FragmentApi::Khr, FragmentSelfTestState::Passed);
+  EXPECT_EQ(resolve_kernel_policy(both).cooperative_matrix, CoopmatApi::Khr);
+  EXPECT_EQ(resolve_kernel_policy(both).fragment_api(), FragmentApi::Khr);
+  EXPECT_EQ(resolve_kernel_policy(both, parse_kernel_overrides("coopmat=on")).cooperative_matrix, CoopmatApi::Khr);
+  const KernelPolicy nv = resolve_kernel_policy(both, parse_kernel_overrides("coopmat=nv"));
+  EXPECT_EQ(nv.cooperative_matrix, CoopmatApi::Nv);
+  EXPECT_EQ(nv.gemm, GemmKernel::CooperativeMatrix);
+  EXPECT_EQ(nv.attention, AttentionKernel::Flash);
+  EXPECT_NE(nv.describe().find("coopmat=nv"), std::string::npos);
+
+  DeviceCaps khr_failed = tensor_core_gpu(FragmentSelfTestState::Passed);
+  add_fragments(khr_failed, FragmentApi::Khr, FragmentSelfTestState::Failed);
+  EXPECT_EQ(resolve_kernel_policy(khr_failed).cooperative_matrix, CoopmatApi::Nv);
+  EXPECT_EQ(error_of(khr_failed, "coopmat=khr"),
+            "--kernels coopmat=khr (coopmat=khr): NVIDIA H100 failed the cooperative-matrix self-test (16x16x16 KHR, "
+            "subgroup 32: FAILED)");
+
+  // AMD- and Intel-like: KHR only.
+  DeviceCaps khr_only = gpu_like();
+  add_fragments(khr_only, FragmentApi::Khr, FragmentSelfTestState::Passed);
+  EXPECT_EQ(resolve_kernel_policy(khr_only).describe(),
+            "gemm=coopmat attention=flash norm=subgroup subgroups=on f16=on int64=on coopmat=khr fuse-qkv=on fuse-ln=on");
+  EXPECT_NE(error_of(khr_only, "coopmat=nv").find("lacks VK_NV_cooperative_matrix"), std::string::npos);
+
+  // Fragments that passed but were slower than the tiled GEMM (drivers without the
+  // hardware): never the default, refused when asked for, saying so.
+  khr_only.khr_fragments.faster_than_tiled = false;
+  khr_only.khr_fragments.timing_detail = "fragments 2.0 ms, tiled 1.0 ms";
+  EXPECT_EQ(resolve_kernel_policy(khr_only).cooperative_matrix, CoopmatApi::Off);
+  EXPECT_NE(error_of(khr_only, "coopmat=khr").find("slower than the tiled GEMM (fragments 2.0 ms, tiled 1.0 ms)"),
+            std::string::npos);
+}
+
+// Which extensions a Device enables and self-tests: those the overrides leave it.
+TEST(KernelPolicy, RealFragmentsAreWantedWhereTheOverridesAllowThem) {
+  DeviceCaps both = tensor_core_gpu(FragmentSelfTestState::NotRun);
+  add_fragments(both, FragmentApi::Khr, FragmentSelfTestState::NotRun);
+  const bool khr = khr_kernels_built();
+  EXPECT_TRUE(real_fragments_wanted(both, {}, FragmentApi::Nv));
+  EXPECT_EQ(real_fragments_wanted(both, {}, FragmentApi::Khr), khr);
+  EXPECT_FALSE(real_fragments_wanted(both, parse_kernel_overrides("coopmat=khr"), FragmentApi::Nv));
+  EXPECT_TRUE(real_fragments_wanted(both, parse_kernel_overrides("coopmat=nv"), FragmentApi::Nv));
+  EXPECT_FALSE(real_fragments_wanted(both, parse_kernel_overrides("coopmat=nv"), FragmentApi::Khr));
+  EXPECT_FALSE(real_fragments_wanted(both, parse_kernel_overrides("coopmat=off"), FragmentApi::Nv));
+  EXPECT_FALSE(real_fragments_wanted(both, parse_kernel_overrides("f16=off"), FragmentApi::Khr));
+  EXPECT_FALSE(real_fragments_wanted(gpu_like(), {}, FragmentApi::Khr));
 }
 
 TEST(KernelPolicy, EmulatedCooperativeMatrixGemmRunsWhereF16AndPinnedShufflesAre) {
@@ -256,7 +323,8 @@ TEST(KernelPolicy, FlashAttentionNeedsItsFragments) {
             std::string::npos);
   EXPECT_NE(error_of(bare(), "attention=flash-emulated").find("bare does not offer"), std::string::npos);
   // Without cooperative matrices (coopmat=off: every device until its self-test passes).
-  EXPECT_NE(error_of(lavapipe_like(), "attention=flash").find("llvmpipe lacks VK_NV_cooperative_matrix"), std::string::npos);
+  EXPECT_NE(error_of(lavapipe_like(), "attention=flash").find("llvmpipe lacks VK_KHR_cooperative_matrix and VK_NV_cooperative_matrix"),
+            std::string::npos);
   EXPECT_EQ(resolve_kernel_policy(gpu_like()).attention, AttentionKernel::Tiled);
   // The real kernel: the default only where the fragments' self-test passed and coopmat is on.
   const DeviceCaps passed = tensor_core_gpu(FragmentSelfTestState::Passed);
@@ -313,8 +381,8 @@ TEST(KernelPolicy, EveryTableRowRoundTrips) {
   const std::string help = kernel_override_help();
   EXPECT_EQ(help,
             "gemm=regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated; attention=simple, lanes, tiled, "
-            "tiled-nosubgroups, flash, flash-emulated; norm=subgroup, shared; subgroups, f16, int64, coopmat, fuse-qkv, "
-            "fuse-ln=on|off");
+            "tiled-nosubgroups, flash, flash-emulated; norm=subgroup, shared; coopmat=khr, nv, on, off; subgroups, f16, "
+            "int64, fuse-qkv, fuse-ln=on|off");
   size_t readme_at = 0;
   for_each_kernel_key([&](const auto& row, size_t index) {
     const std::string key = row.key;
@@ -341,13 +409,14 @@ TEST(KernelPolicy, EveryTableRowRoundTrips) {
         EXPECT_EQ(environment_kernel_overrides().get(row.member), value.value) << row.variable;
       }
     }
-    if constexpr (std::is_same_v<decltype(row.member), bool KernelPolicy::*>)
-      if (row.kind == KernelVariable::KillSwitch) {
-        setenv(row.variable, "1", 1);
-        EXPECT_EQ(environment_kernel_overrides().get(row.member), false) << row.variable << "=1 switches it off";
-        setenv(row.variable, "0", 1);
-        EXPECT_TRUE(environment_kernel_overrides().empty()) << row.variable << "=0 leaves the default";
-      }
+    if (row.kind == KernelVariable::KillSwitch) {
+      auto off = std::find_if(row.values.begin(), row.values.end(), [](const auto& v) { return v.name == std::string("off"); });
+      ASSERT_NE(off, row.values.end()) << key << ": a kill switch needs a value named off";
+      setenv(row.variable, "1", 1);
+      EXPECT_EQ(environment_kernel_overrides().get(row.member), off->value) << row.variable << "=1 switches it off";
+      setenv(row.variable, "0", 1);
+      EXPECT_TRUE(environment_kernel_overrides().empty()) << row.variable << "=0 leaves the default";
+    }
     setenv(row.variable, "bogus", 1);
     EXPECT_THROW(environment_kernel_overrides(), KernelPolicyError) << row.variable;
     unsetenv(row.variable);
