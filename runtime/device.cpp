@@ -6,6 +6,7 @@
 #include "runtime/cooperative_matrix.hpp"
 #include "runtime/device_catalog.hpp"
 #include "runtime/fragment_self_test.hpp"
+#include "runtime/fragment_timing.hpp"
 #include "runtime/vk_error.hpp"
 #include "runtime/vulkan_khr_cooperative_matrix.hpp"
 
@@ -82,6 +83,12 @@ Device::Device(DeviceOptions options) {
       caps_.fragments(api).enabled = true;
       FragmentApiState state = self_test_fragments(*this, api);
       state.enabled = true;
+      if (state.self_test == FragmentSelfTestState::Passed) {
+        // Fragments without the hardware behind them: used only where faster than the tiled GEMM.
+        const FragmentTiming timing = time_fragments_against_tiled(*this, api, state.passed);
+        state.faster_than_tiled = timing.faster;
+        state.timing_detail = timing.detail;
+      }
       caps_.fragments(api) = std::move(state);
     }
     policy_ = resolve_kernel_policy(caps_, overrides);

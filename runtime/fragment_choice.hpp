@@ -37,6 +37,13 @@ struct CoopmatGemmTiles {
   bool operator==(const CoopmatGemmTiles&) const = default;
 };
 
+// The shared-memory tiled GEMM's fixed tiles (linear_tiled.comp, the GPU default without
+// tensor cores; graph/ops/gemm.cpp), which the start-up fragment timing compares with.
+struct TiledGemmTiles {
+  uint32_t tm = 4, tn = 4, bm = 64, bn = 64, bk = 16;
+  uint32_t invocations() const { return (bm / tm) * (bn / tn); }
+};
+
 // Size classes: M <= 32 small (one row of subgroups, 16-row blocks), M <= 256 medium
 // (2 x 2 subgroups of ~32 x 32 outputs), larger M large (2 x 4 subgroups). Where a class's
 // tiles exceed maxComputeSharedMemorySize or maxComputeWorkGroupInvocations the next smaller

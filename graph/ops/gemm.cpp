@@ -90,11 +90,11 @@ void gemm(Graph& g, const GemmArgs& a) {
     const uint64_t tiles = ((M + bm - 1) / bm) * ((N + lanes * tn - 1) / (lanes * tn));
     split_groups(tiles * lanes, wg, node.groups);
   } else {
-    const uint32_t tm = 4, tn = 4, bm = 64, bn = 64, bk = 16;
+    const vk::TiledGemmTiles t;
     node.pipeline = vk::pipeline_key<shaders::linear_tiled>(
-        {.f16w = f16}, {.workgroup_size = (bm / tm) * (bn / tn), .TM = tm, .TN = tn, .EPILOGUE = epilogue, .BM = bm,
-                        .BN = bn, .BK = bk, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode});
-    split_groups(((M + bm - 1) / bm) * ((N + bn - 1) / bn) * 256, 256, node.groups);
+        {.f16w = f16}, {.workgroup_size = t.invocations(), .TM = t.tm, .TN = t.tn, .EPILOGUE = epilogue, .BM = t.bm,
+                        .BN = t.bn, .BK = t.bk, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode});
+    split_groups(((M + t.bm - 1) / t.bm) * ((N + t.bn - 1) / t.bn) * t.invocations(), t.invocations(), node.groups);
   }
   const Tensor& none = a.x;  // stands in for absent optional pointers (never read)
   auto u = [](int64_t v) { return static_cast<uint32_t>(v); };

@@ -35,11 +35,22 @@ TEST(DevicesCommand, JsonListsCapabilitiesPolicyAndKernelChoices) {
   // The real cooperative-matrix kernels only behind the extension and its self-test; the
   // emulated ones wherever f16 and pinned shuffles are (lavapipe: yes).
   const auto& cm = d["cooperative_matrix"];
-  for (const char* key : {"nv", "vulkan_memory_model", "fragment_shape", "self_test"}) EXPECT_TRUE(cm.contains(key)) << key;
-  if (!cm["nv"]) {
+  for (const char* key : {"nv", "khr", "khr_kernels_built", "vulkan_memory_model", "api", "fragment_shape", "self_test", "apis"})
+    EXPECT_TRUE(cm.contains(key)) << key;
+  // Per extension: its usable shapes, self-test, timing and why it is not used.
+  for (const char* api : {"khr", "nv"}) {
+    ASSERT_TRUE(cm["apis"].contains(api)) << api;
+    for (const char* key : {"usable_shapes", "enabled", "self_test", "passed_shapes", "faster_than_tiled", "timing", "problem"})
+      EXPECT_TRUE(cm["apis"][api].contains(key)) << api << "." << key;
+    EXPECT_EQ(d["kernel_choices"]["coopmat"][api] == "ok", cm["apis"][api]["problem"] == "") << api;
+  }
+  if (!cm["nv"] && !cm["khr"]) {
     EXPECT_NE(d["kernel_choices"]["coopmat"]["on"], "ok");
-    EXPECT_NE(std::string(d["kernel_choices"]["gemm"]["coopmat"]).find("lacks VK_NV_cooperative_matrix"), std::string::npos);
+    EXPECT_NE(std::string(d["kernel_choices"]["gemm"]["coopmat"]).find("lacks VK_KHR_cooperative_matrix and VK_NV_cooperative_matrix"),
+              std::string::npos);
+    EXPECT_NE(std::string(d["kernel_choices"]["coopmat"]["khr"]).find("lacks VK_KHR_cooperative_matrix"), std::string::npos);
     EXPECT_EQ(cm["self_test"]["state"], "not run");
+    EXPECT_EQ(cm["api"], "off");
   }
   EXPECT_EQ(d["kernel_choices"]["coopmat"]["on"] == "ok", cm["self_test"]["state"] == "passed");
   if (d["shader_float16"] && d["subgroup"]["shuffle"] && d["subgroup"]["size_control"]) {

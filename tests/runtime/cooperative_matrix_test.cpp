@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <span>
 #include <vector>
 
 #include "runtime/cooperative_matrix.hpp"
 #include "runtime/fragment_self_test.hpp"
+#include "runtime/fragment_timing.hpp"
 #include "tests/support/device_fixture.hpp"
 
 namespace longstream::vk {
@@ -108,6 +110,21 @@ TEST_F(FragmentSelfTestOnDevice, EmulatedFragmentsPassAtOtherShapes) {
     const FragmentSelfTest t = run_fragment_self_test(ctx().device(), std::nullopt, shape);
     EXPECT_TRUE(t.passed) << t.detail;
   }
+}
+
+// The start-up timing against the tiled GEMM, on the emulation (a small side: lavapipe).
+TEST_F(FragmentSelfTestOnDevice, TimingComparesAFragmentGemmWithTheTiledOne) {
+  LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  if (!(ctx().device().caps().subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT)) GTEST_SKIP() << "needs subgroup shuffles";
+  const FragmentShape shape = emulated_fragment_shape();
+  const FragmentTiming t = time_fragments_against_tiled(ctx().device(), std::nullopt, std::span(&shape, 1), 64);
+  EXPECT_NE(t.detail.find("emulated 16x16x16"), std::string::npos) << t.detail;
+  if (ctx().device().caps().timestamp_valid_bits == 0) return;
+  EXPECT_TRUE(t.timed) << t.detail;
+  EXPECT_GT(t.fragments_ms, 0.0);
+  EXPECT_GT(t.tiled_ms, 0.0);
+  EXPECT_EQ(t.faster, t.fragments_ms < t.tiled_ms);
+  std::cout << t.detail << "\n";
 }
 
 TEST_F(FragmentSelfTestOnDevice, RealFragmentsAreRefusedWithoutAShape) {
