@@ -238,7 +238,7 @@ def main():
                   + (f", in use: {coop['api']}" if coop.get("api") else "")
                   + (f"; shapes: {', '.join(coop['shapes'])}" if coop["shapes"] else ""))
         for api, a in (coop.get("apis") or {}).items():
-            if a.get("self_test", {}).get("state") != "not run" or a.get("problem"):
+            if a.get("enabled") or a.get("usable_shapes"):  # only the extensions the device offers
                 md.append(f"  - {api}: self-test {a['self_test']['state']} ({a['self_test']['detail']})"
                           + (f"; not used: {a['problem']}" if a.get("problem") else ""))
         if d["kernels"]:
