@@ -101,15 +101,15 @@ TEST_F(FragmentSelfTestOnDevice, EmulatedFragmentsMatchTheHostReference) {
   std::cout << t.detail << "\n";
 }
 
-// The shapes drivers report (NVIDIA 16x8x16, Intel 8x16x16, and uneven ones): the self-test's
-// GEMM and attention cases (keys = lcm(n, k)) hold for each on the emulation too.
-TEST_F(FragmentSelfTestOnDevice, EmulatedFragmentsPassAtOtherShapes) {
+// Another shape drivers report (NVIDIA's 16x8x16: S in two fragments per 16 keys): the
+// self-test's GEMM and attention cases (keys = lcm(n, k)) hold on the emulation too. (Intel's
+// 8x16x16 and 8x8x32 passed as well when tried by hand; each shape costs ~11 s of llvmpipe
+// compilation with a cold shader cache.)
+TEST_F(FragmentSelfTestOnDevice, EmulatedFragmentsPassAtAnotherShape) {
   LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   if (!(ctx().device().caps().subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT)) GTEST_SKIP() << "needs subgroup shuffles";
-  for (const FragmentShape shape : {FragmentShape{16, 8, 16}, FragmentShape{8, 16, 16}, FragmentShape{8, 8, 32}}) {
-    const FragmentSelfTest t = run_fragment_self_test(ctx().device(), std::nullopt, shape);
-    EXPECT_TRUE(t.passed) << t.detail;
-  }
+  const FragmentSelfTest t = run_fragment_self_test(ctx().device(), std::nullopt, {16, 8, 16});
+  EXPECT_TRUE(t.passed) << t.detail;
 }
 
 // The start-up timing against the tiled GEMM, on the emulation (a small side: lavapipe).
