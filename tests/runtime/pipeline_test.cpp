@@ -3,13 +3,15 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "runtime/pipeline.hpp"
 #include "runtime/device_info.hpp"
 #include "runtime/shader_table.hpp"
 #include "runtime/vk_error.hpp"
+#include "shaders/shader_interface.hpp"
 #include "tests/support/device_fixture.hpp"
 #include "tests/support/temp_root.hpp"
 
@@ -19,14 +21,23 @@ namespace {
 using testing::DeviceTest;
 
 // Every module the device can run builds a pipeline; the others (f16 storage or int64
-// variants on a device without them, e.g. SwiftShader) are refused with the reason
-// before the driver sees them.
+// variants on a device without them, e.g. SwiftShader; the KHR variants a build without the
+// KHR compiler left empty) are refused with the reason before the driver sees them.
 TEST_F(DeviceTest, EveryEmbeddedShaderBuildsAPipeline) {
   ASSERT_GT(shaders::kShaderTableSize, 0u);
   PipelineLibrary library(ctx().device());
   size_t refused = 0;
   for (size_t i = 0; i < shaders::kShaderTableSize; ++i) {
     const auto& blob = shaders::kShaderTable[i];
+    const std::string_view name = blob.name;
+    const bool khr = name.ends_with("_khr") || name.find("_khr_") != std::string_view::npos;
+    if (khr && !shaders::kKhrModulesBuilt) {
+      EXPECT_EQ(blob.word_count, 0u) << blob.name;
+      EXPECT_NE(shader_unsupported(ctx().device().caps(), shaders::ShaderId(i)).find("this build left it out"),
+                std::string::npos);
+      ++refused;
+      continue;
+    }
     EXPECT_EQ(blob.words[0], 0x07230203u) << blob.name << " is not SPIR-V";
     if (const std::string why = shader_unsupported(ctx().device().caps(), shaders::ShaderId(i)); !why.empty()) {
       ++refused;
