@@ -41,6 +41,27 @@ CompiledGraph::CompiledGraph(vk::Context& ctx, Graph graph, ExecutorOptions opti
     }
     if (st.is_output) staging_out_[s] = ctx_.readback_memory().allocate(st.bytes);
   }
+  if (options_.pipelines_in_background) {
+    ctx_.pipelines().prepare_in_background(pipeline_keys());
+  } else {
+    ctx_.pipelines().prepare(pipeline_keys());
+    resolve_pipelines_and_record();
+  }
+}
+
+std::vector<vk::PipelineKey> CompiledGraph::pipeline_keys() const {
+  std::vector<vk::PipelineKey> keys;
+  for (const auto& node : graph_.nodes()) keys.push_back(node.pipeline);
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return !(a < b) && !(b < a); }),
+             keys.end());
+  return keys;
+}
+
+// In node order, so that a key the device cannot run fails with the same message as when
+// pipelines were made one by one.
+void CompiledGraph::resolve_pipelines_and_record() {
+  pipelines_.clear();
   for (const auto& node : graph_.nodes()) pipelines_.push_back(ctx_.pipelines().get(node.pipeline));
   record();
 }
@@ -134,6 +155,7 @@ void CompiledGraph::set_params(const Tensor& params, const void* data, size_t by
 }
 
 void CompiledGraph::run() {
+  if (!commands_.recorded()) resolve_pipelines_and_record();
   commands_.submit_and_wait();
   timings_.clear();
   last_gpu_ms_ = 0;

@@ -1,6 +1,7 @@
 #pragma once
-// Compiles a Graph: plans its memory, creates its pipelines and records it into one
-// command buffer once. Each run() uploads the inputs' staging copies, replays the
+// Compiles a Graph: plans its memory, creates its pipelines (all of the graph's distinct
+// keys at once, in parallel: PipelineLibrary::prepare) and records it into one command
+// buffer once. Each run() uploads the inputs' staging copies, replays the
 // recording with a single submit and makes the outputs readable on the host.
 #include <map>
 #include <memory>
@@ -17,6 +18,10 @@ namespace longstream::graph {
 
 struct ExecutorOptions {
   bool timestamps = false;  // per-op GPU timestamps (also on with LONGSTREAM_TIMINGS=1)
+  // For a graph needed only later (a refresh's): its pipelines are created by the pipeline
+  // library's workers while the caller goes on, and the first run() waits for them and
+  // records the graph. Memory is planned and allocated at construction either way.
+  bool pipelines_in_background = false;
 };
 
 struct OpTiming {
@@ -42,7 +47,7 @@ class CompiledGraph {
   const MemoryPlan& plan() const { return plan_; }
   uint64_t activation_bytes() const { return plan_.total_bytes; }
   size_t dispatch_count() const { return graph_.nodes().size(); }
-  size_t barrier_count() const { return barriers_; }
+  size_t barrier_count() const { return barriers_; }  // once recorded (a background graph: after run())
   const Graph& graph() const { return graph_; }
 
  private:
@@ -53,6 +58,8 @@ class CompiledGraph {
   };
   Placement placement_of(uint32_t storage) const;
   uint64_t address_of(const Tensor& t) const;
+  std::vector<vk::PipelineKey> pipeline_keys() const;
+  void resolve_pipelines_and_record();
   void record();
 
   vk::Context& ctx_;

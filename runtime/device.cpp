@@ -6,6 +6,53 @@
 
 namespace longstream::vk {
 
+namespace {
+
+// The logical device with the features the engine uses: made once per Device, and again
+// for each of the pipeline library's warm-up devices (runtime/jit_warmup.hpp), whose
+// shaders must compile exactly as the device's own.
+VkDevice create_logical_device(VkPhysicalDevice physical, const DeviceCaps& caps, bool try_fragments) {
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV fragments{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
+  fragments.cooperativeMatrix = VK_TRUE;
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+                                       try_fragments ? &fragments : nullptr};
+  f13.subgroupSizeControl = caps.subgroup_size_control;
+  f13.computeFullSubgroups = caps.subgroup_size_control;
+  f13.synchronization2 = VK_TRUE;
+  f13.maintenance4 = VK_TRUE;
+  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
+  f12.bufferDeviceAddress = VK_TRUE;
+  f12.shaderFloat16 = caps.shader_float16;
+  f12.hostQueryReset = caps.host_query_reset;
+  f12.storageBuffer8BitAccess = VK_FALSE;
+  f12.vulkanMemoryModel = try_fragments;
+  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
+  f11.storageBuffer16BitAccess = caps.storage_buffer_16bit;
+  VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
+  // Addresses are uvec2 in every kernel, so shaderInt64 is optional: where the device has
+  // it, the CPU kernels' 64-bit loads may use uint64_t (policy key int64).
+  feats.features.shaderInt64 = caps.shader_int64;
+
+  float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  queue_info.queueFamilyIndex = caps.compute_queue_family;
+  queue_info.queueCount = 1;
+  queue_info.pQueuePriorities = &priority;
+  VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &feats};
+  info.queueCreateInfoCount = 1;
+  info.pQueueCreateInfos = &queue_info;
+  const char* extensions[] = {"VK_NV_cooperative_matrix"};
+  if (try_fragments) {
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = extensions;
+  }
+  VkDevice device = VK_NULL_HANDLE;
+  check(vkCreateDevice(physical, &info, nullptr, &device), "vkCreateDevice");
+  return device;
+}
+
+}  // namespace
+
 Device::Device(DeviceOptions options) {
   instance_ = std::make_unique<Instance>(InstanceOptions{options.validation});
   const DeviceCatalog catalog(*instance_);
@@ -21,41 +68,7 @@ Device::Device(DeviceOptions options) {
   // checked by the self-test below.
   const bool try_fragments = real_fragments_wanted(caps_, overrides);
 
-  VkPhysicalDeviceCooperativeMatrixFeaturesNV fragments{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV};
-  fragments.cooperativeMatrix = VK_TRUE;
-  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
-                                       try_fragments ? &fragments : nullptr};
-  f13.subgroupSizeControl = caps_.subgroup_size_control;
-  f13.computeFullSubgroups = caps_.subgroup_size_control;
-  f13.synchronization2 = VK_TRUE;
-  f13.maintenance4 = VK_TRUE;
-  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
-  f12.bufferDeviceAddress = VK_TRUE;
-  f12.shaderFloat16 = caps_.shader_float16;
-  f12.hostQueryReset = caps_.host_query_reset;
-  f12.storageBuffer8BitAccess = VK_FALSE;
-  f12.vulkanMemoryModel = try_fragments;
-  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
-  f11.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
-  VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f11};
-  // Addresses are uvec2 in every kernel, so shaderInt64 is optional: where the device has
-  // it, the CPU kernels' 64-bit loads may use uint64_t (policy key int64).
-  feats.features.shaderInt64 = caps_.shader_int64;
-
-  float priority = 1.0f;
-  VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-  queue_info.queueFamilyIndex = caps_.compute_queue_family;
-  queue_info.queueCount = 1;
-  queue_info.pQueuePriorities = &priority;
-  VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &feats};
-  info.queueCreateInfoCount = 1;
-  info.pQueueCreateInfos = &queue_info;
-  const char* extensions[] = {"VK_NV_cooperative_matrix"};
-  if (try_fragments) {
-    info.enabledExtensionCount = 1;
-    info.ppEnabledExtensionNames = extensions;
-  }
-  check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
+  device_ = create_logical_device(physical_, caps_, try_fragments);
   vkGetDeviceQueue(device_, caps_.compute_queue_family, 0, &queue_);
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
 
@@ -78,6 +91,10 @@ Device::~Device() {
     vkDeviceWaitIdle(device_);
     vkDestroyDevice(device_, nullptr);
   }
+}
+
+VkDevice Device::create_sibling() const {
+  return create_logical_device(physical_, caps_, caps_.cooperative_matrix_enabled);
 }
 
 void Device::set_kernel_policy(const KernelPolicy& policy) { policy_ = check_kernel_policy(caps_, policy); }

@@ -29,6 +29,9 @@ class Device {
   VkDevice handle() const { return device_; }
   VkPhysicalDevice physical() const { return physical_; }
   VkQueue queue() const { return queue_; }
+  // Another logical device on the same physical device with the same features and
+  // extensions (one queue, its index 0); the caller destroys it.
+  VkDevice create_sibling() const;
   const DeviceCaps& caps() const { return caps_; }
   const Instance& instance() const { return *instance_; }
 

@@ -198,6 +198,7 @@ DeviceCaps query_device(VkInstance instance, VkPhysicalDevice pd, uint32_t index
   c.device_id = p.deviceID;
   c.api_version = p.apiVersion;
   c.driver_name = driver.driverName;
+  c.driver_id = driver.driverID;
   c.driver_info = driver.driverInfo;
   c.max_storage_buffer_range = p.limits.maxStorageBufferRange;
   c.max_memory_allocation_size = m3_props.maxMemoryAllocationSize;

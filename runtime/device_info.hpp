@@ -35,6 +35,7 @@ struct DeviceCaps {
   VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
   uint32_t vendor_id = 0, device_id = 0;
   std::string driver_name, driver_info;
+  VkDriverId driver_id{};
   uint32_t api_version = 0;
 
   uint64_t max_storage_buffer_range = 0;

@@ -8,7 +8,9 @@
 #include <tuple>
 
 #include "runtime/device.hpp"
+#include "runtime/jit_warmup.hpp"
 #include "runtime/shader_table.hpp"
+#include "runtime/task_pool.hpp"
 #include "runtime/vk_error.hpp"
 
 namespace longstream::vk {
@@ -39,14 +41,21 @@ std::string cache_directory() {
   return ec ? "" : dir.string();
 }
 
-PipelineLibrary::PipelineLibrary(const Device& device) : device_(device) {
+VkPipelineLayout create_pipeline_layout(VkDevice device) {
   VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, kPushConstantBytes};
-  if (device.caps().max_push_constants < kPushConstantBytes)
-    throw DeviceUnsupported(device.caps().name + " offers fewer than 128 push-constant bytes");
   VkPipelineLayoutCreateInfo li{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   li.pushConstantRangeCount = 1;
   li.pPushConstantRanges = &range;
-  check(vkCreatePipelineLayout(device.handle(), &li, nullptr, &layout_), "vkCreatePipelineLayout");
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  check(vkCreatePipelineLayout(device, &li, nullptr, &layout), "vkCreatePipelineLayout");
+  return layout;
+}
+
+PipelineLibrary::PipelineLibrary(const Device& device)
+    : device_(device), warm_up_(jit_warmup_helps(device.caps())) {
+  if (device.caps().max_push_constants < kPushConstantBytes)
+    throw DeviceUnsupported(device.caps().name + " offers fewer than 128 push-constant bytes");
+  layout_ = create_pipeline_layout(device.handle());
 
   // The cache file is per device and driver; the driver validates the header itself.
   std::vector<char> initial;
@@ -66,9 +75,14 @@ PipelineLibrary::PipelineLibrary(const Device& device) : device_(device) {
     ci.pInitialData = nullptr;
     check(vkCreatePipelineCache(device.handle(), &ci, nullptr, &cache_), "vkCreatePipelineCache");
   }
+  pool_ = std::make_unique<TaskPool>(pipeline_thread_count());
+  warmups_.resize(pool_->size());
+  warmup_failed_.assign(pool_->size(), 0);
 }
 
 PipelineLibrary::~PipelineLibrary() {
+  pool_.reset();  // no worker touches the maps after this
+  warmups_.clear();
   save_cache();
   for (auto& [k, p] : pipelines_) vkDestroyPipeline(device_.handle(), p, nullptr);
   for (auto& [k, m] : modules_) vkDestroyShaderModule(device_.handle(), m, nullptr);
@@ -136,22 +150,18 @@ std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id) {
   return "";
 }
 
-VkShaderModule PipelineLibrary::module(shaders::ShaderId id) {
-  if (auto it = modules_.find(id); it != modules_.end()) return it->second;
-  if (std::string why = shader_unsupported(device_.caps(), id); !why.empty())
-    throw DeviceUnsupported(why + ", which " + device_.caps().name + " lacks");
+VkShaderModule create_shader_module(VkDevice device, shaders::ShaderId id) {
   const auto& blob = blob_of(id);
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   mi.codeSize = blob.word_count * 4;
   mi.pCode = blob.words;
-  VkShaderModule m;
-  check(vkCreateShaderModule(device_.handle(), &mi, nullptr, &m), (std::string("vkCreateShaderModule ") + blob.name).c_str());
-  modules_[id] = m;
+  VkShaderModule m = VK_NULL_HANDLE;
+  check(vkCreateShaderModule(device, &mi, nullptr, &m), (std::string("vkCreateShaderModule ") + blob.name).c_str());
   return m;
 }
 
-VkPipeline PipelineLibrary::get(const PipelineKey& key) {
-  if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
+VkPipeline create_compute_pipeline(VkDevice device, VkPipelineCache cache, VkPipelineLayout layout,
+                                   VkShaderModule module, const PipelineKey& key) {
   const auto& blob = blob_of(key.shader);
   if (!key.constants.empty() && key.constants.size() != blob.constant_count)
     throw std::logic_error(std::string("internal: ") + blob.name + " takes " + std::to_string(blob.constant_count) +
@@ -166,17 +176,107 @@ VkPipeline PipelineLibrary::get(const PipelineKey& key) {
   VkComputePipelineCreateInfo pi{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   pi.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   pi.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  pi.stage.module = module(key.shader);
+  pi.stage.module = module;
   pi.stage.pName = "main";
   pi.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
   if (key.required_subgroup_size) pi.stage.pNext = &sg;
   if (key.full_subgroups) pi.stage.flags |= VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT;
-  pi.layout = layout_;
-  VkPipeline p;
-  check(vkCreateComputePipelines(device_.handle(), cache_, 1, &pi, nullptr, &p),
+  pi.layout = layout;
+  VkPipeline p = VK_NULL_HANDLE;
+  check(vkCreateComputePipelines(device, cache, 1, &pi, nullptr, &p),
         (std::string("vkCreateComputePipelines ") + blob.name).c_str());
-  pipelines_[key] = p;
   return p;
 }
+
+VkShaderModule PipelineLibrary::module(shaders::ShaderId id) {
+  std::lock_guard lock(mutex_);  // module creation is quick: the SPIR-V is only copied
+  if (auto it = modules_.find(id); it != modules_.end()) return it->second;
+  const VkShaderModule m = create_shader_module(device_.handle(), id);
+  modules_[id] = m;
+  return m;
+}
+
+VkPipeline PipelineLibrary::create(const PipelineKey& key) {
+  if (std::string why = shader_unsupported(device_.caps(), key.shader); !why.empty())
+    throw DeviceUnsupported(why + ", which " + device_.caps().name + " lacks");
+  return create_compute_pipeline(device_.handle(), cache_, layout_, module(key.shader), key);
+}
+
+VkPipeline PipelineLibrary::get(const PipelineKey& key) {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
+    if (!in_flight_.count(key)) break;
+    finished_.wait(lock);  // a worker is creating it; if it failed, create it here (and throw)
+  }
+  in_flight_.insert(key);
+  lock.unlock();
+  VkPipeline p = VK_NULL_HANDLE;
+  try {
+    p = create(key);
+  } catch (...) {
+    lock.lock();
+    in_flight_.erase(key);
+    finished_.notify_all();
+    throw;
+  }
+  lock.lock();
+  in_flight_.erase(key);
+  pipelines_[key] = p;
+  finished_.notify_all();
+  return p;
+}
+
+void PipelineLibrary::submit(const std::vector<PipelineKey>& keys) {
+  std::vector<PipelineKey> todo;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& k : keys)
+      if (!pipelines_.count(k) && in_flight_.insert(k).second) todo.push_back(k);
+  }
+  for (auto& k : todo) pool_->submit([this, k](size_t worker) { build_on_worker(k, worker); });
+}
+
+void PipelineLibrary::build_on_worker(const PipelineKey& key, size_t worker) {
+  VkPipeline p = VK_NULL_HANDLE;
+  try {
+    if (warm_up_ && !warmup_failed_[worker] && shader_unsupported(device_.caps(), key.shader).empty()) {
+      try {
+        if (!warmups_[worker]) warmups_[worker] = std::make_unique<JitWarmup>(device_);
+        warmups_[worker]->compile(key);
+      } catch (const std::exception&) {
+        // Only slower: the device compiles at its first dispatch instead. A malformed key
+        // fails again just below, and get() reports it.
+        if (!warmups_[worker]) warmup_failed_[worker] = 1;
+      }
+    }
+    p = create(key);
+  } catch (const std::exception&) {
+    // Left absent: get() creates it again on the caller's thread and throws there.
+  }
+  std::lock_guard lock(mutex_);
+  in_flight_.erase(key);
+  if (p) pipelines_[key] = p;
+  finished_.notify_all();
+}
+
+void PipelineLibrary::prepare(const std::vector<PipelineKey>& keys) {
+  submit(keys);
+  std::unique_lock lock(mutex_);
+  finished_.wait(lock, [&] {
+    for (const auto& k : keys)
+      if (in_flight_.count(k)) return false;
+    return true;
+  });
+}
+
+void PipelineLibrary::prepare_in_background(const std::vector<PipelineKey>& keys) { submit(keys); }
+
+size_t PipelineLibrary::size() const {
+  std::lock_guard lock(mutex_);
+  return pipelines_.size();
+}
+
+size_t PipelineLibrary::threads() const { return pool_->size(); }
 
 }  // namespace longstream::vk

@@ -6,9 +6,12 @@
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <condition_variable>
 #include <cstring>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -55,28 +58,71 @@ std::vector<uint32_t> shader_capabilities(shaders::ShaderId id);
 // library refuses such a module with this message instead of handing it to the driver.
 std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id);
 
+// The pieces of a pipeline on any logical device (the library's, or a JitWarmup's): the
+// shared layout, a module of the embedded SPIR-V, and the key's pipeline.
+VkPipelineLayout create_pipeline_layout(VkDevice device);
+VkShaderModule create_shader_module(VkDevice device, shaders::ShaderId id);
+VkPipeline create_compute_pipeline(VkDevice device, VkPipelineCache cache, VkPipelineLayout layout,
+                                   VkShaderModule module, const PipelineKey& key);
+
+class JitWarmup;
+class TaskPool;
+
+// Thread-safe: get, prepare and prepare_in_background may be called from any thread.
+// prepare creates keys on a small pool of workers (Vulkan allows concurrent
+// vkCreateComputePipelines on one device and one VkPipelineCache); on a driver that
+// compiles at first dispatch each worker also compiles its keys on its own JitWarmup
+// device (runtime/jit_warmup.hpp). A key is created once however many graphs or threads
+// ask for it: a get() of a key a worker is creating waits for that worker.
 class PipelineLibrary {
  public:
   explicit PipelineLibrary(const Device& device);
-  ~PipelineLibrary();  // writes the cache back to disk
+  // Drops the background work not started yet, waits for the running, then writes the
+  // cache back to disk.
+  ~PipelineLibrary();
   PipelineLibrary(const PipelineLibrary&) = delete;
   PipelineLibrary& operator=(const PipelineLibrary&) = delete;
 
+  // The key's pipeline, created now on this thread if no one has or is creating it.
+  // Throws DeviceUnsupported for a module the device cannot run, std::logic_error for a
+  // malformed key, VulkanError if the driver fails.
   VkPipeline get(const PipelineKey& key);
+  // Creates the keys not made yet in parallel and returns when none of them is still being
+  // created. Never throws for a key: one that failed is absent, and get() reports why.
+  void prepare(const std::vector<PipelineKey>& keys);
+  // The same, returning at once: the workers go on while the caller runs (get() waits).
+  void prepare_in_background(const std::vector<PipelineKey>& keys);
+
   VkPipelineLayout layout() const { return layout_; }
   const std::string& cache_path() const { return cache_path_; }
-  size_t size() const { return pipelines_.size(); }
+  size_t size() const;
+  size_t threads() const;
+  bool warms_up() const { return warm_up_; }
 
  private:
   VkShaderModule module(shaders::ShaderId id);
+  VkPipeline create(const PipelineKey& key);
+  // Queues the keys no one has or is creating yet (each is then in flight).
+  void submit(const std::vector<PipelineKey>& keys);
+  void build_on_worker(const PipelineKey& key, size_t worker);
   void save_cache();
 
   const Device& device_;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipelineCache cache_ = VK_NULL_HANDLE;
   std::string cache_path_;
+  const bool warm_up_;
+
+  mutable std::mutex mutex_;  // guards the maps and in_flight_
+  std::condition_variable finished_;  // a key left in_flight_
   std::map<shaders::ShaderId, VkShaderModule> modules_;
   std::map<PipelineKey, VkPipeline> pipelines_;
+  std::set<PipelineKey> in_flight_;
+  // One per worker, made by that worker on its first key and used only by it; declared
+  // before pool_ so that the workers are joined (pool_ destroyed) before these go.
+  std::vector<std::unique_ptr<JitWarmup>> warmups_;
+  std::vector<char> warmup_failed_;  // per worker (not vector<bool>: workers write their own)
+  std::unique_ptr<TaskPool> pool_;
 };
 
 // Directory for persistent caches; created on demand. Empty if none can be made.

@@ -110,9 +110,13 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
     }
     for (const auto& [name, t] : rec->outputs) g.output(t, name);
     rec->tables = std::move(b.tables());
-    rec->compiled = std::make_unique<graph::CompiledGraph>(ctx, std::move(g), graph::ExecutorOptions{options_.timestamps});
+    rec->compiled = std::make_unique<graph::CompiledGraph>(
+        ctx, std::move(g), graph::ExecutorOptions{.timestamps = options_.timestamps, .pipelines_in_background = !heads});
     return rec;
   };
+  // The frame recording first: its pipelines are made before the first frame. The
+  // refresh's re-feed shares them (it is the same network less the heads); any it lacks
+  // are made in the background and waited for at the first refresh.
   record_ = build(true);
   seed_ = build(false);
 }

@@ -94,5 +94,28 @@ TEST_F(DeviceTest, TimestampsGiveOneTimingPerOp) {
   EXPECT_GE(compiled.last_gpu_ms(), 0.0);
 }
 
+// A graph whose pipelines are made in the background records at its first run and gives
+// what a graph compiled at once gives; destroyed before it ever ran, it leaves the
+// library's workers to finish on their own.
+TEST_F(DeviceTest, BackgroundPipelinesRecordAtTheFirstRun) {
+  auto build = [&](bool background) {
+    graph::Graph g(ctx().device());
+    auto x = g.input("x", Shape{300});
+    auto a = ops::add(g, x, x);
+    g.output(ops::mul(g, a, x), "out");
+    return std::make_unique<graph::CompiledGraph>(ctx(), std::move(g),
+                                                  graph::ExecutorOptions{.pipelines_in_background = background});
+  };
+  auto at_once = build(false), later = build(true);
+  const auto xv = random_values(300, 5);
+  for (auto* c : {at_once.get(), later.get()}) {
+    c->set_input(c->graph().inputs().at(0).second, xv);
+    c->run();
+  }
+  EXPECT_EQ(later->read("out"), at_once->read("out"));
+  EXPECT_EQ(later->barrier_count(), at_once->barrier_count());
+  build(true).reset();
+}
+
 }  // namespace
 }  // namespace longstream::testing
