@@ -55,6 +55,27 @@ TEST_F(DeviceTest, StreamingSessionReturnsEveryFrameAtOnce) {
   EXPECT_THROW(stream::make_session(ctx(), weights, 28, 42, o), std::invalid_argument);
 }
 
+// A context of its own (its pipeline library empty, so its workers have every key to make):
+// sessions made and dropped before their first frame, the refresh graph's background
+// creation included, then the context itself; the fixture fails on any validation message.
+TEST_F(DeviceTest, SessionsDroppedBeforeTheirFirstFrameAreClean) {
+  vk::DeviceOptions options;
+  options.validation = test_validation();
+  auto fresh = std::make_unique<vk::Context>(options);
+  auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
+  {
+    model::DeviceWeights weights(*fresh, set, graph::DType::F32);
+    stream::SessionOptions o;
+    o.dense_outputs = false;
+    for (auto mode : {stream::SessionMode::Streaming, stream::SessionMode::BatchRefresh}) {
+      o.mode = mode;
+      stream::make_session(*fresh, weights, 28, 42, o).reset();
+    }
+    EXPECT_GT(fresh->pipelines().size(), 0u);
+  }
+  fresh.reset();
+}
+
 // force_next_keyframe (a live source's reconnect after a long gap) in both procedures: the
 // frame is a keyframe, the frames after it reference it, the schedule records it, and its
 // poses differ from the unforced run's only from that frame on.
