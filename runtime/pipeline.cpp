@@ -261,6 +261,17 @@ void PipelineLibrary::build_on_worker(const PipelineKey& key, size_t worker) {
 }
 
 void PipelineLibrary::prepare(const std::vector<PipelineKey>& keys) {
+  // One key alone gains nothing from a worker: nothing runs beside it, and its warm-up
+  // would race Mesa's asynchronous cache write with the first dispatch that follows at once
+  // (op tests: one to three keys a graph). It is made here, as get() would.
+  if (keys.size() == 1) {
+    try {
+      get(keys.front());
+    } catch (const std::exception&) {
+      // As for a worker's key: get() reports it again when the caller asks for it.
+    }
+    return;
+  }
   submit(keys);
   std::unique_lock lock(mutex_);
   finished_.wait(lock, [&] {
