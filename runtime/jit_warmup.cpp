@@ -11,7 +11,7 @@ namespace longstream::vk {
 bool jit_warmup_helps(const DeviceCaps& caps) {
   if (caps.driver_id != VK_DRIVER_ID_MESA_LLVMPIPE) return false;
   if (env_flag("MESA_SHADER_CACHE_DISABLE") || env_flag("MESA_GLSL_CACHE_DISABLE")) return false;
-  return !env_flag("LONGSTREAM_NO_JIT_WARMUP");
+  return env_flag("LONGSTREAM_JIT_WARMUP");
 }
 
 JitWarmup::JitWarmup(const Device& real) {

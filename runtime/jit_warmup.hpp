@@ -21,9 +21,12 @@ namespace longstream::vk {
 class Device;
 struct DeviceCaps;
 
-// Whether `caps` is a driver that compiles at first dispatch and a JitWarmup helps: llvmpipe
-// with Mesa's shader cache on (MESA_SHADER_CACHE_DISABLE unset), unless
-// LONGSTREAM_NO_JIT_WARMUP=1.
+// Whether the pipeline library uses JitWarmups: only where asked (LONGSTREAM_JIT_WARMUP=1),
+// on llvmpipe with Mesa's shader cache on (MESA_SHADER_CACHE_DISABLE unset). Off by default:
+// on this 2-core machine under other load it halved a cold first frame once and lost to the
+// serial start in another run (docs/performance.md, "First frame"): Mesa writes its cache
+// asynchronously, so under load the real device may miss and compile again, and a
+// warm start pays each warm-up's SPIR-V translation twice.
 bool jit_warmup_helps(const DeviceCaps& caps);
 
 class JitWarmup {
