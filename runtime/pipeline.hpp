@@ -70,9 +70,9 @@ class TaskPool;
 
 // Thread-safe: get, prepare and prepare_in_background may be called from any thread.
 // prepare creates keys on a small pool of workers (Vulkan allows concurrent
-// vkCreateComputePipelines on one device and one VkPipelineCache); on a driver that
-// compiles at first dispatch each worker also compiles its keys on its own JitWarmup
-// device (runtime/jit_warmup.hpp). A key is created once however many graphs or threads
+// vkCreateComputePipelines on one device and one VkPipelineCache); where asked for
+// (jit_warmup_helps) each worker also compiles its keys on its own JitWarmup device, for a
+// driver that compiles at first dispatch (runtime/jit_warmup.hpp). A key is created once however many graphs or threads
 // ask for it: a get() of a key a worker is creating waits for that worker.
 class PipelineLibrary {
  public:
