@@ -161,7 +161,10 @@ TEST_P(RunDiskFull, StopsWithExitCode4AndOneLineAndLeavesEveryFileWhole) {
 
 INSTANTIATE_TEST_SUITE_P(Outputs, RunDiskFull,
                          ::testing::Values(DiskFullCase{"FrameFiles", "", ""},
-                                           DiskFullCase{"MergedCloudAtTheEnd", "--frame-files no",
+                                           // No checkpoint: one written by the 30 s rule on a slow
+                                           // machine keeps the spill files for --resume and fills the
+                                           // disk before the end (TheLastCheckpoint... covers that).
+                                           DiskFullCase{"MergedCloudAtTheEnd", "--frame-files no --checkpoint-every 0",
                                                         "points/point_head_full.ply"}),
                          [](const auto& info) { return std::string(info.param.name); });
 
