@@ -123,6 +123,11 @@ if(TARGET longstream AND LONGSTREAM_WITH_OPENCV)
                        PROCESSORS 2 ENVIRONMENT "LONGSTREAM_VALIDATION=1")
 endif()
 
+# MCAP recordings and the Foxglove feed against independent readers from PyPI (label robotics).
+if(TARGET longstream AND LONGSTREAM_WITH_OPENCV)
+  add_subdirectory(robotics)
+endif()
+
 # Every embedded SPIR-V module through spirv-val, the real cooperative-matrix variants named
 # (no CI device can run them; cmake/SpirvValidate.cmake): the NV ones always, every KHR one
 # where the KHR compiler is configured (cmake/KhrShaderCompiler.cmake), with its spirv-val.
