@@ -43,7 +43,7 @@ VkDevice create_logical_device(VkPhysicalDevice physical, const DeviceCaps& caps
   f12.bufferDeviceAddress = VK_TRUE;
   f12.shaderFloat16 = caps.shader_float16;
   f12.hostQueryReset = caps.host_query_reset;
-  f12.storageBuffer8BitAccess = VK_FALSE;
+  f12.storageBuffer8BitAccess = caps.storage_buffer_8bit;
   f12.vulkanMemoryModel = try_fragments;
   VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES, &f12};
   f11.storageBuffer16BitAccess = caps.storage_buffer_16bit;

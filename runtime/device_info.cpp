@@ -163,6 +163,7 @@ std::string DeviceCaps::describe() const {
     if (subgroup_ops & bit) o << " " << label;
   o << "\n    shaderFloat16: " << (shader_float16 ? "yes" : "no")
     << ", 16-bit storage: " << (storage_buffer_16bit ? "yes" : "no")
+    << ", 8-bit storage: " << (storage_buffer_8bit ? "yes" : "no")
     << ", shaderInt64: " << (shader_int64 ? "yes" : "no")
     << ", bufferDeviceAddress: " << (buffer_device_address ? "yes" : "no") << "\n"
     << "    cooperative matrix: NV " << (nv_cooperative_matrix ? "yes" : "no") << ", KHR "
@@ -245,6 +246,7 @@ DeviceCaps query_device(VkInstance instance, VkPhysicalDevice pd, uint32_t index
   c.buffer_device_address = f12.bufferDeviceAddress;
   c.shader_float16 = f12.shaderFloat16;
   c.storage_buffer_16bit = f11.storageBuffer16BitAccess;
+  c.storage_buffer_8bit = f12.storageBuffer8BitAccess;
   c.shader_int64 = feats.features.shaderInt64;
   c.host_query_reset = f12.hostQueryReset;
   c.subgroup_size_control = f13.subgroupSizeControl && f13.computeFullSubgroups;

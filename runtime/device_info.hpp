@@ -80,6 +80,7 @@ struct DeviceCaps {
   bool buffer_device_address = false;
   bool shader_float16 = false;
   bool storage_buffer_16bit = false;
+  bool storage_buffer_8bit = false;  // storageBuffer8BitAccess: what int8 weights and K/V caches need
   bool shader_int64 = false;
   bool host_query_reset = false;
   bool nv_cooperative_matrix = false;   // VK_NV_cooperative_matrix and its cooperativeMatrix feature (GL_NV_cooperative_matrix)

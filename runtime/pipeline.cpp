@@ -127,7 +127,7 @@ std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id) {
       case 22: return need("Int16 (shaderInt16, never enabled)");
       case 39: return need("Int8 (shaderInt8, never enabled)");
       case 4433: if (!caps.storage_buffer_16bit) return need("StorageBuffer16BitAccess (16-bit storage buffers)"); break;
-      case 4448: return need("StorageBuffer8BitAccess (never enabled)");
+      case 4448: if (!caps.storage_buffer_8bit) return need("StorageBuffer8BitAccess (8-bit storage buffers)"); break;
       case 61:  // GroupNonUniform
         if (!caps.subgroup_in_compute || !(caps.subgroup_ops & VK_SUBGROUP_FEATURE_BASIC_BIT))
           return need("subgroup operations in compute shaders");

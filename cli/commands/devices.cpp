@@ -58,6 +58,7 @@ nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOver
                    {"shuffle", (d.subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT) != 0}};
   j["shader_float16"] = d.shader_float16;
   j["storage_buffer_16bit"] = d.storage_buffer_16bit;
+  j["storage_buffer_8bit"] = d.storage_buffer_8bit;
   j["shader_int64"] = d.shader_int64;
   nlohmann::ordered_json shapes = nlohmann::ordered_json::array();
   for (const auto& s : d.cooperative_matrix_shapes)
