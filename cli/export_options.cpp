@@ -35,6 +35,52 @@ void add_colmap_options(io::ArgParser& parser, bool with_dir) {
               "2000000");
 }
 
+void add_mcap_options(io::ArgParser& parser) {
+  parser.option("--mcap", "FILE", "also record the frames as ROS 2 messages in an MCAP file (docs/robotics.md)")
+      .option("--mcap-compression", "none|lz4|zstd", "MCAP chunk compression", false, "zstd")
+      .option("--mcap-max-points", "N", "MCAP: at most N points per /points message (0 = no /points)", false, "50000")
+      .option("--mcap-chunk-size", "BYTES", "MCAP: uncompressed bytes a chunk collects before it is written", false,
+              "1048576")
+      .option("--frame-id-world", "ID", "MCAP: the world frame's id (the first camera's frame)", false, "world")
+      .option("--frame-id-camera", "ID", "MCAP: the camera's frame id (an optical frame: x right, y down, z forward)",
+              false, "camera")
+      .option("--fps", "F", "MCAP: image folders' frame rate; stamps are the image's position / F", false, "30");
+}
+
+std::optional<io::McapRecordingOptions> mcap_options(const io::ParsedArgs& args, bool overwrite, bool resumed,
+                                                     io::RosStamps stamps, const io::PointFilter& filter) {
+  if (!args.has("--mcap")) {
+    for (const char* o : {"--mcap-compression", "--mcap-max-points", "--mcap-chunk-size", "--frame-id-world",
+                          "--frame-id-camera", "--fps"})
+      if (args.has(o)) throw io::UsageError(std::string(o) + " needs --mcap FILE", args.usage());
+    return std::nullopt;
+  }
+  io::McapRecordingOptions o;
+  o.file = args.get("--mcap");
+  o.overwrite = overwrite;
+  const std::string c = args.get("--mcap-compression", "zstd");
+  if (c == "none") o.mcap.compression = io::McapCompression::None;
+  else if (c == "lz4") o.mcap.compression = io::McapCompression::Lz4;
+  else if (c == "zstd") o.mcap.compression = io::McapCompression::Zstd;
+  else throw io::UsageError("--mcap-compression must be none, lz4 or zstd (got '" + c + "')", args.usage());
+  const long long points = args.get_int("--mcap-max-points", 50000);
+  if (points < 0) throw io::UsageError("--mcap-max-points must be >= 0", args.usage());
+  const long long chunk = args.get_int("--mcap-chunk-size", 1 << 20);
+  if (chunk < 1) throw io::UsageError("--mcap-chunk-size must be >= 1", args.usage());
+  o.mcap.chunk_size = size_t(chunk);
+  o.ros.max_points = size_t(points);
+  o.ros.world_frame = args.get("--frame-id-world", "world");
+  o.ros.camera_frame = args.get("--frame-id-camera", "camera");
+  if (o.ros.world_frame.empty() || o.ros.camera_frame.empty() || o.ros.world_frame == o.ros.camera_frame)
+    throw io::UsageError("--frame-id-world and --frame-id-camera must be two different, non-empty ids", args.usage());
+  o.ros.fps = args.get_double("--fps", 30);
+  if (!(o.ros.fps > 0) || !std::isfinite(o.ros.fps)) throw io::UsageError("--fps must be > 0", args.usage());
+  o.ros.stamps = stamps;
+  o.ros.point_filter = filter;
+  if (!resumed) io::McapRecording::check_target(o);
+  return o;
+}
+
 io::PointFilter point_filter(const io::ParsedArgs& args) {
   io::PointFilter f;
   const double c = args.get_double("--min-confidence", 0), p = args.get_double("--confidence-percentile", 0);

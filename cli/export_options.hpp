@@ -10,6 +10,7 @@
 
 #include "io/options/args.hpp"
 #include "io/writers/colmap_export.hpp"
+#include "io/writers/mcap_recording.hpp"
 #include "io/formats/point_selection.hpp"
 #include "engine/pose/calibration_file.hpp"
 
@@ -22,6 +23,15 @@ void add_point_filter_options(io::ArgParser& parser);
 // --colmap DIR (only when `with_dir`: export has it required, positional-like),
 // --colmap-text, --shared-camera, --colmap-max-points N.
 void add_colmap_options(io::ArgParser& parser, bool with_dir);
+
+// --mcap FILE and how it is recorded: --mcap-compression, --mcap-max-points,
+// --mcap-chunk-size, --frame-id-world, --frame-id-camera, --fps (docs/robotics.md).
+void add_mcap_options(io::ArgParser& parser);
+// The recording's options, or nullopt without --mcap (the others then are a usage error);
+// FILE checked before any work (io::McapRecording::check_target unless `resumed`).
+// `stamps`: capture times (live sources) or the source's; `filter`: the run's points filter.
+std::optional<io::McapRecordingOptions> mcap_options(const io::ParsedArgs& args, bool overwrite, bool resumed,
+                                                     io::RosStamps stamps, const io::PointFilter& filter);
 
 // The filter of --min-confidence / --confidence-percentile; io::UsageError when out of range.
 io::PointFilter point_filter(const io::ParsedArgs& args);

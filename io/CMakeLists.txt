@@ -11,7 +11,11 @@ target_link_libraries(longstream_options PUBLIC longstream_engine PRIVATE longst
 file(GLOB format_sources CONFIGURE_DEPENDS formats/*.cpp)
 add_library(longstream_formats STATIC ${format_sources})
 target_include_directories(longstream_formats PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(longstream_formats PUBLIC longstream_host PRIVATE longstream_warnings)
+# MCAP chunk compression: Debian's liblz4-dev and libzstd-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+target_link_libraries(longstream_formats PUBLIC longstream_host PRIVATE longstream_warnings PkgConfig::LZ4 PkgConfig::ZSTD)
 
 if(LONGSTREAM_WITH_OPENCV)
   longstream_find_opencv(core imgproc imgcodecs videoio)

@@ -11,6 +11,7 @@
 #include "cli/export_options.hpp"
 #include "io/sources/frame_masks.hpp"
 #include "cli/glb_export.hpp"
+#include "cli/mcap_export.hpp"
 #include "io/writers/colmap_export.hpp"
 #include "io/formats/focal_error.hpp"
 #include "io/writers/run_folder.hpp"
@@ -62,11 +63,13 @@ int run_export(int argc, char** argv) {
   io::ArgParser parser("longstream export",
                    "Export the outputs of `longstream run` (OUT) as a COLMAP model for Gaussian-splatting trainers\n"
                    "(--colmap DIR: DIR/images/ at model resolution and DIR/sparse/0/{cameras,images,points3D}.bin)\n"
-                   "and/or as a binary glTF (--glb FILE: coloured points, camera frustums with --cameras).");
+                   "and/or as a binary glTF (--glb FILE: coloured points, camera frustums with --cameras)\n"
+                   "and/or as a ROS 2 recording (--mcap FILE: poses, images, depth, points; docs/robotics.md).");
   parser.positional("OUT", "output folder of longstream run")
       .option("--colmap", "DIR", "where to write the COLMAP model");
   add_colmap_options(parser, false);
   add_glb_options(parser);
+  add_mcap_options(parser);
   add_point_filter_options(parser);
   add_known_camera_options(parser);
   parser.flag("--overwrite", "replace an earlier export in DIR, an existing FILE").flag("--quiet", "no summary line");
@@ -77,7 +80,9 @@ int run_export(int argc, char** argv) {
   const io::PointFilter filter = point_filter(args);
   auto colmap = colmap_options(args, args.has("--overwrite"), out_dir);
   auto glb = glb_options(args, args.has("--overwrite"));
-  if (!colmap && !glb) throw io::UsageError("give --colmap DIR and/or --glb FILE", parser.usage());
+  // The stamps' source is the run's (summary.json): read once the folder is known to be a run's.
+  auto mcap = mcap_options(args, args.has("--overwrite"), false, io::RosStamps::Source, filter);
+  if (!colmap && !glb && !mcap) throw io::UsageError("give --colmap DIR, --glb FILE and/or --mcap FILE", parser.usage());
   auto known = KnownCamera::from_args(args, quiet);
   std::optional<io::FrameMasks> masks;
   if (args.has("--masks")) masks.emplace(args.get("--masks"));
@@ -86,6 +91,13 @@ int run_export(int argc, char** argv) {
   if ((known || masks) && !run.has_frame_list())
     throw std::runtime_error(out_dir + " has no poses/frames.txt (original image sizes and names), which --intrinsics, "
                              "--calibration and --masks need; rerun it, or give them to run");
+  if (mcap) {
+    if (run_folder_is_live(run)) mcap->ros.stamps = io::RosStamps::Capture;
+    const auto report = export_mcap(run, *mcap, known, masks);
+    if (!quiet)
+      std::cerr << "wrote " << report["messages"].get<uint64_t>() << " messages of " << run.frames().size()
+                << " frames to " << mcap->file << "\n";
+  }
   if (colmap) write_colmap(run, *colmap, filter, known, masks, args.get("--masks"), quiet);
   if (glb) {
     GlbFilters filters{filter, masks.has_value(), masks ? &*masks : nullptr, known ? &*known : nullptr};

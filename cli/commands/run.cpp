@@ -84,6 +84,7 @@ io::ArgParser run_parser() {
   add_point_filter_options(parser);
   add_known_camera_options(parser);
   add_colmap_options(parser, true);
+  add_mcap_options(parser);
   io::add_device_options(parser);
   parser.option("--dataset", "META_ROOT", "instead of --input: every sequence of a dataset (`longstream run --dataset X --help`)");
   return parser;
@@ -121,6 +122,8 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
   s.session.kv_dtype = s.device.kv_dtype;
   const io::PointFilter filter = point_filter(args);
   const auto colmap = colmap_options(args, s.overwrite, s.out_dir);
+  const auto mcap = mcap_options(args, s.overwrite, s.resume.has_value(),
+                                 s.live ? io::RosStamps::Capture : io::RosStamps::Source, filter);
   if (colmap && !s.session.dense_outputs)
     throw io::UsageError("--colmap needs the depth head (drop --poses-only)", usage);
   user.emplace(args, s.quiet);
@@ -163,6 +166,7 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
   oo.save_videos = !args.has("--no-videos");
   oo.point_filter = filter;
   oo.colmap = colmap;
+  oo.mcap = mcap;
   oo.merged_selection = s.live ? io::MergedSelection::Reservoir : io::MergedSelection::Official;
   return s;
 }

@@ -109,13 +109,19 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
   f.commit();
 }
 
-void remove_partial_files(const std::string& folder) {
+void remove_partial_files(const std::string& folder, const std::vector<std::string>& keep) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  auto kept = [&](const fs::path& p) {
+    for (const auto& k : keep)
+      if (fs::equivalent(p, k, ec)) return true;
+    return false;
+  };
   std::vector<fs::path> partial;
   for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec))
-    if (it->is_regular_file(ec) && it->path().filename().string().find(".partial") != std::string::npos)
+    if (it->is_regular_file(ec) && it->path().filename().string().find(".partial") != std::string::npos &&
+        !kept(it->path()))
       partial.push_back(it->path());
   for (const auto& p : partial) fs::remove(p, ec);
 }

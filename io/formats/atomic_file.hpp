@@ -53,7 +53,8 @@ class AtomicFile {
 void write_file_atomically(const std::string& path, std::string_view bytes);
 
 // Removes every file under `folder` (recursively) whose name holds ".partial": what a kill
-// left of the files being written (AtomicFile's, a video's open segment). For a resume.
-void remove_partial_files(const std::string& folder);
+// left of the files being written (AtomicFile's, a video's open segment). For a resume;
+// `keep`: partial files the resume continues (an MCAP recording's).
+void remove_partial_files(const std::string& folder, const std::vector<std::string>& keep = {});
 
 }  // namespace longstream::io

@@ -83,9 +83,36 @@ RunFolder::RunFolder(std::string dir) : dir_(std::move(dir)) {
       listed[i] = {w, h, line.substr(size_t(used))};
     }
   }
+  struct Times {
+    size_t source_index;
+    double timestamp, capture;
+  };
+  std::map<int64_t, Times> times;
+  if (fs::exists(poses / "frame_times.txt")) {
+    const std::string path = (poses / "frame_times.txt").string();
+    std::ifstream in(path);
+    std::string line;
+    for (size_t no = 1; std::getline(in, line); ++no) {
+      if (line.empty() || line[0] == '#') continue;
+      long long i = -1;
+      unsigned long long source = 0;
+      double t = 0, capture = 0, latency = 0;
+      if (std::sscanf(line.c_str(), "%lld %llu %lf %lf %lf", &i, &source, &t, &capture, &latency) != 5 || i < 0)
+        throw std::runtime_error(path + " line " + std::to_string(no) +
+                                 ": expected 'frame source_frame timestamp capture_time latency_ms'");
+      times[i] = {size_t(source), t, capture};
+    }
+  }
   for (const auto& [index, row] : abs) {
     RunFrame f;
     f.index = index;
+    f.source_index = size_t(index);
+    f.timestamp = double(index);
+    if (const auto t = times.find(index); t != times.end()) {
+      f.source_index = t->second.source_index;
+      f.timestamp = t->second.timestamp;
+      f.capture_unix_s = t->second.capture;
+    }
     f.w2c = pose::CameraW2C::from_3x4(std::array<float, 12>{row[0], row[1], row[2], row[9], row[3], row[4], row[5],
                                                             row[10], row[6], row[7], row[8], row[11]}
                                           .data());
@@ -126,6 +153,9 @@ std::vector<float> RunFolder::depth(int64_t index, int& height, int& width) cons
   width = int(a.shape[1]);
   return std::vector<float>(a.values.begin(), a.values.end());
 }
+
+bool RunFolder::has_depth(int64_t index) const { return fs::exists(path("depth/dpt", index, "npy")); }
+bool RunFolder::has_rgb(int64_t index) const { return fs::exists(path("images/rgb", index, "png")); }
 
 bool RunFolder::has_depth_confidence(int64_t index) const { return fs::exists(path("depth/dpt_conf", index, "npy")); }
 

@@ -18,6 +18,10 @@ struct RunFrame {
   std::optional<pose::Intrinsics> known;    // poses/intri_known.txt (frames listed there)
   int source_width = 0, source_height = 0;  // poses/frames.txt (0 when absent)
   std::string source_name;                  // poses/frames.txt, else frame_%06d
+  // poses/frame_times.txt (when present): the frame's number in the source, its source
+  // timestamp and capture time (s since 1970).
+  size_t source_index = 0;
+  double timestamp = 0, capture_unix_s = 0;
 };
 
 class RunFolder {
@@ -30,6 +34,8 @@ class RunFolder {
 
   // depth/dpt/frame_%06d.npy as H x W float32 (sets height/width from the file).
   std::vector<float> depth(int64_t index, int& height, int& width) const;
+  bool has_depth(int64_t index) const;
+  bool has_rgb(int64_t index) const;
   bool has_depth_confidence(int64_t index) const;
   // depth/dpt_conf/frame_%06d.npy, which must be H x W.
   std::vector<float> depth_confidence(int64_t index, int height, int width) const;

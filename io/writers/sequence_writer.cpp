@@ -40,6 +40,7 @@ std::string options_fingerprint(const OutputOptions& o) {
   s += ' ' + std::to_string(o.max_frame_points) + ' ' + std::to_string(o.max_merged_points) + ' ' +
        python_float_repr(o.point_filter.min_confidence) + ' ' + python_float_repr(o.point_filter.percentile) + ' ' +
        std::to_string(int(o.merged_selection));
+  if (o.mcap) s += " mcap " + o.mcap->fingerprint();
   if (o.colmap)
     s += ' ' + o.colmap->dir + ' ' + std::to_string(o.colmap->text) + std::to_string(o.colmap->shared_camera) + ' ' +
          std::to_string(o.colmap->max_points);
@@ -78,6 +79,7 @@ void SequenceWriter::open(const std::string& out_dir, const OutputOptions& optio
   if (options.save_poses) poses_.open((root / "poses").string());
   make_writers();
   if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap);
+  if (options.mcap) mcap_ = std::make_unique<McapRecording>(*options.mcap);
   open_ = true;
 }
 
@@ -222,6 +224,7 @@ void SequenceWriter::add_frame(const io::FrameResult& f) {
       colmap_->add_frame({f.index, f.height, f.width, f.w2c, f.camera_intrinsics(), f.rgb, world, keep, f.depth_conf});
     }
   }
+  if (mcap_) mcap_->add_frame(f);
   ++frames_;
 }
 
@@ -260,6 +263,7 @@ void SequenceWriter::finish(const nlohmann::json& summary) {
     outputs["colmap"] = {{"dir", options_.colmap->dir}, {"images", report["images"]}, {"points3D", report["points3D"]},
                          {"mean_reprojection_error_px", report["mean_reprojection_error_px"]}};
   }
+  if (mcap_) outputs["mcap"] = mcap_->finish();
   doc["outputs"] = outputs;
   write_file_atomically((root / "summary.json").string(), doc.dump(2) + "\n");
   open_ = false;
@@ -279,6 +283,7 @@ void SequenceWriter::save(std::ostream& state) {
   for (auto* cloud : {point_head_.get(), dpt_unproj_.get()})
     if (cloud) cloud->save(state);
   if (colmap_) colmap_->save(state);
+  if (mcap_) mcap_->save(state);
 }
 
 void SequenceWriter::resume(const std::string& out_dir, const OutputOptions& options, std::istream& state) {
@@ -293,7 +298,10 @@ void SequenceWriter::resume(const std::string& out_dir, const OutputOptions& opt
   frames_ = size_t(in.get<uint64_t>());
   centres_ = in.vec<std::array<double, 3>>();
   focal_errors_.restore(state);
-  remove_partial_files(out_dir);
+  // The recording's partial file goes on from its checkpoint (it may be in the folder).
+  std::vector<std::string> keep;
+  if (options.mcap) keep.push_back(McapWriter::partial_path(options.mcap->file));
+  remove_partial_files(out_dir, keep);
   make_folders();
   if (options.save_poses) poses_.restore((fs::path(out_dir) / "poses").string(), state);
   make_writers();
@@ -302,6 +310,7 @@ void SequenceWriter::resume(const std::string& out_dir, const OutputOptions& opt
   for (auto* cloud : {point_head_.get(), dpt_unproj_.get()})
     if (cloud) cloud->restore(state);
   if (options.colmap) colmap_ = std::make_unique<ColmapExport>(*options.colmap, state);
+  if (options.mcap) mcap_ = std::make_unique<McapRecording>(*options.mcap, state);
   open_ = true;
 }
 

@@ -27,7 +27,8 @@
 //   images/rgb.mp4, depth/dpt_plasma.mp4   H.264 previews, 30 fps
 //   poses/trajectory.png              top-down plot of the predicted camera centres
 //   poses/frames.txt, poses/intri_known.txt   see pose_text_files.hpp
-//   and with OutputOptions::colmap, a COLMAP model in its own folder (colmap_export.hpp)
+//   and with OutputOptions::colmap, a COLMAP model in its own folder (colmap_export.hpp),
+//   with OutputOptions::mcap, an MCAP recording (mcap_recording.hpp)
 // Points are chosen by select_points (mask, then OutputOptions::point_filter) for every
 // point output alike.
 // Frame files are numbered by FrameResult::index.
@@ -42,6 +43,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/writers/colmap_export.hpp"
+#include "io/writers/mcap_recording.hpp"
 #include "io/formats/focal_error.hpp"
 #include "io/formats/merged_point_cloud.hpp"
 #include "io/formats/point_selection.hpp"
@@ -65,6 +67,7 @@ struct OutputOptions {
   size_t max_merged_points = 2000000; // merged cloud budget (official)
   PointFilter point_filter;         // every point output: confidence threshold / percentile
   std::optional<ColmapExportOptions> colmap;  // also write a COLMAP model there
+  std::optional<McapRecordingOptions> mcap;    // also record the frames as ROS 2 messages (MCAP)
   // Official: the official subset (a spill file on disk past the budget); Reservoir: a
   // uniform sample in memory, no spill file (live streams, which may run for hours).
   MergedSelection merged_selection = MergedSelection::Official;
@@ -110,6 +113,7 @@ class SequenceWriter {
                           std::span<const uint8_t> rgb, std::span<const float> conf, std::span<const uint8_t> keep);
   FocalErrorStats focal_errors_;
   std::unique_ptr<ColmapExport> colmap_;
+  std::unique_ptr<McapRecording> mcap_;
 
   std::vector<std::array<double, 3>> centres_;  // camera centres, for poses/trajectory.png
   std::unique_ptr<PreviewVideo> rgb_video_, depth_video_;
