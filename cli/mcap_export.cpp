@@ -45,8 +45,10 @@ nlohmann::json export_mcap(const io::RunFolder& run, const io::McapRecordingOpti
     io::FrameResult f;
     f.index = rf.index;
     f.source_name = rf.source_name;
-    // A video frame has no file stem (docs/outputs.md, poses/frames.txt: videos list frame_NNNNNN).
-    f.stem = rf.source_name.find('/') == std::string::npos ? "" : fs::path(rf.source_name).stem().string();
+    // A video frame has no file stem (docs/outputs.md, poses/frames.txt: videos list
+    // frame_NNNNNN, images <parent>/<file>); without that list, frames count as images.
+    const bool video = run.has_frame_list() && rf.source_name.find('/') == std::string::npos;
+    f.stem = video ? "" : fs::path(rf.source_name).stem().string();
     f.source_index = rf.source_index;
     f.timestamp = rf.timestamp;
     f.capture_unix_s = rf.capture_unix_s;

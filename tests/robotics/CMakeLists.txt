@@ -6,3 +6,9 @@ add_test(NAME Robotics.ReadersVenv
 set_tests_properties(Robotics.ReadersVenv PROPERTIES LABELS robotics TIMEOUT 600 FIXTURES_SETUP robotics_readers)
 # Tests using the readers: COMMAND "${LONGSTREAM_ROBOTICS_VENV}/bin/python" ..., and
 # set_tests_properties(... FIXTURES_REQUIRED robotics_readers LABELS robotics)
+
+# run --mcap / export --mcap against mcap + mcap-ros2-support and rosbags (docs/robotics.md).
+add_test(NAME Robotics.McapRecording
+         COMMAND "${LONGSTREAM_ROBOTICS_VENV}/bin/python" -B "${CMAKE_CURRENT_SOURCE_DIR}/mcap_recording_test.py"
+                 --build "${PROJECT_BINARY_DIR}" --work "${PROJECT_BINARY_DIR}/test_tmp/mcap_recording")
+set_tests_properties(Robotics.McapRecording PROPERTIES FIXTURES_REQUIRED robotics_readers LABELS robotics TIMEOUT 600)
