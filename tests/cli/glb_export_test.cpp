@@ -354,7 +354,7 @@ TEST_F(GlbExportTest, BadInputIsOneLineAndNonZeroExit) {
       {"export " + run_dir() + " --glb " + dir + "/no/such/folder/x.glb", "no folder"},
       {"export " + run_dir() + " --glb " + dir, "is a folder"},
       {"export " + run_dir() + " --cameras", "--cameras needs --glb FILE"},
-      {"export " + run_dir(), "give --colmap DIR and/or --glb FILE"},
+      {"export " + run_dir(), "give --colmap DIR, --glb FILE and/or --mcap FILE"},
   };
   for (const auto& c : cases) {
     const auto r = run_longstream(c.args, dir);
