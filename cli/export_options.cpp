@@ -76,6 +76,7 @@ std::optional<io::McapRecordingOptions> mcap_options(const io::ParsedArgs& args,
   o.ros.fps = args.get_double("--fps", 30);
   if (!(o.ros.fps > 0) || !std::isfinite(o.ros.fps)) throw io::UsageError("--fps must be > 0", args.usage());
   o.ros.stamps = stamps;
+  o.chunk_per_frame = stamps == io::RosStamps::Capture;  // live: a chunk a frame
   o.ros.point_filter = filter;
   if (!resumed) io::McapRecording::check_target(o);
   return o;

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 
@@ -175,6 +176,12 @@ McapWriter::McapWriter(std::string path, const std::vector<RosTopic>& topics, Mc
   chunk_indexes_ = in.str();
   if (channel_counts_.size() != topics_.size())
     throw std::runtime_error("cannot resume " + partial_ + ": the checkpoint has other topics");
+  // A live run that finished keeps its checkpoint: its file goes on from there, cut back
+  // to the checkpoint like every appended file.
+  std::error_code ec;
+  if (!std::filesystem::exists(partial_, ec) && std::filesystem::exists(path_, ec) &&
+      std::rename(path_.c_str(), partial_.c_str()) != 0)
+    throw WriteFailed(partial_, errno);
   open_file(false);
 }
 

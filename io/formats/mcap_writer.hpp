@@ -40,7 +40,8 @@ class McapWriter {
   // valid). Throws WriteFailed.
   McapWriter(std::string path, const std::vector<RosTopic>& topics, McapWriterOptions options);
   // Continues the partial file of a killed writer from what save() wrote, with the same
-  // path, topics and options.
+  // path, topics and options (or, when only `path` is there, the finished file: a live
+  // run resumed after it ended), cut back to the checkpoint's length.
   McapWriter(std::string path, const std::vector<RosTopic>& topics, McapWriterOptions options, std::istream& state);
   ~McapWriter();
   McapWriter(const McapWriter&) = delete;

@@ -14,7 +14,7 @@ std::string McapRecordingOptions::fingerprint() const {
   return file + ' ' + mcap_compression_name(mcap.compression) + ' ' + std::to_string(mcap.chunk_size) + ' ' +
          r.world_frame + ' ' + r.camera_frame + ' ' + std::to_string(int(r.stamps)) + ' ' + python_float_repr(r.fps) +
          ' ' + std::to_string(r.max_points) + ' ' + python_float_repr(r.path_interval_s) + ' ' +
-         std::to_string(r.jpeg_quality);
+         std::to_string(r.jpeg_quality) + ' ' + std::to_string(chunk_per_frame);
 }
 
 void McapRecording::check_target(const McapRecordingOptions& o) {
@@ -41,6 +41,7 @@ McapRecording::McapRecording(McapRecordingOptions options, std::istream& state)
 
 void McapRecording::add_frame(const FrameResult& frame) {
   for (const RosMessage& m : ros_.messages(frame)) mcap_->write(m);
+  if (options_.chunk_per_frame) mcap_->flush_chunk();
 }
 
 void McapRecording::save(std::ostream& state) {

@@ -22,6 +22,8 @@ struct McapRecordingOptions {
   bool overwrite = false;  // replace an existing FILE
   McapWriterOptions mcap;
   RosFrameOptions ros;
+  // Close the chunk after every frame (live runs: a kill loses at most the frame being written).
+  bool chunk_per_frame = false;
   // What must match for a resumed run to continue the file.
   std::string fingerprint() const;
 };

@@ -11,6 +11,8 @@
 - A run killed with SIGKILL mid-run (LONGSTREAM_CRASH_AT_FRAME) leaves NAME.partial.mcap that a
   stream reader reads up to its last complete chunk (also with its last chunk torn), and
   `run --resume` finishes the recording with the uninterrupted run's messages.
+- A live MJPEG stream (served here on 127.0.0.1): capture-time stamps, a chunk per frame, and
+  a kill -9 mid-run keeps every frame written before it.
 - A synthetic run folder of 5000 frames exported to MCAP has its summary, chunk indexes and
   per-channel counts right, and an indexed time-range read returns the right messages.
 Usage: mcap_recording_test.py --build B --work W
@@ -22,7 +24,10 @@ import shutil
 import struct
 import subprocess
 import sys
+import threading
+import time
 import zlib
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import numpy as np
 from mcap.reader import make_reader
@@ -204,6 +209,43 @@ def stream_messages(path):
     return got
 
 
+class MjpegServer:
+    """An MJPEG stream of `jpegs` in a loop, 10 frames a second, on 127.0.0.1 (an ephemeral port)."""
+
+    def __init__(self, jpegs):
+        stop = self.stop_event = threading.Event()
+
+        class Handler(BaseHTTPRequestHandler):
+            def do_GET(self):
+                self.send_response(200)
+                self.send_header("Content-Type", "multipart/x-mixed-replace;boundary=frame")
+                self.end_headers()
+                i = 0
+                try:
+                    while not stop.is_set():
+                        jpeg = jpegs[i % len(jpegs)]
+                        self.wfile.write(b"--frame\r\nContent-Type: image/jpeg\r\nContent-Length: %d\r\n\r\n" % len(jpeg)
+                                         + jpeg + b"\r\n")
+                        i += 1
+                        time.sleep(0.1)
+                except (BrokenPipeError, ConnectionResetError):
+                    pass
+
+            def log_message(self, *args):
+                pass
+
+        self.server = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.server.daemon_threads = True
+        self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
+        self.thread.start()
+        self.url = "http://127.0.0.1:%d/stream" % self.server.server_address[1]
+
+    def close(self):
+        self.stop_event.set()
+        self.server.shutdown()
+        self.server.server_close()
+
+
 def synthetic_run_folder(folder, frames):
     os.makedirs(os.path.join(folder, "poses"))
     with open(os.path.join(folder, "poses/abs_pose.txt"), "w") as f:
@@ -287,6 +329,32 @@ def main():
     check_summary(rec_k, resumed, s)
     check([m[:3] for m in resumed] == [m[:3] for m in msgs], "the resumed recording differs from the uninterrupted one")
     print("kill -9: %d messages readable from the partial file; --resume: the uninterrupted run's messages" % len(got))
+
+    # A live stream (MJPEG over HTTP, the recording's own JPEGs): capture-time stamps, a chunk
+    # a frame, so a kill -9 loses at most the frame being written.
+    server = MjpegServer([bytes(m[3].data) for m in msgs if m[0] == "/camera/image/compressed"])
+    try:
+        live_common = ["run", "--random-weights", "--config", "tiny", "--input", server.url, "--quiet", "--no-videos",
+                       "--max-frames", "5"] + SESSION
+        out_l, rec_l = os.path.join(a.work, "out_live"), os.path.join(a.work, "live.mcap")
+        before = time.time()
+        run([exe] + live_common + ["--output", out_l, "--mcap", rec_l], env=env)
+        live, s = decoded(rec_l)
+        check_summary(rec_l, live, s)
+        times = np.loadtxt(os.path.join(out_l, "poses/frame_times.txt"), ndmin=2)
+        tf_stamps = [m[1] for m in live if m[0] == "/tf"]
+        check(len(tf_stamps) == 5 and all(before * 1e9 < t < time.time() * 1e9 for t in tf_stamps),
+              "live: /tf stamps %s are not capture times" % tf_stamps)
+        check(all(abs(t / 1e9 - c) < 2e-6 for t, c in zip(tf_stamps, times[:, 3])), "live: stamps vs frame_times.txt")
+        check(s.statistics.chunk_count >= 5, "live: %d chunks for 5 frames" % s.statistics.chunk_count)
+        p = subprocess.run([exe] + live_common + ["--output", out_l + "_killed", "--mcap", rec_l + ".killed.mcap"],
+                           env=dict(env, LONGSTREAM_CRASH_AT_FRAME="3"), capture_output=True, text=True)
+        check(p.returncode == -9, "live crash point: exit %d %s" % (p.returncode, p.stderr))
+        got = stream_messages(os.path.join(a.work, "live.mcap.killed.partial.mcap"))
+        check(sum(1 for g in got if g[0] == 1) == 3, "live kill -9: /tf of frames 0-2 expected, got %d messages" % len(got))
+    finally:
+        server.close()
+    print("live: capture-time stamps, a chunk a frame, a kill -9 keeps every frame written")
 
     # Thousands of frames: the summary, the indexes and the counts of a long recording.
     frames = 5000
