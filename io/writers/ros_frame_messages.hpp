@@ -74,7 +74,7 @@ class RosFrameMessages {
   uint64_t stamp_ns(const FrameResult& frame) const;
   const RosFrameOptions& options() const { return options_; }
 
-  // The path so far (56 bytes a frame) for a checkpoint; restore() continues it.
+  // The path so far (64 bytes a frame) for a checkpoint; restore() continues it.
   void save(std::ostream& state) const;
   void restore(std::istream& state);
 
