@@ -108,6 +108,9 @@ Options parse(int argc, char** argv) {
       o.quiet = true;
     } else if (a == "--input") {
       throw io::UsageError("--input and --dataset exclude each other (the dataset names the inputs)", kUsage);
+    } else if (a == "--mcap") {
+      throw io::UsageError("--mcap names one file, not one per sequence: record each sequence afterwards with "
+                           "`longstream export OUT_ROOT/<seq> --mcap FILE`", kUsage);
     } else if (a == "--overwrite") {
       throw io::UsageError("--dataset resumes: complete sequences are kept, half-written ones redone; to redo one, "
                        "delete OUT_ROOT/<seq>/summary.json", kUsage);

@@ -12,7 +12,7 @@
   stream reader reads up to its last complete chunk (also with its last chunk torn), and
   `run --resume` finishes the recording with the uninterrupted run's messages.
 - A live MJPEG stream (served here on 127.0.0.1): capture-time stamps, a chunk per frame, and
-  a kill -9 mid-run keeps every frame written before it.
+  a kill -9 mid-run keeps every frame written before it, and SIGINT finishes the file.
 - A synthetic run folder of 5000 frames exported to MCAP has its summary, chunk indexes and
   per-channel counts right, and an indexed time-range read returns the right messages.
 Usage: mcap_recording_test.py --build B --work W
@@ -334,8 +334,9 @@ def main():
     # a frame, so a kill -9 loses at most the frame being written.
     server = MjpegServer([bytes(m[3].data) for m in msgs if m[0] == "/camera/image/compressed"])
     try:
-        live_common = ["run", "--random-weights", "--config", "tiny", "--input", server.url, "--quiet", "--no-videos",
-                       "--max-frames", "5"] + SESSION
+        live_base = ["run", "--random-weights", "--config", "tiny", "--input", server.url, "--quiet",
+                     "--no-videos"] + SESSION
+        live_common = live_base + ["--max-frames", "5"]
         out_l, rec_l = os.path.join(a.work, "out_live"), os.path.join(a.work, "live.mcap")
         before = time.time()
         run([exe] + live_common + ["--output", out_l, "--mcap", rec_l], env=env)
@@ -352,9 +353,25 @@ def main():
         check(p.returncode == -9, "live crash point: exit %d %s" % (p.returncode, p.stderr))
         got = stream_messages(os.path.join(a.work, "live.mcap.killed.partial.mcap"))
         check(sum(1 for g in got if g[0] == 1) == 3, "live kill -9: /tf of frames 0-2 expected, got %d messages" % len(got))
+        # Ctrl-C: an interrupted run writes the summary and renames the file.
+        out_i, rec_i = os.path.join(a.work, "out_interrupted"), os.path.join(a.work, "interrupted.mcap")
+        proc = subprocess.Popen([exe] + live_base + ["--output", out_i, "--mcap", rec_i],
+                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        times_file = os.path.join(out_i, "poses/frame_times.txt")
+        deadline = time.time() + 120
+        while time.time() < deadline and proc.poll() is None and (
+                not os.path.exists(times_file) or len(open(times_file).read().splitlines()) < 3):
+            time.sleep(0.2)
+        proc.send_signal(2)
+        _, err = proc.communicate(timeout=120)
+        check(proc.returncode == 130, "SIGINT: exit %d %s" % (proc.returncode, err))
+        interrupted, s = decoded(rec_i)
+        check_summary(rec_i, interrupted, s)
+        check(json.load(open(os.path.join(out_i, "summary.json")))["outputs"]["mcap"]["messages"] == len(interrupted),
+              "SIGINT: summary.json's message count")
     finally:
         server.close()
-    print("live: capture-time stamps, a chunk a frame, a kill -9 keeps every frame written")
+    print("live: capture-time stamps, a chunk a frame, a kill -9 keeps every frame written, Ctrl-C writes the summary")
 
     # Thousands of frames: the summary, the indexes and the counts of a long recording.
     frames = 5000
