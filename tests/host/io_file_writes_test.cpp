@@ -4,9 +4,7 @@
 // come from RLIMIT_FSIZE (EFBIG, "File too large"), which needs no root and no mount;
 // the full-disk run is tests/cli/run_disk_full_test.cpp.
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,6 +17,7 @@
 #include "io/formats/npy_file.hpp"
 #include "io/formats/results_stream.hpp"
 #include "tests/support/cli_runner.hpp"
+#include "tests/support/file_size_limit.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::io {
@@ -26,25 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Files written while it lives may not grow past `bytes` (writes past it fail with EFBIG).
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
-    getrlimit(RLIMIT_FSIZE, &old_);
-    rlimit limit = old_;
-    limit.rlim_cur = bytes;
-    EXPECT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
-  }
-  ~FileSizeLimit() {
-    setrlimit(RLIMIT_FSIZE, &old_);
-    std::signal(SIGXFSZ, old_handler_);
-  }
-
- private:
-  rlimit old_{};
-  void (*old_handler_)(int) = nullptr;
-};
+using testing::FileSizeLimit;
 
 TEST(IoAtomicFile, AppearsUnderItsNameOnlyWhenCommitted) {
   const std::string dir = testing::temp_dir("atomic_file");

@@ -15,6 +15,8 @@
 
 #include "io/formats/cdr_writer.hpp"
 #include "io/formats/mcap_writer.hpp"
+#include "io/formats/file_write.hpp"
+#include "tests/support/file_size_limit.hpp"
 #include "tests/support/golden.hpp"
 
 namespace longstream::io {
@@ -253,6 +255,28 @@ TEST(McapWriter, PartialFileHoldsWholeRecordsBetweenWrites) {
   EXPECT_EQ(chunks, w.chunk_count());
   EXPECT_GT(chunks, 3u);
   EXPECT_EQ(all.back().op, 0x07);  // a chunk's message indexes
+}
+
+TEST(McapWriter, AFailedWriteIsCutBackToTheLastWholeChunk) {
+  const std::string path = testing::temp_dir("mcap_full") + "/rec.mcap";
+  Topics t;
+  bool failed = false;
+  {
+    testing::FileSizeLimit limit(3000);  // a full disk
+    McapWriter w(path, t.list, {McapCompression::None, 200});
+    try {
+      for (int i = 0; i < 1000; ++i) w.write(message(t, i));
+    } catch (const WriteFailed& e) {
+      failed = true;
+      EXPECT_NE(std::string(e.what()).find("rec.partial.mcap: File too large"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(failed);
+  const std::string b = file_bytes(McapWriter::partial_path(path));
+  EXPECT_LE(b.size(), 3000u);
+  const auto all = records(b, 8, b.size());  // whole records only
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all.back().op, 0x07);
 }
 
 TEST(McapWriter, ResumedFromACheckpointEqualsAnUninterruptedFile) {
