@@ -24,6 +24,15 @@ if(LONGSTREAM_WITH_OPENCV)
   # httplib's flags (its TLS/compression defines) only where httplib.h is included.
   set_source_files_properties(viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "${CPP_HTTPLIB_CFLAGS}")
   target_link_libraries(longstream_cli_objects PRIVATE ${CPP_HTTPLIB_LINK_LIBRARIES})
+  # The Foxglove feed (run --foxglove): WebSocket through Debian's websocketpp on standalone
+  # asio (libwebsocketpp-dev, libasio-dev; header-only). websocketpp 0.8 is not C++20, so its
+  # one file is built as C++17 (cli/foxglove/websocket_server.hpp says what that allows).
+  find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/server.hpp)
+  find_path(ASIO_INCLUDE_DIR asio.hpp)
+  if(NOT WEBSOCKETPP_INCLUDE_DIR OR NOT ASIO_INCLUDE_DIR)
+    message(FATAL_ERROR "the Foxglove feed needs libwebsocketpp-dev and libasio-dev (apt-get install them)")
+  endif()
+  set_source_files_properties(foxglove/websocket_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 else()
   # The commands that need no images, and run/eval/example as one clear error each.
   add_library(longstream_cli_objects OBJECT command_registry.cpp commands/convert.cpp commands/devices.cpp

@@ -10,6 +10,7 @@
 #include "cli/command_registry.hpp"
 #include "cli/dataset/run_dataset_command.hpp"
 #include "cli/export_options.hpp"
+#include "cli/foxglove/foxglove_server.hpp"
 #include "cli/model_loading.hpp"
 #include "cli/run/resume_options.hpp"
 #include "cli/run/run_loop.hpp"
@@ -80,7 +81,11 @@ io::ArgParser run_parser() {
       .flag("--quiet", "no progress line")
       .option("--view", "[PORT]", "serve the live viewer page while the run goes (default port " +
               std::to_string(viewer::kDefaultPort) + ", 0 = any free port;\n      the URL is printed)")
-      .option("--view-host", "H", "address the --view page listens on (not loopback: a warning)", false, "127.0.0.1");
+      .option("--view-host", "H", "address the --view page listens on (not loopback: a warning)", false, "127.0.0.1")
+      .option("--foxglove", "[PORT]", "serve the run's ROS 2 messages live to Foxglove (WebSocket, default port " +
+              std::to_string(foxglove::kDefaultPort) + ",\n      0 = any free port; the ws:// address is printed)")
+      .option("--foxglove-host", "H", "address the --foxglove feed listens on (not loopback: a warning)", false,
+              "127.0.0.1");
   add_point_filter_options(parser);
   add_known_camera_options(parser);
   add_colmap_options(parser, true);
@@ -144,6 +149,16 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
       throw io::UsageError(e.what(), usage);
     }
   }
+  if (args.has("--foxglove-host") && !args.has("--foxglove"))
+    throw io::UsageError("--foxglove-host needs --foxglove", usage);
+  if (args.has("--foxglove")) {
+    try {
+      s.foxglove = viewer::server_options("longstream run", args.get("--foxglove-host", "127.0.0.1"),
+                                          args.get("--foxglove"), "the Foxglove feed");
+    } catch (const std::invalid_argument& e) {
+      throw io::UsageError(e.what(), usage);
+    }
+  }
 
   const std::string every = args.get("--checkpoint-every", "refresh");
   if (every != "refresh") {
@@ -172,8 +187,9 @@ int run_run(int argc, char** argv) {
     if (std::string(argv[i]) == "--dataset" || std::string(argv[i]).rfind("--dataset=", 0) == 0)
       return run_dataset(argc, argv);
   io::ArgParser parser = run_parser();
-  // --view's port is optional (viewer::with_view_port).
-  std::vector<std::string> arg_text = viewer::with_view_port(argc, argv);
+  // --view's and --foxglove's ports are optional (viewer::with_default_port).
+  std::vector<std::string> arg_text =
+      viewer::with_default_port(viewer::with_view_port(argc, argv), "--foxglove", foxglove::kDefaultPort);
   std::optional<RunCheckpoint> resume;
   const std::optional<std::string> resume_folder = take_resume_folder(arg_text, parser.usage());
   if (resume_folder) {

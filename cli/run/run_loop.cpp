@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cli/foxglove/live_feed.hpp"
 #include "cli/model_loading.hpp"
 #include "cli/run/gap_summary.hpp"
 #include "cli/run/crash_point.hpp"
@@ -86,6 +87,15 @@ int run_sequence(RunSettings s, UserInputs& user) {
     view_server = std::make_unique<viewer::ViewerServer>(view_scene, viewer::load_three_js(), *s.view);
     std::cerr << "longstream run: live viewer at " << view_server->url() << std::endl;
   }
+  // The Foxglove feed likewise (docs/robotics-live.md).
+  std::unique_ptr<foxglove::LiveFeed> feed;
+  if (s.foxglove) {
+    io::RosFrameOptions ro;
+    ro.stamps = s.live ? io::RosStamps::Capture : io::RosStamps::Source;
+    ro.point_filter = s.outputs.point_filter;
+    feed = std::make_unique<foxglove::LiveFeed>(*s.foxglove, ro);
+    std::cerr << "longstream run: Foxglove feed at " << feed->url() << std::endl;
+  }
 
   vk::Context ctx(io::device_options(s.device));
   io::check_dtypes_supported(ctx.device(), s.device);
@@ -117,7 +127,7 @@ int run_sequence(RunSettings s, UserInputs& user) {
 
   // From here on a signal stops the run cleanly: everything below is written.
   StopSignal stop;
-  RunOutputs outputs(s, view_scene, source->frame_count(), started, resumed ? &resumed->outputs : nullptr);
+  RunOutputs outputs(s, view_scene, feed.get(), source->frame_count(), started, resumed ? &resumed->outputs : nullptr);
   io::on_reconnect_attempt(*source, [&](size_t attempt) { outputs.reconnecting(attempt); });
   if (resumed) {  // restored: the checkpoint's bytes (up to GBs at the released size) can go
     s.resume->file = {};
@@ -215,6 +225,7 @@ int run_sequence(RunSettings s, UserInputs& user) {
   if (!s.live && !interrupted && end.exit_code == 0) std::filesystem::remove(checkpoint_path(s.out_dir));
   if (view_server) view_server->stop();  // the pages got the end event
   if (!s.quiet) print_final_line(s.out_dir, outputs, stats);
+  if (feed && !s.quiet) std::cerr << feed->final_line() << "\n";
   return end.exit_code;
 }
 

@@ -8,10 +8,10 @@
 
 namespace longstream::cli {
 
-RunOutputs::RunOutputs(const RunSettings& s, std::shared_ptr<viewer::LiveScene> view_scene,
+RunOutputs::RunOutputs(const RunSettings& s, std::shared_ptr<viewer::LiveScene> view_scene, foxglove::LiveFeed* feed,
                        std::optional<size_t> frame_count, std::chrono::steady_clock::time_point started,
                        const std::string* state)
-    : view_scene_(std::move(view_scene)), progress_("longstream run", frame_count, s.quiet), started_(started) {
+    : view_scene_(std::move(view_scene)), feed_(feed), progress_("longstream run", frame_count, s.quiet), started_(started) {
   const std::string frame_times = (std::filesystem::path(s.out_dir) / "poses" / "frame_times.txt").string();
   if (state) {
     std::istringstream in(*state);
@@ -55,6 +55,7 @@ void RunOutputs::add(const io::FrameResult& r, double ms, double gpu_ms, std::op
     const double s = progress_.elapsed_s();
     view_scene_->add_frame(r, {s > 0 ? double(done_ + 1) / s : 0.0, ms, dropped ? *dropped : 0});
   }
+  if (feed_) feed_->add(r);
   writer_.add_frame(r);
   gpu_ms_ += gpu_ms;
   if (dropped) progress_.set_dropped(*dropped);
@@ -78,6 +79,7 @@ void RunOutputs::finish(nlohmann::json& summary) {
   if (first_result_s_) summary["timings"]["first_result_s"] = *first_result_s_;
   if (results_.lines() || !results_.ok())
     summary["results"] = {{"lines", results_.lines()}, {"error", results_.error()}};
+  if (feed_) feed_->finish(summary);
   writer_.finish(summary);
   if (view_scene_) view_scene_->finish(summary);
 }

@@ -1,8 +1,9 @@
 #pragma once
 // Where a run's finished frames go, in order: the latency figures, poses/frame_times.txt,
-// the --results lines, the live viewer, the run folder's writers, and the progress line.
+// the --results lines, the live viewer, the Foxglove feed, the run folder's writers, and
+// the progress line.
 //
-//   RunOutputs outputs(settings, view_scene, frame_count);
+//   RunOutputs outputs(settings, view_scene, feed, frame_count);
 //   outputs.add(result, latency_ms, gpu_ms, dropped);   // per finished frame
 //   outputs.close_streams();  ...  outputs.finish(summary);
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/latency_stats.hpp"
+#include "cli/foxglove/live_feed.hpp"
 #include "cli/progress.hpp"
 #include "cli/run/run_settings.hpp"
 #include "cli/viewer/live_scene.hpp"
@@ -27,7 +29,8 @@ class RunOutputs {
   // Opens the run folder, frame_times.txt and the results target; with `state` (what
   // save() wrote) continues them where a killed run's checkpoint left them instead.
   // `started`: when the run began (summary.json's timings.first_result_s counts from it).
-  RunOutputs(const RunSettings& settings, std::shared_ptr<viewer::LiveScene> view_scene,
+  // `feed`: the Foxglove feed (--foxglove) or null; it outlives this.
+  RunOutputs(const RunSettings& settings, std::shared_ptr<viewer::LiveScene> view_scene, foxglove::LiveFeed* feed,
              std::optional<size_t> frame_count, std::chrono::steady_clock::time_point started,
              const std::string* state = nullptr);
 
@@ -41,7 +44,8 @@ class RunOutputs {
   // After the last frame: the progress line's last word, the results and frame-time files.
   void close_streams();
   // Fills summary's figures of these outputs ("frames", "latency_ms", "timings", "results"),
-  // writes the merged clouds and summary.json, and tells the viewer.
+  // ends the Foxglove feed (its counts: "foxglove"), writes the merged clouds and
+  // summary.json, and tells the viewer.
   void finish(nlohmann::json& summary);
 
   size_t frames() const { return done_; }
@@ -49,6 +53,7 @@ class RunOutputs {
 
  private:
   std::shared_ptr<viewer::LiveScene> view_scene_;
+  foxglove::LiveFeed* feed_;
   io::SequenceWriter writer_;
   io::FrameTimesFile frame_times_;
   io::ResultsStream results_;

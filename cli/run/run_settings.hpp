@@ -35,6 +35,7 @@ struct RunSettings {
   io::OutputOptions outputs;                    // what the run folder gets
   std::optional<std::string> results;           // --results target
   std::optional<viewer::ServerOptions> view;    // --view
+  std::optional<viewer::ServerOptions> foxglove;  // --foxglove
   // Checkpoints (run_checkpoint.hpp): every N frames; -1 the default cadence; 0 none.
   int64_t checkpoint_every = -1;
   std::vector<std::string> args;   // the options as given, for the checkpoint's record

@@ -21,12 +21,6 @@ bool safe_path(const std::string& path) {
   return true;
 }
 
-// The host part of a Host header ("127.0.0.1:8080", "[::1]:80", "localhost").
-std::string host_name(const std::string& header) {
-  if (!header.empty() && header[0] == '[') return header.substr(0, header.find(']') + 1);
-  return header.substr(0, header.find(':'));
-}
-
 void refuse(httplib::Response& res, int status, const std::string& message) {
   res.status = status;
   res.set_content(message + "\n", "text/plain; charset=utf-8");
@@ -76,10 +70,6 @@ PointQuery point_query(const httplib::Request& req) {
 }
 
 }  // namespace
-
-bool is_loopback_host(const std::string& host) {
-  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
-}
 
 ViewerServer::ViewerServer(std::shared_ptr<const Scene> scene, ThreeJs three, const ServerOptions& options)
     : scene_(std::move(scene)),

@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "cli/viewer/host_header.hpp"
 #include "cli/viewer/scene.hpp"
 #include "cli/viewer/three_js.hpp"
 
@@ -31,8 +32,6 @@ struct ServerOptions {
   std::string host = "127.0.0.1";
   int port = 8080;  // 0: an ephemeral port
 };
-
-bool is_loopback_host(const std::string& host);
 
 class ViewerServer {
  public:

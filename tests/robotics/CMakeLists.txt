@@ -6,3 +6,17 @@ add_test(NAME Robotics.ReadersVenv
 set_tests_properties(Robotics.ReadersVenv PROPERTIES LABELS robotics TIMEOUT 600 FIXTURES_SETUP robotics_readers)
 # Tests using the readers: COMMAND "${LONGSTREAM_ROBOTICS_VENV}/bin/python" ..., and
 # set_tests_properties(... FIXTURES_REQUIRED robotics_readers LABELS robotics)
+
+# The Foxglove feed (run --foxglove) with a WebSocket client from the venv, during live MJPEG
+# runs of the tiny golden model (foxglove_feed_test.py says what each case checks).
+foreach(case subscribe slow options)
+  add_test(NAME Robotics.FoxgloveFeed.${case}
+           COMMAND "${LONGSTREAM_ROBOTICS_VENV}/bin/python" "${CMAKE_CURRENT_SOURCE_DIR}/foxglove_feed_test.py"
+                   --case ${case} --longstream $<TARGET_FILE:longstream>
+                   --model "${LONGSTREAM_GOLDEN_DIR}/tiny_weights.safetensors"
+                   --work "${CMAKE_CURRENT_BINARY_DIR}/foxglove")
+  set_tests_properties(Robotics.FoxgloveFeed.${case} PROPERTIES FIXTURES_REQUIRED robotics_readers LABELS robotics
+                       TIMEOUT 600 ENVIRONMENT "LONGSTREAM_VALIDATION=1")
+endforeach()
+# The slow-client case compares two runs' latencies: alone, so other tests do not skew them.
+set_tests_properties(Robotics.FoxgloveFeed.slow PROPERTIES RUN_SERIAL TRUE)
