@@ -27,9 +27,9 @@ namespace status = websocketpp::http::status_code;
 
 // A socket's own buffer (websocketpp's unsent bytes) is kept under this: what is beyond it
 // waits in the client's queue, where the oldest can still be dropped.
-constexpr size_t kSocketHighWater = size_t(1) << 20;
+constexpr size_t kSocketHighWater = size_t(256) << 10;
 // The kernel's send buffer, small too: a stalled client should not hold seconds of frames.
-constexpr int kKernelSendBuffer = 256 * 1024;
+constexpr int kKernelSendBuffer = 64 * 1024;
 constexpr auto kPumpInterval = std::chrono::milliseconds(5);
 
 struct Queued {
@@ -209,12 +209,14 @@ WebSocketServer::WebSocketServer(const WebSocketOptions& options, WebSocketHandl
   e.set_reuse_addr(true);
   e.set_max_message_size(64 * 1024);  // a client sends only small JSON requests
   e.set_close_handshake_timeout(1000);
-  e.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+  State* st = &s;
+  // After the accept: the socket is open only then.
+  e.set_tcp_post_init_handler([st](Handle h) {
     asio::error_code ignored;
+    auto& socket = st->endpoint.get_con_from_hdl(h)->get_socket();
     socket.set_option(asio::socket_base::send_buffer_size(kKernelSendBuffer), ignored);
     socket.set_option(asio::ip::tcp::no_delay(true), ignored);
   });
-  State* st = &s;
   e.set_validate_handler([st](Handle h) { return st->validate(h); });
   e.set_open_handler([st](Handle h) { st->opened(h); });
   e.set_close_handler([st](Handle h) { st->closed(h); });

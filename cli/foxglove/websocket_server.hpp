@@ -28,8 +28,9 @@ struct WebSocketOptions {
   std::string host = "127.0.0.1";
   int port = 0;  // 0: an ephemeral port
   std::string subprotocol;
-  size_t max_queued_messages = 256;            // per client
-  size_t max_queued_bytes = size_t(64) << 20;  // per client
+  // Per client: about 7 frames' messages (9 a frame), a few frames at the full size.
+  size_t max_queued_messages = 64;
+  size_t max_queued_bytes = size_t(16) << 20;
 };
 
 // Called on the server's thread, one at a time.

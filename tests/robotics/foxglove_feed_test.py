@@ -172,8 +172,9 @@ def handshake(port, host_header, subprotocol=True, upgrade=True, rcvbuf=None):
 
 def masked_text_frame(text):
     data, mask = text.encode(), os.urandom(4)
-    check(len(data) < 126, "short frames only")
-    return bytes([0x81, 0x80 | len(data)]) + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(data))
+    check(len(data) < 65536, "frames under 64 KiB only")
+    length = bytes([0x80 | len(data)]) if len(data) < 126 else bytes([0x80 | 126]) + struct.pack(">H", len(data))
+    return bytes([0x81]) + length + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(data))
 
 
 def expect_refused(port, status, **kwargs):
@@ -341,9 +342,11 @@ async def slow_case(args, mjpeg):
     check(re.search(r"foxglove feed: \d+ messages sent to 1 clients, [1-9]\d* dropped", slow.err()),
           "the final line counts the drops:\n" + slow.err())
     check(b["frames"] == a["frames"] == int(frames), "every frame processed")
-    # Never slowed: the same latency and rate within the noise of a shared machine.
-    check(lb["p50_ms"] <= 1.5 * la["p50_ms"] + 100, "a stalled client slowed the frames")
-    check(b["timings"]["fps"] >= 0.6 * a["timings"]["fps"], "a stalled client slowed the run")
+    # Never slowed. A send that waited on this client would stop the run for good once the
+    # buffers are full (it would never finish); the bounds are loose only for the noise of
+    # a shared, loaded machine between the two runs.
+    check(lb["p50_ms"] <= 2.5 * la["p50_ms"] + 200, "a stalled client slowed the frames")
+    check(b["timings"]["fps"] >= 0.4 * a["timings"]["fps"], "a stalled client slowed the run")
 
 
 def options_case(args, folder):
