@@ -236,7 +236,16 @@ WebSocketServer::WebSocketServer(const WebSocketOptions& options, WebSocketHandl
                              " (in use, or not an address of this machine)");
   s.pump_timer = std::make_unique<asio::steady_timer>(e.get_io_service());
   s.schedule_pump();
-  s.thread = std::thread([st] { st->endpoint.run(); });
+  s.thread = std::thread([st] {
+    // A handler that throws (out of memory, say) loses its request, not the feed.
+    for (;;) {
+      try {
+        st->endpoint.run();
+        return;
+      } catch (const std::exception&) {
+      }
+    }
+  });
 }
 
 WebSocketServer::~WebSocketServer() { stop(0); }
