@@ -41,18 +41,37 @@ void add_mcap_options(io::ArgParser& parser) {
       .option("--mcap-max-points", "N", "MCAP: at most N points per /points message (0 = no /points)", false, "50000")
       .option("--mcap-chunk-size", "BYTES", "MCAP: uncompressed bytes a chunk collects before it is written", false,
               "1048576")
-      .option("--frame-id-world", "ID", "MCAP: the world frame's id (the first camera's frame)", false, "world")
-      .option("--frame-id-camera", "ID", "MCAP: the camera's frame id (an optical frame: x right, y down, z forward)",
-              false, "camera")
-      .option("--fps", "F", "MCAP: image folders' frame rate; stamps are the image's position / F", false, "30");
+      .option("--frame-id-world", "ID", "ROS messages: the world frame's id (the first camera's frame)", false, "world")
+      .option("--frame-id-camera", "ID",
+              "ROS messages: the camera's frame id (an optical frame: x right, y down, z forward)", false, "camera")
+      .option("--fps", "F", "ROS messages: image folders' frame rate; stamps are the image's position / F", false,
+              "30");
+}
+
+io::RosFrameOptions ros_frame_options(const io::ParsedArgs& args, io::RosStamps stamps, const io::PointFilter& filter) {
+  io::RosFrameOptions r;
+  r.world_frame = args.get("--frame-id-world", "world");
+  r.camera_frame = args.get("--frame-id-camera", "camera");
+  if (r.world_frame.empty() || r.camera_frame.empty() || r.world_frame == r.camera_frame)
+    throw io::UsageError("--frame-id-world and --frame-id-camera must be two different, non-empty ids", args.usage());
+  r.fps = args.get_double("--fps", 30);
+  if (!(r.fps > 0) || !std::isfinite(r.fps)) throw io::UsageError("--fps must be > 0", args.usage());
+  r.stamps = stamps;
+  r.point_filter = filter;
+  return r;
 }
 
 std::optional<io::McapRecordingOptions> mcap_options(const io::ParsedArgs& args, bool overwrite, bool resumed,
-                                                     io::RosStamps stamps, const io::PointFilter& filter) {
+                                                     io::RosStamps stamps, const io::PointFilter& filter,
+                                                     const char* also) {
   if (!args.has("--mcap")) {
-    for (const char* o : {"--mcap-compression", "--mcap-max-points", "--mcap-chunk-size", "--frame-id-world",
-                          "--frame-id-camera", "--fps"})
+    for (const char* o : {"--mcap-compression", "--mcap-max-points", "--mcap-chunk-size"})
       if (args.has(o)) throw io::UsageError(std::string(o) + " needs --mcap FILE", args.usage());
+    if (!(also && args.has(also)))
+      for (const char* o : {"--frame-id-world", "--frame-id-camera", "--fps"})
+        if (args.has(o))
+          throw io::UsageError(std::string(o) + " needs --mcap FILE" + (also ? std::string(" or ") + also : ""),
+                               args.usage());
     return std::nullopt;
   }
   io::McapRecordingOptions o;
@@ -68,15 +87,8 @@ std::optional<io::McapRecordingOptions> mcap_options(const io::ParsedArgs& args,
   const long long chunk = args.get_int("--mcap-chunk-size", 1 << 20);
   if (chunk < 1) throw io::UsageError("--mcap-chunk-size must be >= 1", args.usage());
   o.mcap.chunk_size = size_t(chunk);
+  o.ros = ros_frame_options(args, stamps, filter);
   o.ros.max_points = size_t(points);
-  o.ros.world_frame = args.get("--frame-id-world", "world");
-  o.ros.camera_frame = args.get("--frame-id-camera", "camera");
-  if (o.ros.world_frame.empty() || o.ros.camera_frame.empty() || o.ros.world_frame == o.ros.camera_frame)
-    throw io::UsageError("--frame-id-world and --frame-id-camera must be two different, non-empty ids", args.usage());
-  o.ros.fps = args.get_double("--fps", 30);
-  if (!(o.ros.fps > 0) || !std::isfinite(o.ros.fps)) throw io::UsageError("--fps must be > 0", args.usage());
-  o.ros.stamps = stamps;
-  o.ros.point_filter = filter;
   if (!resumed) io::McapRecording::check_target(o);
   return o;
 }

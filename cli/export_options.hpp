@@ -27,11 +27,16 @@ void add_colmap_options(io::ArgParser& parser, bool with_dir);
 // --mcap FILE and how it is recorded: --mcap-compression, --mcap-max-points,
 // --mcap-chunk-size, --frame-id-world, --frame-id-camera, --fps (docs/robotics.md).
 void add_mcap_options(io::ArgParser& parser);
-// The recording's options, or nullopt without --mcap (the others then are a usage error);
-// FILE checked before any work (io::McapRecording::check_target unless `resumed`).
+// The recording's options, or nullopt without --mcap (the others then are a usage error,
+// but for the frame ids and --fps when the option `also` is given: run's --foxglove uses
+// them too); FILE checked before any work (io::McapRecording::check_target unless `resumed`).
 // `stamps`: capture times (live sources) or the source's; `filter`: the run's points filter.
 std::optional<io::McapRecordingOptions> mcap_options(const io::ParsedArgs& args, bool overwrite, bool resumed,
-                                                     io::RosStamps stamps, const io::PointFilter& filter);
+                                                     io::RosStamps stamps, const io::PointFilter& filter,
+                                                     const char* also = nullptr);
+// The ROS messages' frame ids (--frame-id-world, --frame-id-camera), --fps, stamps and point
+// filter, for the recording and the live feed alike (max_points: the default).
+io::RosFrameOptions ros_frame_options(const io::ParsedArgs& args, io::RosStamps stamps, const io::PointFilter& filter);
 
 // The filter of --min-confidence / --confidence-percentile; io::UsageError when out of range.
 io::PointFilter point_filter(const io::ParsedArgs& args);

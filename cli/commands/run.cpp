@@ -127,8 +127,8 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
   s.session.kv_dtype = s.device.kv_dtype;
   const io::PointFilter filter = point_filter(args);
   const auto colmap = colmap_options(args, s.overwrite, s.out_dir);
-  const auto mcap = mcap_options(args, s.overwrite, s.resume.has_value(),
-                                 s.live ? io::RosStamps::Capture : io::RosStamps::Source, filter);
+  const io::RosStamps stamps = s.live ? io::RosStamps::Capture : io::RosStamps::Source;
+  const auto mcap = mcap_options(args, s.overwrite, s.resume.has_value(), stamps, filter, "--foxglove");
   if (colmap && !s.session.dense_outputs)
     throw io::UsageError("--colmap needs the depth head (drop --poses-only)", usage);
   user.emplace(args, s.quiet);
@@ -155,6 +155,7 @@ RunSettings run_settings(const io::ParsedArgs& args, const std::string& usage, s
   if (args.has("--foxglove-host") && !args.has("--foxglove"))
     throw io::UsageError("--foxglove-host needs --foxglove", usage);
   if (args.has("--foxglove")) {
+    s.foxglove_messages = ros_frame_options(args, stamps, filter);
     try {
       s.foxglove = viewer::server_options("longstream run", args.get("--foxglove-host", "127.0.0.1"),
                                           args.get("--foxglove"), "the Foxglove feed");

@@ -90,10 +90,7 @@ int run_sequence(RunSettings s, UserInputs& user) {
   // The Foxglove feed likewise (docs/robotics-live.md).
   std::unique_ptr<foxglove::LiveFeed> feed;
   if (s.foxglove) {
-    io::RosFrameOptions ro;
-    ro.stamps = s.live ? io::RosStamps::Capture : io::RosStamps::Source;
-    ro.point_filter = s.outputs.point_filter;
-    feed = std::make_unique<foxglove::LiveFeed>(*s.foxglove, ro);
+    feed = std::make_unique<foxglove::LiveFeed>(*s.foxglove, s.foxglove_messages);
     std::cerr << "longstream run: Foxglove feed at " << feed->url() << std::endl;
   }
 

@@ -11,6 +11,7 @@
 #include "engine/stream/frame_session.hpp"
 #include "io/options/device_options.hpp"
 #include "io/sources/frame_source.hpp"
+#include "io/writers/ros_frame_messages.hpp"
 #include "io/writers/sequence_writer.hpp"
 
 namespace longstream::cli {
@@ -36,6 +37,7 @@ struct RunSettings {
   std::optional<std::string> results;           // --results target
   std::optional<viewer::ServerOptions> view;    // --view
   std::optional<viewer::ServerOptions> foxglove;  // --foxglove
+  io::RosFrameOptions foxglove_messages;          // its messages' frame ids, stamps, points filter
   // Checkpoints (run_checkpoint.hpp): every N frames; -1 the default cadence; 0 none.
   int64_t checkpoint_every = -1;
   std::vector<std::string> args;   // the options as given, for the checkpoint's record

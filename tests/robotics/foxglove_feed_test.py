@@ -5,8 +5,8 @@ are decoded twice: by mcap_ros2 from the schemas the server advertised, and by r
 its own ROS 2 Humble definitions. Run by ctest (tests/robotics/CMakeLists.txt) with the
 readers' venv python; one case per call:
 
-  subscribe   serverInfo, advertise, subscribe, decode and check every topic's fields,
-              unsubscribe; refused handshakes (Host header, no subprotocol, plain HTTP);
+  subscribe   serverInfo, advertise, subscribe, decode and check every topic's fields
+              (with --frame-id-world / --frame-id-camera), unsubscribe; refused handshakes (Host header, no subprotocol, plain HTTP);
               Ctrl-C ends the run (exit 130) and closes the client (1001) cleanly
   slow        a client that subscribes and never reads: the run's latency and rate stay
               those of a run without it, and the dropped messages are counted
@@ -43,6 +43,7 @@ TOPICS = {
     "/points": "sensor_msgs/msg/PointCloud2",
 }
 WIDTH, HEIGHT = 70, 56  # the MJPEG frames; --size 70 keeps them (multiples of 14)
+WORLD, CAMERA = "map", "cam_optical"  # the subscribe case's --frame-id-world, --frame-id-camera
 
 
 def check(condition, message):
@@ -203,23 +204,23 @@ def check_message(topic, a, b, ns, camera_info):
     if topic == "/tf":
         check(len(a.transforms) == 1 and len(b.transforms) == 1, "/tf: one transform")
         ta, tb = a.transforms[0], b.transforms[0]
-        check(ta.header.frame_id == tb.header.frame_id == "world", "/tf parent frame")
-        check(ta.child_frame_id == tb.child_frame_id == "camera", "/tf child frame")
+        check(ta.header.frame_id == tb.header.frame_id == WORLD, "/tf parent frame")
+        check(ta.child_frame_id == tb.child_frame_id == CAMERA, "/tf child frame")
         check(stamp_ns(ta.header.stamp) == stamp_ns(tb.header.stamp) == ns, "/tf stamp = messageData stamp")
         q = ta.transform.rotation
         check(abs(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 - 1) < 1e-6, "/tf rotation is a unit quaternion")
         check(ta.transform.translation.x == tb.transform.translation.x, "/tf: the decoders agree")
     elif topic == "/camera/pose":
-        check(a.header.frame_id == b.header.frame_id == "world", "/camera/pose frame")
+        check(a.header.frame_id == b.header.frame_id == WORLD, "/camera/pose frame")
         check(stamp_ns(a.header.stamp) == ns, "/camera/pose stamp")
         check(a.pose.position.z == b.pose.position.z, "/camera/pose: the decoders agree")
     elif topic == "/trajectory":
         check(len(a.poses) == len(b.poses) >= 1, "/trajectory has poses")
-        check(a.header.frame_id == "world", "/trajectory frame")
+        check(a.header.frame_id == WORLD, "/trajectory frame")
         check(stamp_ns(a.poses[-1].header.stamp) <= ns, "/trajectory ends at or before its stamp")
     elif topic == "/camera/camera_info":
         check((a.width, a.height) == (b.width, b.height) == (WIDTH, HEIGHT), f"camera_info size {a.width}x{a.height}")
-        check(a.header.frame_id == "camera" and len(a.k) == 9 and a.k[0] > 0 and a.k[8] == 1, "camera_info K")
+        check(a.header.frame_id == CAMERA and len(a.k) == 9 and a.k[0] > 0 and a.k[8] == 1, "camera_info K")
         camera_info.append(a)
     elif topic == "/camera/image/compressed":
         check("jpeg" in a.format and a.format == b.format, f"compressed image format {a.format!r}")
@@ -233,7 +234,7 @@ def check_message(topic, a, b, ns, camera_info):
         check(any(v > 0 for v in values), f"{topic}: not all zero")
     elif topic == "/points":
         check([f.name for f in a.fields] == [f.name for f in b.fields] == ["x", "y", "z", "rgb"], "/points fields")
-        check(a.header.frame_id == "world" and a.point_step == 16, "/points frame and step")
+        check(a.header.frame_id == WORLD and a.point_step == 16, "/points frame and step")
         check(a.width * a.height > 0 and len(a.data) == a.width * a.height * a.point_step, "/points data size")
 
 
@@ -359,7 +360,8 @@ def options_case(args, folder):
     lines = run.err().strip().splitlines()
     check(rc == 1 and len(lines) == 1 and f"127.0.0.1:{port}" in lines[0], f"port in use: rc {rc}, {lines}")
     taken.close()
-    for extra, why in ((["--foxglove", "70000"], "port"), (["--foxglove-host", "127.0.0.1"], "needs --foxglove")):
+    for extra, why in ((["--foxglove", "70000"], "port"), (["--foxglove-host", "127.0.0.1"], "needs --foxglove"),
+                       (["--fps", "10"], "needs --mcap FILE or --foxglove")):
         run = Run(args, "bad_option", str(folder), ["--quiet"] + extra)
         rc = run.wait()
         check(rc == 2 and why in run.err(), f"{extra}: rc {rc}, {run.err()}")
@@ -381,7 +383,8 @@ def main():
     run = None
     try:
         if args.case == "subscribe":
-            run = Run(args, "subscribe", mjpeg.url, ["--quiet", "--foxglove", "0"])
+            run = Run(args, "subscribe", mjpeg.url, ["--quiet", "--foxglove", "0", "--frame-id-world", WORLD,
+                                                     "--frame-id-camera", CAMERA])
             asyncio.run(subscribe_case(args, run, jpegs))
         else:
             asyncio.run(slow_case(args, mjpeg))
