@@ -45,6 +45,9 @@ void Progress::print(size_t done, bool final) {
   else n += std::snprintf(line + n, sizeof line - size_t(n), " frames");
   if (dropped_) n += std::snprintf(line + n, sizeof line - size_t(n), " (%zu dropped)", *dropped_);
   n += std::snprintf(line + n, sizeof line - size_t(n), ", %.2f FPS, %.1f s", fps, t);
+  if (feed_dropped_)
+    n += std::snprintf(line + n, sizeof line - size_t(n), ", foxglove feed: %llu dropped",
+                       static_cast<unsigned long long>(feed_dropped_));
   if (total_ && !final && fps > 0 && *total_ > done)
     n += std::snprintf(line + n, sizeof line - size_t(n), ", ETA %.0f s", double(*total_ - done) / fps);
   if (attempt_) std::snprintf(line + n, sizeof line - size_t(n), ", reconnecting (attempt %zu)", attempt_);

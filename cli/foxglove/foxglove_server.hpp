@@ -41,6 +41,7 @@ class FoxgloveServer {
   bool has_subscribers() const;
   // Queues each message for every client subscribed to its topic; never blocks.
   void publish(const std::vector<io::RosMessage>& messages);
+  WebSocketCounts counts() const { return transport_->counts(); }
   // {"url", "clients", "messages_sent", "messages_dropped"} for summary.json.
   nlohmann::json summary() const;
   // Gives the clients a moment to take what is queued, closes them, stops.

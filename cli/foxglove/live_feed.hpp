@@ -6,6 +6,7 @@
 //   LiveFeed feed(server_options, ros_options);   // listens (before the model loads)
 //   feed.add(result);                             // per finished frame
 //   feed.finish(summary);                         // last messages, stop, summary["foxglove"]
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -23,6 +24,7 @@ class LiveFeed {
   LiveFeed(const viewer::ServerOptions& server, io::RosFrameOptions messages);
   std::string url() const { return server_->url(); }
   void add(const io::FrameResult& result);
+  uint64_t dropped() const { return server_->counts().dropped; }  // messages slow clients missed
   // Sends the closing messages, gives the clients a moment, disconnects them and writes
   // summary["foxglove"] (clients, messages sent and dropped).
   void finish(nlohmann::json& summary);

@@ -55,7 +55,10 @@ void RunOutputs::add(const io::FrameResult& r, double ms, double gpu_ms, std::op
     const double s = progress_.elapsed_s();
     view_scene_->add_frame(r, {s > 0 ? double(done_ + 1) / s : 0.0, ms, dropped ? *dropped : 0});
   }
-  if (feed_) feed_->add(r);
+  if (feed_) {
+    feed_->add(r);
+    progress_.set_feed_dropped(feed_->dropped());
+  }
   writer_.add_frame(r);
   gpu_ms_ += gpu_ms;
   if (dropped) progress_.set_dropped(*dropped);

@@ -342,6 +342,8 @@ async def slow_case(args, mjpeg):
     check(a["foxglove"]["messages_dropped"] == 0, f"no client, no drops: {a['foxglove']}")
     check(re.search(r"foxglove feed: \d+ messages sent to 1 clients, [1-9]\d* dropped", slow.err()),
           "the final line counts the drops:\n" + slow.err())
+    check(re.search(r"longstream run: \d+ frames.* FPS, .*, foxglove feed: [1-9]\d* dropped", slow.err()),
+          "the progress line counts the drops:\n" + slow.err())
     check(b["frames"] == a["frames"] == int(frames), "every frame processed")
     # Never slowed. A send that waited on this client would stop the run for good once the
     # buffers are full (it would never finish); the bounds are loose only for the noise of
