@@ -63,6 +63,15 @@ struct Weights {
   }
 };
 
+// Why a weight dtype cannot run here ("" where it can).
+std::string weight_dtype_unavailable(const vk::Device& device, graph::DType dtype) {
+  if (dtype == graph::DType::F16) return device.fp16_unavailable();
+  if (dtype == graph::DType::I8 && !device.caps().storage_buffer_8bit) return "no storageBuffer8BitAccess";
+  return "";
+}
+
+constexpr graph::DType kWeightDtypes[] = {graph::DType::F32, graph::DType::F16, graph::DType::I8};
+
 }  // namespace
 
 void gemm_cases(PerfRunner& runner) {
@@ -93,9 +102,9 @@ void gemm_cases(PerfRunner& runner) {
       std::printf("  %s: skipped (%s)\n", strategy, e.what());
       continue;
     }
-    for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
-      if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) {
-        std::printf("  %s f16: skipped (%s)\n", strategy, runner.ctx().device().fp16_unavailable().c_str());
+    for (auto dtype : kWeightDtypes) {
+      if (const std::string why = weight_dtype_unavailable(runner.ctx().device(), dtype); !why.empty()) {
+        std::printf("  %s %s: skipped (%s)\n", strategy, graph::dtype_name(dtype), why.c_str());
         continue;
       }
       for (const auto& c : cases) {
@@ -137,8 +146,8 @@ void layer_norm_linear_cases(PerfRunner& runner) {
       std::printf("  %s: skipped (%s)\n", strategy, e.c_str());
       continue;
     }
-    for (auto dtype : {graph::DType::F32, graph::DType::F16}) {
-      if (dtype == graph::DType::F16 && !runner.ctx().device().fp16_unavailable().empty()) continue;
+    for (auto dtype : kWeightDtypes) {
+      if (!weight_dtype_unavailable(runner.ctx().device(), dtype).empty()) continue;
       for (const auto& c : cases) {
         Weights w;
         auto& wt = w.make(runner.ctx(), graph::Shape{c.N, c.K}, dtype);

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "numeric/float16.hpp"
+#include "numeric/int8_rows.hpp"
 #include "runtime/transfer.hpp"
 #include "runtime/vk_error.hpp"
 
@@ -14,6 +15,10 @@ DeviceTensor::DeviceTensor(vk::Context& ctx, Shape shape, DType dtype, std::stri
   // f16 tensors (weights, KV caches) are read and written by kernels with 16-bit storage.
   if (dtype_ == DType::F16 && !ctx.device().use_fp16())
     throw vk::DeviceUnsupported("f16 tensor " + name_ + ": " + ctx.device().fp16_unavailable() + "; use f32");
+  // int8 matrices are read through 8-bit storage buffers (linear_common.glsl's int8 loads).
+  if (dtype_ == DType::I8 && !ctx.device().caps().storage_buffer_8bit)
+    throw vk::DeviceUnsupported("int8 tensor " + name_ + ": " + ctx.device().caps().name +
+                                " lacks storageBuffer8BitAccess (8-bit storage buffers); use f16 or f32");
   allocation_ = ctx.device_memory().allocate(bytes());
 }
 
@@ -25,6 +30,11 @@ void DeviceTensor::upload(vk::Context& ctx, std::span<const float> values) {
     vk::upload_bytes(ctx, slice(), 0, values.data(), bytes());
     return;
   }
+  if (dtype_ == DType::I8) {
+    const numeric::Int8Rows q = numeric::quantize_rows(values, shape_[0]);
+    upload_int8(ctx, q.codes, q.scales);
+    return;
+  }
   std::vector<uint16_t> half(values.size());
   for (size_t i = 0; i < values.size(); ++i) half[i] = numeric::float_to_half(values[i]);
   vk::upload_bytes(ctx, slice(), 0, half.data(), bytes());
@@ -34,12 +44,26 @@ std::vector<float> DeviceTensor::download(vk::Context& ctx) const {
   std::vector<float> out(static_cast<size_t>(numel()));
   if (dtype_ == DType::F32) {
     vk::download_bytes(ctx, slice(), 0, out.data(), bytes());
+  } else if (dtype_ == DType::I8) {
+    numeric::Int8Rows q{std::vector<int8_t>(out.size()), std::vector<float>(static_cast<size_t>(shape_[0]))};
+    vk::download_bytes(ctx, slice(), 0, q.codes.data(), q.codes.size());
+    vk::download_bytes(ctx, slice(), int8_scales_offset(numel()), q.scales.data(), q.scales.size() * sizeof(float));
+    out = numeric::dequantize_rows(q);
   } else {
     std::vector<uint16_t> half(out.size());
     vk::download_bytes(ctx, slice(), 0, half.data(), bytes());
     for (size_t i = 0; i < out.size(); ++i) out[i] = numeric::half_to_float(half[i]);
   }
   return out;
+}
+
+void DeviceTensor::upload_int8(vk::Context& ctx, std::span<const int8_t> codes, std::span<const float> scales) {
+  if (dtype_ != DType::I8 || static_cast<int64_t>(codes.size()) != numel() ||
+      static_cast<int64_t>(scales.size()) != shape_[0])
+    throw std::invalid_argument("int8 upload to " + name_ + " " + shape_.str() + ": got " + std::to_string(codes.size()) +
+                                " codes and " + std::to_string(scales.size()) + " scales");
+  vk::upload_bytes(ctx, slice(), 0, codes.data(), codes.size());
+  vk::upload_bytes(ctx, slice(), int8_scales_offset(numel()), scales.data(), scales.size() * sizeof(float));
 }
 
 void DeviceTensor::zero(vk::Context& ctx) { vk::zero_bytes(ctx, slice(), 0, bytes()); }

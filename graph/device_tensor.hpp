@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "graph/int8_matrix.hpp"
 #include "graph/tensor.hpp"
 #include "runtime/context.hpp"
 
@@ -21,12 +22,18 @@ class DeviceTensor {
   DType dtype() const { return dtype_; }
   const std::string& name() const { return name_; }
   int64_t numel() const { return shape_.numel(); }
-  uint64_t bytes() const { return static_cast<uint64_t>(numel()) * element_size(dtype_); }
+  // I8 tensors are int8 matrices: their codes and row scales (graph/int8_matrix.hpp).
+  uint64_t bytes() const {
+    return dtype_ == DType::I8 ? int8_matrix_bytes(shape_) : static_cast<uint64_t>(numel()) * element_size(dtype_);
+  }
   const vk::BufferSlice& slice() const { return allocation_.slice(); }
   bool valid() const { return static_cast<bool>(allocation_); }
 
-  // Host float data, converted to the tensor's dtype (f16 rounds to nearest even).
+  // Host float data, converted to the tensor's dtype (f16 rounds to nearest even; I8
+  // quantises each row, numeric/int8_rows.hpp; download gives back codes * scales).
   void upload(vk::Context& ctx, std::span<const float> values);
+  // An int8 matrix's codes and row scales as they are (stored int8 weights).
+  void upload_int8(vk::Context& ctx, std::span<const int8_t> codes, std::span<const float> scales);
   std::vector<float> download(vk::Context& ctx) const;
   void zero(vk::Context& ctx);
 

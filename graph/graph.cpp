@@ -38,6 +38,7 @@ Tensor Graph::external(const DeviceTensor& tensor) {
   if (!tensor.valid()) throw std::invalid_argument("external tensor '" + tensor.name() + "' is not allocated");
   Tensor t = make(StorageKind::External, tensor.shape(), tensor.dtype(), tensor.name());
   storages_.back().external = &tensor;
+  storages_.back().bytes = tensor.bytes();  // an int8 matrix's row scales follow its codes
   return t;
 }
 

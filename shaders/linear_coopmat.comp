@@ -12,7 +12,7 @@
 // its elements. Activations beyond the f16 range are clamped to +-65504 when staged.
 // The real variant runs on tensor cores (NV); `emu` is the same kernel on the emulated
 // fragments, which lavapipe runs and the op tests check.
-// variants: f16w=WEIGHT_F16 emu=COOPMAT_EMULATED|khr=COOPMAT_KHR
+// variants: f16w=WEIGHT_F16|i8w=WEIGHT_I8 emu=COOPMAT_EMULATED|khr=COOPMAT_KHR
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "activations.glsl"

@@ -12,12 +12,12 @@
 //   - x is loaded once per subgroup and shared by shuffles: the lanes split into XR row
 //     groups of LK lanes; for a chunk of KC = LK*KV k, lane l loads KV consecutive k of
 //     each row of its row group;
-//   - with WIDE every load is 64 bits: two f32 of x or W, or four f16 of W (uint64_t
-//     loads, or uvec2 ones in the noint64 variant: wide_loads.glsl);
+//   - with WIDE every load is 64 bits: two f32 of x or W, four f16 of W or eight int8
+//     codes of W (uint64_t loads, or uvec2 ones in the noint64 variant: wide_loads.glsl);
 //   - X_MODE 2 (LayerNorm fused): a lane keeps its rows' (mean, rstd) in registers and
 //     loads the affine of its KV k once per chunk for all its rows.
 // Measured on lavapipe, see docs/performance.md.
-// variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS noint64=NO_INT64
+// variants: f16w=WEIGHT_F16|i8w=WEIGHT_I8 nosg=NO_SUBGROUPS noint64=NO_INT64
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS
@@ -42,8 +42,10 @@ const uint KV = WIDE ? 2 : 1;  // k per lane per x load
 const uint LK = SG / XR;       // lanes along k in the x loads
 const uint KC = LK * KV;       // k per chunk
 const uint RB = BM / XR;       // rows per row group
-#ifdef WEIGHT_F16
+#if defined(WEIGHT_F16)
 const uint WR = WIDE ? (KC >= 4 ? 4 : 2) : 1;  // k per W load
+#elif defined(WEIGHT_I8)
+const uint WR = WIDE ? (KC >= 8 ? 8 : KC >= 4 ? 4 : 2) : 1;
 #else
 const uint WR = WIDE ? 2 : 1;
 #endif
@@ -83,9 +85,26 @@ void load_affine_run(uint k, out float lw[KV], out float lb[KV]) {
   }
 }
 
-// WR consecutive weights from element index i (a multiple of WR).
+// The signed byte c (0..3) of a little-endian word, as a float.
+#define int8_code(word, c) float(bitfieldExtract(int(word), int(8 * (c)), 8))
+
+// WR consecutive weights from element index i (a multiple of WR); int8 gives the codes
+// (linear_common.glsl applies the row scales in store_output).
 void load_w_run(uint i, out float v[WR]) {
-#ifdef WEIGHT_F16
+#if defined(WEIGHT_I8)
+  if (WR == 8) {
+    uvec2 u = load64(p.w, i >> 3);
+    [[unroll]] for (uint c = 0; c < 4; ++c) {
+      v[c % WR] = int8_code(u.x, c);
+      v[(4 + c) % WR] = int8_code(u.y, c);
+    }
+  } else if (WR >= 2) {  // 2 or 4 codes of one 32-bit word
+    uint u = Words32(p.w).v[i >> 2];
+    [[unroll]] for (uint c = 0; c < WR; ++c) v[c % WR] = int8_code(u, (i & 3u) + c);
+  } else {
+    v[0] = load_w(i);
+  }
+#elif defined(WEIGHT_F16)
   if (WR == 4) {
     uvec2 u = load64(p.w, i >> 2);
     vec2 a = unpackHalf2x16(u.x), b = unpackHalf2x16(u.y);

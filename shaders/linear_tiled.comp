@@ -2,7 +2,7 @@
 // y = epilogue(x * W^T + b) with shared-memory tiles: a workgroup computes a BM x BN
 // block, staging BK-wide slices of x and W in shared memory; each invocation keeps a
 // TM x TN register block. The GPU path (lavapipe runs it too, slowly).
-// variants: f16w=WEIGHT_F16
+// variants: f16w=WEIGHT_F16|i8w=WEIGHT_I8
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "activations.glsl"

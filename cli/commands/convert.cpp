@@ -25,7 +25,11 @@ int run_convert(int argc, char** argv) {
   p.option("--checkpoint", "FILE.pt", "PyTorch checkpoint to read");
   p.flag("--random-weights", "write deterministic random weights instead of converting a checkpoint");
   p.option("--output", "FILE.safetensors", "weight file to write", true);
-  p.option("--dtype", "f32|f16", "dtype of the stored weights", false, "f32");
+  p.option("--weights-dtype", "f32|f16|int8",
+           "dtype of the stored weights (int8: per-channel codes and f32 scales for the matrices "
+           "--weights-dtype int8 quantises, f32 for the rest; read only by this engine)",
+           false, "f32");
+  p.option("--dtype", "f32|f16|int8", "the same as --weights-dtype (its older name)");
   p.option("--config", "released|tiny|FILE.json",
            "with --checkpoint: a model config file to embed instead of the released config; with --random-weights: "
            "the architecture (released, tiny or a config file)",
@@ -36,11 +40,17 @@ int run_convert(int argc, char** argv) {
   if (a.has("--checkpoint") == a.has("--random-weights"))
     throw io::UsageError("give exactly one of --checkpoint FILE.pt and --random-weights", p.usage());
 
-  const std::string dtype = a.get("--dtype", "f32");
+  if (a.has("--weights-dtype") && a.has("--dtype"))
+    throw io::UsageError("give one of --weights-dtype and --dtype (the same option)", p.usage());
+  const std::string dtype = a.has("--dtype") ? a.get("--dtype") : a.get("--weights-dtype", "f32");
   weights::DType out_dtype;
   if (dtype == "f32") out_dtype = weights::DType::F32;
   else if (dtype == "f16") out_dtype = weights::DType::F16;
-  else throw io::UsageError("--dtype must be f32 or f16, got '" + dtype + "'", p.usage());
+  else if (dtype == "int8") out_dtype = weights::DType::I8;
+  else
+    throw io::UsageError(std::string(a.has("--dtype") ? "--dtype" : "--weights-dtype") + " must be f32, f16 or int8, got '" +
+                             dtype + "'",
+                         p.usage());
 
   if (a.has("--random-weights")) {
     const std::string config = a.get("--config", "released");

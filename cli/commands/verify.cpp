@@ -76,8 +76,10 @@ int run_verify(int argc, char** argv) {
       policy.gemm == vk::GemmKernel::CooperativeMatrix || policy.gemm == vk::GemmKernel::CooperativeMatrixEmulated;
   const bool f16_attention =
       policy.attention == vk::AttentionKernel::Flash || policy.attention == vk::AttentionKernel::FlashEmulated;
+  const bool int8_weights = choice.weights_dtype == graph::DType::I8;
+  // Reduced precision somewhere: the f32 tolerance is reported, only --max-error fails.
   const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm ||
-                   f16_attention;
+                   f16_attention || int8_weights;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false, within_max = true;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -117,15 +119,16 @@ int run_verify(int argc, char** argv) {
   if (f16) {
     std::string what;
     auto add = [&](const char* part) { what += (what.empty() ? "" : ", ") + std::string(part); };
-    if (choice.weights_dtype == graph::DType::F16) add("weights");
-    if (choice.kv_dtype == graph::DType::F16) add("K/V caches");
-    if (f16_gemm) add("GEMM inputs (cooperative matrices)");
-    if (f16_attention) add("flash attention");
+    if (choice.weights_dtype == graph::DType::F16) add("f16 weights");
+    if (int8_weights) add("int8 weights");
+    if (choice.kv_dtype == graph::DType::F16) add("f16 K/V caches");
+    if (f16_gemm) add("f16 GEMM inputs (cooperative matrices)");
+    if (f16_attention) add("f16 flash attention");
     if (!within_max) {
-      std::printf("FAIL with f16 %s: an output is over --max-error %g\n", what.c_str(), max_error);
+      std::printf("FAIL with %s: an output is over --max-error %g\n", what.c_str(), max_error);
       return 1;
     }
-    std::printf("%s with f16 %s (errors reported against the f32 tolerance%s)\n", all_ok ? "PASS" : "OUTSIDE",
+    std::printf("%s with %s (errors reported against the f32 tolerance%s)\n", all_ok ? "PASS" : "OUTSIDE",
                 what.c_str(), max_error > 0 ? ", all within --max-error" : "; not a failure");
     return 0;
   }

@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "engine/convert/torch_checkpoint.hpp"
+#include "engine/weights/int8_weights.hpp"
 #include "engine/version.hpp"
 #include "engine/weights/model_config.hpp"
 #include "engine/weights/weight_manifest.hpp"
@@ -70,8 +71,8 @@ std::string ConvertReport::text() const {
 }
 
 ConvertReport convert_checkpoint(const ConvertOptions& options) {
-  if (options.dtype != DType::F32 && options.dtype != DType::F16)
-    throw CheckpointError("convert: output dtype must be F32 or F16");
+  if (options.dtype != DType::F32 && options.dtype != DType::F16 && options.dtype != DType::I8)
+    throw CheckpointError("convert: output dtype must be F32, F16 or I8");
   namespace fs = std::filesystem;
   std::error_code ec;
   // Fail before the (long) read when the output could not be written anyway.
@@ -116,9 +117,16 @@ ConvertReport convert_checkpoint(const ConvertOptions& options) {
                             tensor->storage->type_name + ", not a floating-point type");
     seen.insert(name);
     const TensorRef* t = tensor;
-    const DType out = options.dtype;
-    writer.add_deferred(name, out, tensor->shape,
-                        [&ckpt, t, out](uint8_t* dst, size_t) { ckpt.copy_tensor(*t, out, dst); });
+    if (options.dtype == DType::I8 && weights::stored_as_int8(spec)) {
+      weights::add_int8_weight(writer, spec, [&ckpt, t, &spec](std::vector<float>& v) {
+        v.resize(static_cast<size_t>(spec.numel()));
+        ckpt.copy_tensor(*t, DType::F32, reinterpret_cast<uint8_t*>(v.data()));
+      });
+    } else {  // int8 files keep the vectors (and what int8 does not quantise) in f32
+      const DType out = options.dtype == DType::I8 ? DType::F32 : options.dtype;
+      writer.add_deferred(name, out, tensor->shape,
+                          [&ckpt, t, out](uint8_t* dst, size_t) { ckpt.copy_tensor(*t, out, dst); });
+    }
     report.tensors_written++;
     report.parameters += spec.numel();
   }

@@ -17,7 +17,7 @@ namespace longstream::convert {
 struct ConvertOptions {
   std::string checkpoint;
   std::string output;
-  weights::DType dtype = weights::DType::F32;  // F32 or F16
+  weights::DType dtype = weights::DType::F32;  // F32, F16 or I8 (int8 weights: engine/weights/int8_weights.hpp)
   std::string config_path;                     // empty: the released configuration
   bool overwrite = false;
 };

@@ -6,6 +6,7 @@
 #include "engine/weights/random_weights.hpp"
 #include "engine/weights/weight_set.hpp"
 #include "graph/ops/conv.hpp"
+#include "numeric/int8_rows.hpp"
 
 namespace longstream::model {
 namespace {
@@ -34,7 +35,16 @@ std::string WeightLoadSummary::line(const std::string& device_name) const {
 }
 
 DeviceWeights::DeviceWeights(vk::Context& ctx, const weights::WeightSet& set, graph::DType dtype) : config_(set.config()) {
-  load(ctx, set.manifest(), [&](const weights::WeightSpec& w, std::vector<float>& out) { out = set.to_f32(w.name); }, dtype);
+  load(ctx, set.manifest(), [&](const weights::WeightSpec& w, std::vector<float>& out) { out = set.to_f32(w.name); }, dtype,
+       [&](const weights::WeightSpec& w) {
+         const weights::TensorView* scales = set.int8_scales(w.name);
+         std::vector<float> out;
+         if (scales) {
+           out.resize(scales->numel());
+           weights::copy_as_f32(*scales, out);
+         }
+         return out;
+       });
 }
 
 DeviceWeights::DeviceWeights(vk::Context& ctx, const weights::ModelConfig& config, graph::DType dtype, uint64_t seed)
@@ -50,7 +60,7 @@ DeviceWeights::DeviceWeights(vk::Context& ctx, const weights::ModelConfig& confi
 
 void DeviceWeights::load(vk::Context& ctx, const std::vector<weights::WeightSpec>& manifest,
                          const std::function<void(const weights::WeightSpec&, std::vector<float>&)>& source,
-                         graph::DType dtype) {
+                         graph::DType dtype, const StoredScales& stored_scales) {
   using weights::WeightKind;
   std::vector<float> values;
   for (const auto& w : manifest) {
@@ -60,35 +70,45 @@ void DeviceWeights::load(vk::Context& ctx, const std::vector<weights::WeightSpec
     graph::Shape shape;
     graph::DType t = graph::DType::F32;
     const auto& s = w.shape;
+    // int8 quantises the matrices the manifest marks; the others stay f32 (WeightSpec::int8).
+    const graph::DType matrix_dtype = dtype != graph::DType::I8 ? dtype : w.int8 ? dtype : graph::DType::F32;
     switch (w.kind) {
       case WeightKind::Linear:
         shape = graph::Shape{s[0], s[1]};
-        t = dtype;
+        t = matrix_dtype;
         break;
       case WeightKind::Conv:
         values = graph::ops::reorder_conv_weight(values, s[0], s[1], s[2], s[3]);
         shape = graph::Shape{s[0], s[2], s[3], s[1]};
-        t = dtype;
+        t = matrix_dtype;
         break;
       case WeightKind::ConvTranspose:
         if (s[2] != s[3]) throw std::invalid_argument(w.name + ": transposed conv kernel must be square");
         values = graph::ops::reorder_conv_transpose_weight(values, s[0], s[1], s[2]);
         shape = graph::Shape{s[2] * s[3] * s[1], s[0]};
-        t = dtype;
+        t = matrix_dtype;
         break;
       default:
         shape = graph::Shape{static_cast<int64_t>(values.size())};
         break;
     }
     auto tensor = std::make_unique<graph::DeviceTensor>(ctx, shape, t, name);
-    tensor->upload(ctx, values);
+    std::vector<float> scales = t == graph::DType::I8 && stored_scales ? stored_scales(w) : std::vector<float>{};
+    if (!scales.empty()) {  // stored int8: the file's codes and scales, exactly
+      const numeric::Int8Rows q = numeric::quantize_rows_with(values, std::move(scales));
+      tensor->upload_int8(ctx, q.codes, q.scales);
+    } else {
+      tensor->upload(ctx, values);
+    }
     summary_.device_bytes += tensor->bytes();
     summary_.parameters += static_cast<int64_t>(values.size());
     summary_.tensors++;
     if (keep_on_host(name)) host_[name] = values;
     tensors_[name] = std::move(tensor);
   }
-  summary_.dtype = dtype == graph::DType::F16 ? "f16 matrices, f32 vectors" : "f32";
+  summary_.dtype = dtype == graph::DType::F16  ? "f16 matrices, f32 vectors"
+                   : dtype == graph::DType::I8 ? "int8 matrices (f32 row scales), f32 vectors, embeddings, last layers"
+                                               : "f32";
 }
 
 const graph::DeviceTensor& DeviceWeights::get(const std::string& name) const {

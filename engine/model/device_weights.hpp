@@ -1,6 +1,7 @@
 #pragma once
 // The network's weights on the device, uploaded once. Matrices (linear and conv) are
-// stored in the chosen dtype (f32 or f16); vectors (biases, norms, LayerScale, tokens)
+// stored in the chosen dtype (f32, f16, or int8 with per-row scales for those the manifest
+// marks, WeightSpec::int8); vectors (biases, norms, LayerScale, tokens)
 // stay f32. Conv weights are reordered on upload to the layout the GEMM reads:
 // Conv2d [Cout, Cin, kh, kw] -> [Cout, kh, kw, Cin]; ConvTranspose (kernel = stride)
 // [Cin, Cout, s, s] -> [s*s*Cout, Cin]. Keys are the official names without the
@@ -25,7 +26,7 @@ struct WeightLoadSummary {
   size_t tensors = 0;
   int64_t parameters = 0;
   uint64_t device_bytes = 0;
-  std::string dtype;  // "f32" or "f16 matrices, f32 vectors"
+  std::string dtype;  // "f32", "f16 matrices, f32 vectors" or "int8 matrices ..."
   std::string line(const std::string& device_name) const;
 };
 
@@ -45,8 +46,11 @@ class DeviceWeights {
   const WeightLoadSummary& summary() const { return summary_; }
 
  private:
+  // The row scales a weight file stores for an int8 weight (empty: none stored).
+  using StoredScales = std::function<std::vector<float>(const weights::WeightSpec&)>;
   void load(vk::Context& ctx, const std::vector<weights::WeightSpec>& manifest,
-            const std::function<void(const weights::WeightSpec&, std::vector<float>&)>& source, graph::DType dtype);
+            const std::function<void(const weights::WeightSpec&, std::vector<float>&)>& source, graph::DType dtype,
+            const StoredScales& stored_scales = {});
   weights::ModelConfig config_;
   std::map<std::string, std::unique_ptr<graph::DeviceTensor>> tensors_;
   std::map<std::string, std::vector<float>> host_;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "engine/version.hpp"
+#include "engine/weights/int8_weights.hpp"
 #include "numeric/float16.hpp"
 
 namespace longstream::weights {
@@ -126,13 +127,23 @@ std::vector<float> RandomWeights::generate(const std::string& name) const {
 
 RandomWeightsFile write_random_weights(const ModelConfig& config, uint64_t seed, DType dtype, const std::string& path,
                                        bool overwrite) {
-  if (dtype != DType::F32 && dtype != DType::F16)
-    throw std::invalid_argument("random weights: the file dtype must be F32 or F16");
+  if (dtype != DType::F32 && dtype != DType::F16 && dtype != DType::I8)
+    throw std::invalid_argument("random weights: the file dtype must be F32, F16 or I8");
   const RandomWeights random(config, seed);
   SafetensorsWriter writer;
   RandomWeightsFile report;
   for (const WeightSpec& w : random.manifest()) {
-    writer.add_deferred(w.name, dtype, w.shape, [&random, &w, dtype](uint8_t* dst, size_t nbytes) {
+    report.tensors++;
+    report.parameters += w.numel();
+    if (dtype == DType::I8 && stored_as_int8(w)) {
+      add_int8_weight(writer, w, [&random, &w](std::vector<float>& v) {
+        v.resize(static_cast<size_t>(w.numel()));
+        random.fill(w, v);
+      });
+      continue;
+    }
+    const DType stored = dtype == DType::I8 ? DType::F32 : dtype;  // int8 files keep the rest f32
+    writer.add_deferred(w.name, stored, w.shape, [&random, &w, dtype = stored](uint8_t* dst, size_t nbytes) {
       const size_t n = static_cast<size_t>(w.numel());
       if (dtype == DType::F32) {  // generated in place: one buffer, the writer's
         if (nbytes != n * sizeof(float)) throw std::logic_error("random weights: buffer size mismatch");
@@ -144,8 +155,6 @@ RandomWeightsFile write_random_weights(const ModelConfig& config, uint64_t seed,
       auto* out = reinterpret_cast<uint16_t*>(dst);
       for (size_t i = 0; i < n; ++i) out[i] = numeric::float_to_half(values[i]);
     });
-    report.tensors++;
-    report.parameters += w.numel();
   }
   writer.set_metadata("config", config.to_json());
   writer.set_metadata("generator", std::string("longstream convert --random-weights ") + version());

@@ -48,7 +48,8 @@ struct RandomWeightsFile {
 
 // Writes the random weights of `config` and `seed` as a weight file: every tensor of the
 // manifest (read by inference or not, as the official state dict has them) under its
-// official name, F32 or F16, and the config in the `config` metadata, so
+// official name, F32 or F16 (or I8: int8 weights, engine/weights/int8_weights.hpp, which
+// only this engine reads), and the config in the `config` metadata, so
 // `--model FILE` gives the same network as `--random-weights` (bit for bit with F32) and
 // the official code can load it. Tensors are generated one at a time while the file is
 // written, so the released model (4.4 GiB in F32) is never held in memory. Refuses to

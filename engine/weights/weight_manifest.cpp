@@ -14,7 +14,13 @@ class ManifestBuilder {
   std::vector<WeightSpec> specs;
 
   void add(const std::string& name, std::vector<int64_t> shape, WeightKind kind, bool used = true) {
-    specs.push_back({kWeightPrefix + name, std::move(shape), kind, used});
+    const bool matrix = kind == WeightKind::Linear || kind == WeightKind::Conv || kind == WeightKind::ConvTranspose;
+    specs.push_back({kWeightPrefix + name, std::move(shape), kind, used, matrix});
+  }
+  // A matrix int8 weights leave in f32 (an embedding or a head's last layer).
+  void keep_f32(const std::string& p) {
+    for (auto& s : specs)
+      if (s.name == kWeightPrefix + p + ".weight") s.int8 = false;
   }
   void token(const std::string& name, std::vector<int64_t> shape, bool used = true) {
     add(name, std::move(shape), WeightKind::Token, used);
@@ -77,6 +83,7 @@ class ManifestBuilder {
     conv(p + ".scratch.output_conv1", f / 2, f, 3);
     conv(p + ".scratch.output_conv2.0", c.dpt_head_features_2, f / 2, 3);
     conv(p + ".scratch.output_conv2.2", output.output_dim, c.dpt_head_features_2, 1);
+    keep_f32(p + ".scratch.output_conv2.2");
   }
 };
 
@@ -125,6 +132,7 @@ std::vector<WeightSpec> weight_manifest(const ModelConfig& c) {
   b.token(vit + ".register_tokens", {1, R, V});
   b.token(vit + ".mask_token", {1, V}, false);  // DINOv2 masked-token training only
   b.conv(vit + ".patch_embed.proj", V, 3, c.patch_size);
+  b.keep_f32(vit + ".patch_embed.proj");
   for (int i = 0; i < c.vit_depth; ++i) b.block(vit + ".blocks." + std::to_string(i), V, c.vit_mlp_hidden, 0);
   b.layer_norm(vit + ".norm", V);
 
@@ -145,10 +153,13 @@ std::vector<WeightSpec> weight_manifest(const ModelConfig& c) {
   b.linear(rel + ".poseLN_modulation.1", 3 * D, D);
   b.linear(rel + ".pose_branch.fc1", c.rel_pose_pose_branch_hidden, D);
   b.linear(rel + ".pose_branch.fc2", P, c.rel_pose_pose_branch_hidden);
+  b.keep_f32(rel + ".embed_pose");
+  b.keep_f32(rel + ".pose_branch.fc2");
 
   // nn.Sequential(Linear, ReLU, Linear, ReLU, Linear): linears at even indices.
   for (size_t i = 0; i + 1 < c.scale_head.size(); ++i)
     b.linear("scale_head." + std::to_string(2 * i), c.scale_head[i + 1], c.scale_head[i]);
+  if (c.scale_head.size() > 1) b.keep_f32("scale_head." + std::to_string(2 * (c.scale_head.size() - 2)));
   return b.specs;
 }
 

@@ -30,6 +30,10 @@ struct WeightSpec {
   std::vector<int64_t> shape;
   WeightKind kind = WeightKind::Linear;
   bool used = true;             // false: stored in the checkpoint but never read
+  // A linear or conv matrix that int8 weights quantise (--weights-dtype int8). The
+  // embeddings (patch and pose) and the heads' last layers stay f32 with the vectors:
+  // they are small, and their errors reach the outputs undamped (docs/numerics.md).
+  bool int8 = false;
   int64_t numel() const;
 };
 

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <unordered_set>
 
+#include "engine/weights/int8_weights.hpp"
+
 namespace longstream::weights {
 
 namespace {
@@ -100,11 +102,28 @@ WeightSet WeightSet::bind(const SafetensorsFile& file, const ModelConfig& config
       if (spec.used) misshaped.push_back(spec.name + " " + shape_text(t.shape) + " (model " + shape_text(spec.shape) + ")");
       continue;
     }
-    if (!is_float_dtype(t.dtype)) {
+    // An int8 weight (engine/weights/int8_weights.hpp): its codes, and its scales beside it.
+    const TensorView* scales = nullptr;
+    if (t.dtype == DType::I8 && stored_as_int8(spec)) {
+      const std::string scale_name = int8_scale_name(spec.name);
+      known.insert(scale_name);
+      auto sit = stored.find(scale_name);
+      if (sit == stored.end() || sit->second->dtype != DType::F32 ||
+          sit->second->shape != std::vector<int64_t>{spec.shape[0]}) {
+        if (spec.used) wrong_dtype.push_back(spec.name + " I8 without F32 scales " + scale_name + " [" +
+                                             std::to_string(spec.shape[0]) + "]");
+        continue;
+      }
+      scales = sit->second;
+    } else if (!is_float_dtype(t.dtype)) {
       if (spec.used) wrong_dtype.push_back(spec.name + " " + dtype_name(t.dtype));
       continue;
     }
     set.bound_.emplace(spec.name, &t);
+    if (scales) {
+      set.int8_scales_.emplace(spec.name, scales);
+      set.summary_.bytes += scales->nbytes;
+    }
     set.summary_.tensors++;
     set.summary_.parameters += spec.numel();
     set.summary_.bytes += t.nbytes;
@@ -114,7 +133,7 @@ WeightSet WeightSet::bind(const SafetensorsFile& file, const ModelConfig& config
     std::vector<std::string> parts;
     if (!missing.empty()) parts.push_back(counted(missing, "missing"));
     if (!misshaped.empty()) parts.push_back(counted(misshaped, "with the wrong shape"));
-    if (!wrong_dtype.empty()) parts.push_back(counted(wrong_dtype, "not F32/F16/BF16"));
+    if (!wrong_dtype.empty()) parts.push_back(counted(wrong_dtype, "not F32/F16/BF16 (or int8 codes with scales)"));
     std::string msg = file.path();
     msg.append(": weights do not match the model config: ");
     for (size_t i = 0; i < parts.size(); ++i) msg.append(i ? "; " : "").append(parts[i]);
@@ -141,8 +160,14 @@ const TensorView& WeightSet::get(const std::string& name) const {
   return *it->second;
 }
 
+const TensorView* WeightSet::int8_scales(const std::string& name) const {
+  auto it = int8_scales_.find(name);
+  return it == int8_scales_.end() ? nullptr : it->second;
+}
+
 std::vector<float> WeightSet::to_f32(const std::string& name) const {
   const TensorView& t = get(name);
+  if (const TensorView* scales = int8_scales(name)) return dequantize_stored(t, *scales);
   std::vector<float> out(t.numel());
   copy_as_f32(t, out);
   return out;

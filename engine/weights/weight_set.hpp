@@ -1,7 +1,8 @@
 #pragma once
 // Strict binding of a weight file to the network: every tensor the manifest says the
 // network reads must be present (official `longstream.` name, or the same name with
-// a `sampler.` prefix), with the manifest's shape and a float dtype (F32/F16/BF16).
+// a `sampler.` prefix), with the manifest's shape and a float dtype (F32/F16/BF16), or
+// as int8 codes with their scales (engine/weights/int8_weights.hpp).
 //
 //   auto file = SafetensorsFile::open(path);
 //   WeightSet weights = WeightSet::bind(file);          // throws WeightError
@@ -48,7 +49,10 @@ class WeightSet {
   bool has(const std::string& name) const { return bound_.count(name) != 0; }
   // `name` is the official key ("longstream. ..."). Throws WeightError when absent.
   const TensorView& get(const std::string& name) const;
+  // f32 values (codes * scales for an int8 weight).
   std::vector<float> to_f32(const std::string& name) const;
+  // The scales of a weight stored as int8 codes, else nullptr.
+  const TensorView* int8_scales(const std::string& name) const;
   // One line naming the tensors the network never reads and the unknown tensors,
   // prefixed by the file name; empty when there are none. The caller prints it.
   const std::string& warning() const { return warning_; }
@@ -58,6 +62,7 @@ class WeightSet {
   ModelConfig config_;
   std::vector<WeightSpec> manifest_;
   std::unordered_map<std::string, const TensorView*> bound_;
+  std::unordered_map<std::string, const TensorView*> int8_scales_;
   std::string warning_;
   WeightSummary summary_;
   std::string path_;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "graph/int8_matrix.hpp"
 #include "graph/workgroups.hpp"
 #include "runtime/device.hpp"
 #include "runtime/fragment_choice.hpp"
@@ -36,7 +37,12 @@ void gemm(Graph& g, const GemmArgs& a) {
   const int64_t x_ld = a.x_ld ? a.x_ld : a.K;
   const int64_t y_ld = a.y_ld ? a.y_ld : a.N;
   const uint32_t epilogue = static_cast<uint32_t>(a.epilogue);
-  const bool f16 = a.w.dtype == DType::F16;
+  const bool f16 = a.w.dtype == DType::F16, i8 = a.w.dtype == DType::I8;
+  // int8 W: the codes and their row scales (graph/int8_matrix.hpp); the kernels apply the
+  // scales to the k sums (linear_common.glsl).
+  if (i8 && (a.w.offset != 0 || a.w.shape[0] != a.N))
+    throw std::invalid_argument(a.label + ": int8 weights must be a whole [N, ...] tensor (codes, then row scales)");
+  const Tensor w_scale = i8 ? int8_row_scales(a.w) : Tensor{};
   const bool ln = a.ln_stats.valid();
   if (ln && (a.conv || a.relu_x || !a.ln_gamma.valid() || !a.ln_beta.valid() || a.ln_gamma.numel() != a.K ||
              a.ln_beta.numel() != a.K || a.ln_stats.numel() < 2 * a.M))
@@ -59,7 +65,7 @@ void gemm(Graph& g, const GemmArgs& a) {
     const vk::FragmentShape f = t.fragment;
     const uint32_t bm = t.bm(), bn = t.bn(), wg = t.invocations();
     node.pipeline = vk::pipeline_key<shaders::linear_coopmat>(
-        {.f16w = f16, .emu = emulated, .khr = khr},
+        {.f16w = f16, .i8w = i8, .emu = emulated, .khr = khr},
         {.workgroup_size = wg, .WM = t.wm, .WN = t.wn, .EPILOGUE = epilogue, .SGM = t.sgm, .SGN = t.sgn, .BK = t.bk,
          .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode, .CM_M = f.m, .CM_N = f.n, .CM_K = f.k, .CM_SG = t.lanes},
         caps.subgroup_size_control ? t.lanes : 0, true);
@@ -78,12 +84,13 @@ void gemm(Graph& g, const GemmArgs& a) {
     }
     const uint32_t tn = columns_per_lane(N, lanes);
     // 64-bit loads: pairs of consecutive k of x (rows, or conv pixels' channels) and of W
-    // (quads for f16 W), so K, the x row stride (or Cin) and both base offsets must allow them.
+    // (quads for f16 W, up to eight int8 codes), so K, the x row stride (or Cin) and both
+    // base offsets must allow them.
     const int64_t run = a.conv ? a.cin : x_ld;
-    const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0 &&
+    const bool wide = a.K % (i8 ? 8 : f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0 &&
                       (!ln || (a.ln_gamma.offset % 8 == 0 && a.ln_beta.offset % 8 == 0));
     node.pipeline = vk::pipeline_key<shaders::linear_regblock>(
-        {.f16w = f16, .nosg = lanes == 1, .noint64 = !g.policy().int64},
+        {.f16w = f16, .i8w = i8, .nosg = lanes == 1, .noint64 = !g.policy().int64},
         {.workgroup_size = wg, .BM = bm, .TN = tn, .EPILOGUE = epilogue, .WIDE = wide ? 1u : 0u, .SG = lanes,
          .XR = xr, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode},
         lanes > 1 && g.device().caps().subgroup_size_control ? lanes : 0);
@@ -92,7 +99,7 @@ void gemm(Graph& g, const GemmArgs& a) {
   } else {
     const vk::TiledGemmTiles t;
     node.pipeline = vk::pipeline_key<shaders::linear_tiled>(
-        {.f16w = f16}, {.workgroup_size = t.invocations(), .TM = t.tm, .TN = t.tn, .EPILOGUE = epilogue, .BM = t.bm,
+        {.f16w = f16, .i8w = i8}, {.workgroup_size = t.invocations(), .TM = t.tm, .TN = t.tn, .EPILOGUE = epilogue, .BM = t.bm,
                         .BN = t.bn, .BK = t.bk, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode});
     split_groups(((M + t.bm - 1) / t.bm) * ((N + t.bn - 1) / t.bn) * t.invocations(), t.invocations(), node.groups);
   }
@@ -108,6 +115,7 @@ void gemm(Graph& g, const GemmArgs& a) {
                                           .stats = node.address(ln ? a.ln_stats : none),
                                           .ln_w = node.address(ln ? a.ln_gamma : none),
                                           .ln_b = node.address(ln ? a.ln_beta : none),
+                                          .w_scale = node.address(i8 ? w_scale : none),
                                           .M = u(a.M),
                                           .N = u(a.N),
                                           .K = u(a.K),
@@ -126,13 +134,14 @@ void gemm(Graph& g, const GemmArgs& a) {
   if (!a.conv) x_span.shape = Shape{(a.M - 1) * x_ld + a.K};
   if (!a.shuffle) y_span.shape = Shape{(a.M - 1) * y_ld + a.N};
   node.reads = {x_span, a.w};
+  if (i8) node.reads.push_back(w_scale);
   if (a.b.valid()) node.reads.push_back(a.b);
   if (a.residual.valid()) node.reads.push_back(a.shuffle ? a.residual : [&] { Tensor r = a.residual; r.shape = y_span.shape; return r; }());
   if (a.gamma.valid()) node.reads.push_back(a.gamma);
   if (ln) node.reads.insert(node.reads.end(), {a.ln_stats, a.ln_gamma, a.ln_beta});
   node.writes = {y_span};
   node.flops = 2.0 * double(a.M) * double(a.N) * double(a.K);
-  node.bytes_moved = double(a.x.bytes() + a.w.bytes() + a.y.bytes());
+  node.bytes_moved = double(a.x.bytes() + a.w.bytes() + (i8 ? w_scale.bytes() : 0) + a.y.bytes());
   g.add(std::move(node));
 }
 

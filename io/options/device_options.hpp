@@ -21,7 +21,7 @@ void add_device_options(ArgParser& parser);
 DeviceChoice device_choice(const ParsedArgs& args);
 // What vk::Context / vk::Device take from the choice.
 vk::DeviceOptions device_options(const DeviceChoice& choice);
-// Fails before any work when f16 storage is asked for and the device cannot give it.
+// Fails before any work when f16 or 8-bit storage is asked for and the device cannot give it.
 void check_dtypes_supported(const vk::Device& device, const DeviceChoice& choice);
 
 }  // namespace longstream::io

@@ -7,6 +7,9 @@
 //   X_MODE 2: x is a dense matrix LayerNorm'd as it is loaded             - LayerNorm fused into the GEMM
 //             (x - mean[m]) * rstd[m] * ln_w[k] + ln_b[k], with (mean, rstd) per row from
 //             layer_norm.comp's statistics mode: the expression and values of the LayerNorm kernel
+//   WEIGHT_I8: W holds symmetric int8 codes of per-row (per-output-channel) scales w_scale[n]:
+//             the loads give the codes, and store_output multiplies the k sum by its column's
+//             scale (sum_k x*q*s = s * sum_k x*q), exact on every family (codes are exact in f16)
 //   OUT_MODE 1: pixel shuffle for a transposed conv with kernel = stride s:
 //             n = (a*s + b)*Cout + o of input pixel m = (i, j) -> out pixel (s*i + a, s*j + b), channel o
 layout(constant_id = 3) const uint EPILOGUE = 0;  // see store_output
@@ -17,6 +20,7 @@ layout(constant_id = 10) const uint OUT_MODE = 0;
 layout(push_constant) uniform LinearParams {
   uvec2 x, w, b, y, res, gamma;
   uvec2 stats, ln_w, ln_b;  // X_MODE 2: [M, 2] (mean, rstd) and the LayerNorm's affine [K]
+  uvec2 w_scale;            // WEIGHT_I8: [N] f32 row scales of W
   uint M, N, K;
   uint ldx, ldy;  // row strides of x and of y / res, in elements
   uint has_bias;
@@ -25,8 +29,12 @@ layout(push_constant) uniform LinearParams {
   uint stride_pad;              // stride | pad << 16
 } p;
 
-#ifdef WEIGHT_F16
+#if defined(WEIGHT_F16)
 float load_w(uint i) { return float(Halfs(p.w).v[i]); }
+#elif defined(WEIGHT_I8)
+#extension GL_EXT_shader_8bit_storage : require
+layout(buffer_reference, std430, buffer_reference_align = 1) buffer Int8s { int8_t v[]; };
+float load_w(uint i) { return float(int(Int8s(p.w).v[i])); }  // the code: its scale comes in store_output
 #else
 float load_w(uint i) { return Floats(p.w).v[i]; }
 #endif
@@ -73,6 +81,9 @@ void store_output(uint m, uint n, float acc) {
   } else {
     at = m * p.ldy + n;
   }
+#ifdef WEIGHT_I8
+  acc *= Floats(p.w_scale).v[n];
+#endif
   float v = acc + (p.has_bias != 0 ? Floats(p.b).v[bias_index] : 0.0);
   if (EPILOGUE == 1) v = gelu_erf(v);
   if (EPILOGUE == 2) v = Floats(p.res).v[at] + Floats(p.gamma).v[n] * v;

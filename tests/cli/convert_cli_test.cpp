@@ -121,7 +121,7 @@ TEST(ConvertCli, UsageErrors) {
   EXPECT_NE(r.err.find("give exactly one of --checkpoint FILE.pt and --random-weights"), std::string::npos) << r.err;
   r = convert(fixture_args("tiny_bare.pt", dir + "/x.safetensors") + " --dtype bf16", dir);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--dtype must be f32 or f16, got 'bf16'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--dtype must be f32, f16 or int8, got 'bf16'"), std::string::npos) << r.err;
   r = convert("--help", dir);
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("usage: longstream convert [--checkpoint FILE.pt] [--random-weights] --output FILE.safetensors"),

@@ -4,12 +4,14 @@
 // f16 K/V caches, two with the cooperative-matrix GEMM (emulated fragments, which round
 // every GEMM input to f16) and two with the fused flash-attention kernel on its fragment
 // emulation (Q, K, V and the softmax weights rounded to f16), whose errors are reported
-// (f16 rounding is outside that float32 bound, as for f16 weights).
+// (f16 rounding is outside that float32 bound, as for f16 weights); and all four with int8
+// weights (K/V f32 and f16), held to the bound docs/numerics.md states for them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "engine/stream/procedures.hpp"
 #include "engine/weights/weight_set.hpp"
@@ -21,13 +23,23 @@
 namespace longstream::testing {
 namespace {
 
+// The int8-weight bounds (docs/numerics.md, "Int8 weights"), of max|ref| per output.
+constexpr double kInt8MaxRelative = 3e-2, kInt8MeanRelative = 5e-3;
+
 class ProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
 
+// Per output of a procedure: max |x - ref| / max|ref| and mean |x - ref| / max|ref|.
+struct RelativeErrors {
+  std::string output;
+  double max_rel = 0, mean_rel = 0;
+};
+
 // Runs a procedure of the tiny golden case; `worst` gets the largest max abs error /
-// max|ref| over its outputs.
-void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tolerance, double* worst) {
+// max|ref| over its outputs, `errors` (if given) every output's.
+void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tolerance, double* worst,
+                graph::DType weights_dtype = graph::DType::F32, std::vector<RelativeErrors>* errors = nullptr) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
-  model::DeviceWeights weights(shared_context(), set, graph::DType::F32);
+  model::DeviceWeights weights(shared_context(), set, weights_dtype);
   const auto& cfg = weights.config();
   const auto& io = golden_file("tiny_io.safetensors");
   auto images = io.to_f32("images");
@@ -47,9 +59,13 @@ void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tol
     if (hold_to_tolerance) {
       EXPECT_TRUE(cmp.ok()) << cmp.describe(proc + "/" + name);
     }
-    double max_ref = 0;
-    for (float x : io.to_f32(proc + "/" + name)) max_ref = std::max(max_ref, double(std::fabs(x)));
+    const auto ref = io.to_f32(proc + "/" + name);
+    double max_ref = 0, sum_abs = 0;
+    for (float x : ref) max_ref = std::max(max_ref, double(std::fabs(x)));
+    for (size_t i = 0; i < ref.size() && i < got.size(); ++i) sum_abs += std::fabs(double(got[i]) - ref[i]);
     if (worst && max_ref > 0) *worst = std::max(*worst, cmp.max_abs_err / max_ref);
+    if (errors && max_ref > 0)
+      errors->push_back({name, cmp.max_abs_err / max_ref, sum_abs / double(ref.size()) / max_ref});
   }
 }
 
@@ -137,6 +153,40 @@ TEST_P(FlashEmulatedProcedureTest, ErrorReport) {
 // full/ (batch attention over every frame) and stream_window/ (KV rings with the anchor
 // and window pieces, the pose head's frame table); the other two repeat these paths.
 INSTANTIATE_TEST_SUITE_P(Tiny, FlashEmulatedProcedureTest, ::testing::Values("full", "stream_window"), StringParamName());
+
+// Int8 weights (per-channel codes of every linear and conv matrix but the embeddings and
+// the heads' last layers), K/V f32 or f16: each output's max and mean |x - ref| / max|ref|
+// (the table in docs/numerics.md). Bounds: 3e-2 max and 5e-3 mean, about 3x the worst
+// measured (the quantisation step of a row is 1/254 of its largest weight); the lower bound
+// catches a path that is not int8 at all.
+class Int8WeightsProcedureTest : public DeviceTest,
+                                 public ::testing::WithParamInterface<std::tuple<const char*, graph::DType>> {};
+
+TEST_P(Int8WeightsProcedureTest, WithinTheStatedBound) {
+  const auto [proc, kv_dtype] = GetParam();
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
+  if (kv_dtype == graph::DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  std::vector<RelativeErrors> errors;
+  double worst = 0;
+  run_golden(proc, kv_dtype, false, &worst, graph::DType::I8, &errors);
+  double worst_mean = 0;
+  for (const auto& e : errors) {
+    std::printf("  | %s | %s | %.2g | %.2g |\n", proc, e.output.c_str(), e.max_rel, e.mean_rel);
+    EXPECT_LT(e.max_rel, kInt8MaxRelative) << e.output;
+    EXPECT_LT(e.mean_rel, kInt8MeanRelative) << e.output;
+    worst_mean = std::max(worst_mean, e.mean_rel);
+  }
+  std::printf("  int8 weights, %s K/V: worst max %.3g, worst mean %.3g (of max|ref|)\n", graph::dtype_name(kv_dtype), worst,
+              worst_mean);
+  EXPECT_GT(worst, 3e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tiny, Int8WeightsProcedureTest,
+                         ::testing::Combine(::testing::Values("full", "batch_refresh", "stream_causal", "stream_window"),
+                                            ::testing::Values(graph::DType::F32, graph::DType::F16)),
+                         [](const auto& info) {
+                           return std::string(std::get<0>(info.param)) + "_kv_" + graph::dtype_name(std::get<1>(info.param));
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Tiny, F16KvProcedureTest, ::testing::Values("stream_causal", "stream_window"), StringParamName());
 

@@ -42,19 +42,21 @@ TEST_P(CoopmatGemmTest, F32InputsStayWithinTheF16RoundingBound) {
     int64_t M, N, K;
   };
   for (const Case c : {Case{37, 45, 257}, Case{70, 33, 1030}}) {
-    for (DType wdtype : {DType::F32, DType::F16}) {
-      SCOPED_TRACE(std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) +
-                   (wdtype == DType::F16 ? " f16 weights" : " f32 weights"));
+    for (DType wdtype : {DType::F32, DType::F16, DType::I8}) {
+      if (wdtype == DType::I8 && !ctx().device().caps().storage_buffer_8bit) continue;
+      SCOPED_TRACE(std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) + " " +
+                   graph::dtype_name(wdtype) + " weights");
       auto x = random_values(size_t(c.M * c.K), 41);
       auto w = random_values(size_t(c.N * c.K), 42, 1.0f / std::sqrt(float(c.K)));
-      if (wdtype == DType::F16) w = round_to_half(w);  // stored as f16 exactly; only x is rounded
+      // Stored as f16 exactly, or as int8 codes (exact in f16) and f32 scales: only x is rounded.
+      if (wdtype != DType::F32) w = as_stored(w, wdtype, c.N);
       auto b = random_values(size_t(c.N), 43, 0.1f);
       OpRun run(ctx());
       auto y = ops::linear(run.graph(), run.input(Shape{c.M, c.K}, x), run.constant(Shape{c.N, c.K}, w, wdtype),
                            run.constant(Shape{c.N}, b));
       auto out = run.run({y})[0];
       auto ref = reference::linear(x, w, b, c.M, c.K, c.N);
-      const double rounded = wdtype == DType::F16 ? 1 : 2, f32 = 2e-6 * std::sqrt(double(c.K)) + 1e-6;
+      const double rounded = wdtype == DType::F32 ? 2 : 1, f32 = 2e-6 * std::sqrt(double(c.K)) + 1e-6;
       double worst = 0, worst_abs = 0, max_ref = 0;
       for (int64_t m = 0; m < c.M; ++m)
         for (int64_t n = 0; n < c.N; ++n) {

@@ -2,7 +2,8 @@
 // statistics pass, then the GEMM normalising x as it loads it) in every GEMM family,
 // against the C++ references composed (LayerNorm in double, then the double-accumulating
 // linear), on shapes that are not multiples of any tile, odd K (scalar loads) and even K
-// (64-bit loads), f32 and f16 weights; and fuse-ln=off through the same op.
+// (64-bit loads), f32, f16 and int8 weights (int8 against the dequantised weights the
+// kernels see exactly); and fuse-ln=off through the same op.
 #include <algorithm>
 #include <cmath>
 
@@ -22,8 +23,9 @@ struct LnCase {
 };
 // M below one register tile, rows past 24 and 64 (tile tails), one column; K odd (scalar
 // loads), K = 2 mod 4 over several k chunks (64-bit loads, f16 W in pairs). (Each shape is
-// its own register-blocked pipeline: few shapes keep the test's CI time down.)
-const LnCase kLnCases[] = {{5, 1, 9}, {25, 33, 31}, {61, 70, 130}};
+// its own register-blocked pipeline: few shapes keep the test's CI time down.) K = 0 mod 8:
+// int8 codes in 64-bit loads of eight.
+const LnCase kLnCases[] = {{5, 1, 9}, {25, 33, 31}, {61, 70, 130}, {26, 19, 72}};
 
 // f16_inputs: the kernel rounds the normalised x (and f32 W) to f16 as it stages them.
 struct LnStrategy {
@@ -45,6 +47,7 @@ class LayerNormLinearTest : public DeviceTest,
 TEST_P(LayerNormLinearTest, MatchesLayerNormThenLinear) {
   const auto [c, strategy, wdtype, fuse] = GetParam();
   if (wdtype == DType::F16 || strategy.f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  if (wdtype == DType::I8) LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   if (strategy.tensor_cores) LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx());
   vk::ScopedKernelPolicy kernels(ctx().device(), std::string(strategy.kernels) + (fuse ? ",fuse-ln=on" : ",fuse-ln=off"));
   // Rows with a large mean (the residual stream's), so that a wrong mean shows.
@@ -54,6 +57,7 @@ TEST_P(LayerNormLinearTest, MatchesLayerNormThenLinear) {
   auto gamma = random_values(size_t(c.K), 32), beta = random_values(size_t(c.K), 33, 0.5f);
   auto w = random_values(size_t(c.N * c.K), 34, 1.0f / std::sqrt(float(c.K)));
   if (wdtype == DType::F16 || strategy.f16_inputs) w = round_to_half(w);
+  if (wdtype == DType::I8) w = round_to_int8_rows(w, c.N);  // its codes are exact in f16 too
   auto b = random_values(size_t(c.N), 35, 0.1f);
   const float eps = 1e-6f;
 
@@ -100,11 +104,11 @@ TEST_P(LayerNormLinearTest, MatchesLayerNormThenLinear) {
 auto ln_case_name = [](const auto& info) {
   const auto& c = std::get<0>(info.param);
   return std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) + "_" + std::get<1>(info.param).name +
-         (std::get<2>(info.param) == DType::F16 ? "_f16w" : "_f32w") + (std::get<3>(info.param) ? "_fused" : "_separate");
+         weight_suffix(std::get<2>(info.param)) + (std::get<3>(info.param) ? "_fused" : "_separate");
 };
 INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormLinearTest,
                          ::testing::Combine(::testing::ValuesIn(kLnCases), ::testing::ValuesIn(kLnStrategies),
-                                            ::testing::Values(DType::F32, DType::F16), ::testing::Values(true)),
+                                            ::testing::Values(DType::F32, DType::F16, DType::I8), ::testing::Values(true)),
                          ln_case_name);
 // fuse-ln=off: the same op as a LayerNorm pass and the GEMM (both tested on their own elsewhere).
 INSTANTIATE_TEST_SUITE_P(Separate, LayerNormLinearTest,

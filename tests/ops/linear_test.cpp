@@ -2,7 +2,10 @@
 // and with their no-int64 variants, as on devices without shaderInt64), shared-tiled and
 // cooperative-matrix GEMMs (the emulated fragments; f16-representable inputs, so that only
 // the kernel's f32 error is measured: the rounding of f32 inputs is tested in
-// coopmat_gemm_test.cpp), f32 and f16 weights (skipped where f16 storage is unavailable),
+// coopmat_gemm_test.cpp), f32, f16 and int8 weights (skipped where f16 or 8-bit storage is
+// unavailable; int8 against the reference on the dequantised weights, codes * row scales,
+// which the kernels see exactly, so the f32 bound holds: the quantisation error itself is
+// bounded in int8_weights_test.cpp),
 // every fused epilogue, strided and offset views, the GEMM's conv modes, against
 // double-accumulating C++ references.
 #include <algorithm>
@@ -12,6 +15,7 @@
 
 #include "graph/ops/conv.hpp"
 #include "graph/ops/linear.hpp"
+#include "tests/ops/gemm_strategies.hpp"
 #include "tests/ops/op_harness.hpp"
 #include "tests/reference/ops_reference.hpp"
 
@@ -33,27 +37,6 @@ const LinearCase kCases[] = {{1, 1, 1},     {1, 7, 3},    {5, 1, 9},     {3, 5, 
                              {64, 64, 64},  {65, 63, 17}, {33, 129, 8},  {100, 24, 257}, {407, 96, 64},
                              {6, 50, 36},   {30, 33, 132}, {50, 70, 1030}, {47, 129, 40}, {24, 24, 2}};
 
-// A GEMM family as a kernel policy override; int64=off selects the register-blocked
-// kernels' noint64 variants (uvec2 loads; where the device lacks shaderInt64 they are the
-// default, so the first and second rows then run the same kernel).
-// f16_inputs: the kernel rounds x and W to f16 (cooperative matrices), so the tests give
-// it f16-representable values and skip where f16 is unavailable. tensor_cores: the real
-// cooperative-matrix fragments, skipped where the device has none (every CI device); the
-// device check runs them on a GPU.
-struct Strategy {
-  const char* name;  // in test names
-  const char* kernels;
-  bool f16_inputs = false;
-  bool tensor_cores = false;
-};
-const Strategy kStrategies[] = {{"regblock", "gemm=regblock"},
-                                {"regblock_noint64", "gemm=regblock,int64=off"},
-                                {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
-                                {"regblock_nosubgroups_noint64", "gemm=regblock-nosubgroups,int64=off"},
-                                {"tiled", "gemm=tiled"},
-                                {"coopmat_emulated", "gemm=coopmat-emulated", true},
-                                {"coopmat", "gemm=coopmat", true, true}};
-
 // The values a strategy's kernel sees exactly.
 std::vector<float> exact_for(const Strategy& s, std::vector<float> v) { return s.f16_inputs ? round_to_half(std::move(v)) : v; }
 
@@ -62,6 +45,7 @@ class LinearTest : public DeviceTest, public ::testing::WithParamInterface<std::
   void SetUp() override {
     DeviceTest::SetUp();
     if (std::get<2>(GetParam()) == DType::F16 || std::get<1>(GetParam()).f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (std::get<2>(GetParam()) == DType::I8) LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
     if (std::get<1>(GetParam()).tensor_cores) LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx());
     kernels_.emplace(ctx().device(), std::get<1>(GetParam()).kernels);
   }
@@ -77,7 +61,7 @@ TEST_P(LinearTest, MatchesReference) {
   auto x = exact_for(strategy, random_values(size_t(c.M * c.K), 1));
   auto w = exact_for(strategy, random_values(size_t(c.N * c.K), 2, 1.0f / std::sqrt(float(c.K))));
   auto b = random_values(size_t(c.N), 3, 0.1f);
-  if (wdtype == DType::F16) w = round_to_half(w);
+  w = as_stored(w, wdtype, c.N);
   OpRun run(ctx());
   auto tx = run.input(Shape{c.M, c.K}, x);
   auto tw = run.constant(Shape{c.N, c.K}, w, wdtype);
@@ -112,12 +96,11 @@ TEST_P(LinearTest, MatchesReference) {
 
 INSTANTIATE_TEST_SUITE_P(Shapes, LinearTest,
                          ::testing::Combine(::testing::ValuesIn(kCases), ::testing::ValuesIn(kStrategies),
-                                            ::testing::Values(DType::F32, DType::F16)),
+                                            ::testing::Values(DType::F32, DType::F16, DType::I8)),
                          [](const auto& info) {
                            const auto& c = std::get<0>(info.param);
                            return std::to_string(c.M) + "x" + std::to_string(c.N) + "x" + std::to_string(c.K) + "_" +
-                                  std::get<1>(info.param).name +
-                                  (std::get<2>(info.param) == DType::F16 ? "_f16w" : "_f32w");
+                                  std::get<1>(info.param).name + weight_suffix(std::get<2>(info.param));
                          });
 
 // Views the register-blocked kernel must read with scalar loads (odd row strides, x or W
@@ -128,6 +111,7 @@ class LinearViewTest : public DeviceTest, public ::testing::WithParamInterface<s
   void SetUp() override {
     DeviceTest::SetUp();
     if (std::get<1>(GetParam()) == DType::F16 || std::get<0>(GetParam()).f16_inputs) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+    if (std::get<1>(GetParam()) == DType::I8) LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
     if (std::get<0>(GetParam()).tensor_cores) LONGSTREAM_SKIP_WITHOUT_COOPMAT(ctx());
     kernels_.emplace(ctx().device(), std::get<0>(GetParam()).kernels);
   }
@@ -145,15 +129,17 @@ TEST_P(LinearViewTest, StridedRowsAndOffsetViews) {
     int64_t x_ld, x_skip, w_skip;  // x row stride; elements skipped before x and before W
   };
   for (View v : {View{K, 0, 0}, View{K + 1, 0, 0}, View{K + 2, 0, 0}, View{K, 1, 0}, View{K, 0, 1}, View{K + 2, 2, 4}}) {
+    if (wdtype == DType::I8 && v.w_skip) continue;  // an int8 weight is a whole tensor (its scales follow it)
     SCOPED_TRACE("x_ld " + std::to_string(v.x_ld) + " x_skip " + std::to_string(v.x_skip) + " w_skip " + std::to_string(v.w_skip));
     auto xs = exact_for(strategy, random_values(size_t(v.x_skip + M * v.x_ld), 11));
     auto ws = exact_for(strategy, random_values(size_t(v.w_skip + N * K), 12, 1.0f / std::sqrt(float(K))));
-    if (wdtype == DType::F16) ws = round_to_half(ws);
+    const Shape w_shape = wdtype == DType::I8 ? Shape{N, K} : Shape{v.w_skip + N * K};
+    ws = as_stored(ws, wdtype, w_shape[0]);
     OpRun run(ctx());
     graph::Tensor x = run.input(Shape{v.x_skip + M * v.x_ld}, xs);
     x.offset += uint64_t(v.x_skip) * 4;
     x.shape = Shape{M, v.x_ld};
-    graph::Tensor w = run.constant(Shape{v.w_skip + N * K}, ws, wdtype);
+    graph::Tensor w = run.constant(w_shape, ws, wdtype);
     w.offset += uint64_t(v.w_skip) * graph::element_size(wdtype);
     w.shape = Shape{N, K};
     auto out = run.run({ops::linear(run.graph(), x, w, {}, {.x_ld = v.x_ld})});
@@ -183,7 +169,7 @@ TEST_P(LinearViewTest, ConvModes) {
     auto w = exact_for(strategy, random_values(size_t(c.cout * K), 22, 1.0f / std::sqrt(float(K))));  // [cout, ky, kx, cin]
     auto b = random_values(size_t(c.cout), 23, 0.1f);
     auto res = random_values(size_t(ho * wo * c.cout), 24);
-    if (wdtype == DType::F16) w = round_to_half(w);
+    w = as_stored(w, wdtype, c.cout);
     OpRun run(ctx());
     auto tx = run.input(Shape{c.H, c.W, c.cin}, x);
     auto tw = run.constant(Shape{c.cout, c.k, c.k, c.cin}, w, wdtype);
@@ -222,7 +208,7 @@ TEST_P(LinearViewTest, ConvModes) {
     auto x = exact_for(strategy, random_values(size_t(H * W * cin), 31));
     auto w = exact_for(strategy, random_values(size_t(N * cin), 32, 0.5f));  // [(a*s + b)*cout + o, cin]
     auto b = random_values(size_t(cout), 33, 0.1f);
-    if (wdtype == DType::F16) w = round_to_half(w);
+    w = as_stored(w, wdtype, N);
     OpRun run(ctx());
     auto tx = run.input(Shape{H, W, cin}, x);
     auto out = run.run({ops::conv_transpose2d(run.graph(), tx, run.constant(Shape{N, cin}, w, wdtype), run.constant(Shape{cout}, b), s)});
@@ -240,10 +226,10 @@ TEST_P(LinearViewTest, ConvModes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Strategies, LinearViewTest,
-                         ::testing::Combine(::testing::ValuesIn(kStrategies), ::testing::Values(DType::F32, DType::F16)),
+                         ::testing::Combine(::testing::ValuesIn(kStrategies),
+                                            ::testing::Values(DType::F32, DType::F16, DType::I8)),
                          [](const auto& info) {
-                           return std::string(std::get<0>(info.param).name) +
-                                  (std::get<1>(info.param) == DType::F16 ? "_f16w" : "_f32w");
+                           return std::string(std::get<0>(info.param).name) + weight_suffix(std::get<1>(info.param));
                          });
 
 // The layer-scale residual epilogue (res + gamma * (acc + b)) in place on a strided output.
@@ -251,7 +237,7 @@ TEST_P(LinearViewTest, LayerScaleResidualInPlaceOnAStridedOutput) {
   const auto& [strategy, wdtype] = GetParam();
   const int64_t M = 13, N = 10, K = 12, D = 2 * N + 3;
   auto x = exact_for(strategy, random_values(size_t(M * K), 4));
-  auto w = exact_for(strategy, round_to_half(random_values(size_t(N * K), 5, 0.3f)));
+  auto w = as_stored(exact_for(strategy, round_to_half(random_values(size_t(N * K), 5, 0.3f))), wdtype, N);
   auto b = random_values(size_t(N), 6, 0.1f);
   auto gamma = random_values(size_t(N), 7, 0.5f);
   auto base = random_values(size_t(M * D), 8);

@@ -12,6 +12,7 @@
 #include "graph/executor.hpp"
 #include "graph/graph.hpp"
 #include "numeric/float16.hpp"
+#include "numeric/int8_rows.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/device_fixture.hpp"
 
@@ -54,6 +55,18 @@ class OpRun {
 
 // Values exactly representable in f16 (so f16-weight tests isolate kernel error).
 inline std::vector<float> round_to_half(std::vector<float> v);
+// The values an int8 weight of `rows` rows holds on the device: codes * row scales.
+inline std::vector<float> round_to_int8_rows(const std::vector<float>& v, int64_t rows) {
+  return numeric::dequantize_rows(numeric::quantize_rows(v, rows));
+}
+// The weights a GEMM sees exactly for a weight dtype (rows: the leading axis).
+inline std::vector<float> as_stored(std::vector<float> v, graph::DType dtype, int64_t rows) {
+  if (dtype == graph::DType::I8) return round_to_int8_rows(v, rows);
+  return dtype == graph::DType::F16 ? round_to_half(std::move(v)) : v;
+}
+inline const char* weight_suffix(graph::DType dtype) {
+  return dtype == graph::DType::F16 ? "_f16w" : dtype == graph::DType::I8 ? "_i8w" : "_f32w";
+}
 
 }  // namespace longstream::testing
 

@@ -48,6 +48,13 @@ inline vk::Context& shared_context() {
         << "needs f16 storage: " << why;                                                      \
   } while (0)
 
+// Int8 weights need 8-bit storage buffers (SwiftShader has none).
+#define LONGSTREAM_SKIP_WITHOUT_INT8(ctx)                                                                 \
+  do {                                                                                                    \
+    if (!(ctx).device().caps().storage_buffer_8bit) GTEST_SKIP()                                          \
+        << "needs 8-bit storage: " << (ctx).device().caps().name << " lacks storageBuffer8BitAccess"; \
+  } while (0)
+
 // Where the device's real cooperative-matrix fragments cannot be used (no
 // VK_NV_cooperative_matrix, no usable shape, the start-up self-test failed or was switched
 // off), a test of the tensor-core kernels skips, saying why.
