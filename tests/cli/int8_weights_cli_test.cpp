@@ -1,13 +1,15 @@
 // Int8 weights end to end: `convert --weights-dtype int8` stores codes and scales, `verify
 // --weights-dtype int8` on that file gives the same outputs bit for bit as on the f32 file
-// (the device takes the stored codes and scales as they are), within the stated bound; a
-// device without 8-bit storage (SwiftShader) refuses --weights-dtype int8 in one line.
+// (the device takes the stored codes and scales as they are), within the stated bound (0.1
+// of max|ref|, docs/numerics.md); a device without 8-bit storage (SwiftShader) refuses
+// --weights-dtype int8 in one line.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
+#include <string>
 
 #include "engine/weights/int8_weights.hpp"
 #include "engine/weights/safetensors.hpp"
@@ -42,7 +44,7 @@ TEST(Int8WeightsCli, ConvertedFileRunsAsTheQuantisedF32File) {
     EXPECT_EQ(file.tensor("longstream.depth_head.resize_layers.0.weight").dtype, weights::DType::F32);
   }
   const std::string io = " --io " + golden_path("tiny_io.safetensors");
-  const auto from_stored = run_longstream("verify --weights-dtype int8 --max-error 3e-2 --weights " + stored + io +
+  const auto from_stored = run_longstream("verify --weights-dtype int8 --max-error 0.1 --weights " + stored + io +
                                               " --dump " + dir + "/stored.safetensors",
                                           dir);
   ASSERT_EQ(from_stored.code, 0) << from_stored.out << from_stored.err;
@@ -81,7 +83,11 @@ TEST(Int8WeightsCli, DeviceWithoutEightBitStorageRefuses) {
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("--weights-dtype int8: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("lacks storageBuffer8BitAccess (8-bit storage buffers)"), std::string::npos) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // One line (beside the weight file's own warning about tensors inference never reads).
+  size_t lines = 0;
+  std::istringstream err(r.err);
+  for (std::string line; std::getline(err, line);) lines += line.find(": warning: ") == std::string::npos;
+  EXPECT_EQ(lines, 1u) << r.err;
 }
 
 }  // namespace
