@@ -133,7 +133,7 @@ WeightSet WeightSet::bind(const SafetensorsFile& file, const ModelConfig& config
     std::vector<std::string> parts;
     if (!missing.empty()) parts.push_back(counted(missing, "missing"));
     if (!misshaped.empty()) parts.push_back(counted(misshaped, "with the wrong shape"));
-    if (!wrong_dtype.empty()) parts.push_back(counted(wrong_dtype, "not F32/F16/BF16 (or int8 codes with scales)"));
+    if (!wrong_dtype.empty()) parts.push_back(counted(wrong_dtype, "not F32/F16/BF16"));
     std::string msg = file.path();
     msg.append(": weights do not match the model config: ");
     for (size_t i = 0; i < parts.size(); ++i) msg.append(i ? "; " : "").append(parts[i]);
