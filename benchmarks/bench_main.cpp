@@ -60,7 +60,7 @@ void synthetic_frame(std::vector<float>& img, int64_t H, int64_t W, int64_t s) {
 }
 
 struct GraphMemory {
-  uint64_t activation_bytes = 0, naive_bytes = 0, session_bytes = 0;
+  uint64_t activation_bytes = 0, naive_bytes = 0, session_bytes = 0, kv_cache_bytes = 0;
 };
 
 // Streams up to `frames` frames; with time_limit_s > 0, the last one is the first frame
@@ -76,6 +76,7 @@ FrameStats run(vk::Context& ctx, const model::DeviceWeights& weights, int64_t H,
     memory.activation_bytes = g->activation_bytes();
     memory.naive_bytes = g->plan().naive_bytes;
     memory.session_bytes = session->device_bytes();
+    memory.kv_cache_bytes = session->kv_cache_bytes();
   }
   std::vector<float> img(size_t(3 * H * W));
   int64_t done = 0;
@@ -291,12 +292,15 @@ int bench_main(int argc, char** argv) {
     print_table(sizes.size() > 1 ? std::to_string(H) + "x" + std::to_string(W) + " " + r.mode : r.mode, results.back());
     auto j = results.back().summary();
     if (memory.activation_bytes) {
-      std::printf("  frame graph activations %.1f MiB (%.1f MiB without lifetime reuse); session total %.1f MiB\n",
+      std::printf("  frame graph activations %.1f MiB (%.1f MiB without lifetime reuse); session total %.1f MiB, "
+                  "of it K/V caches %.1f MiB (%s)\n",
                   double(memory.activation_bytes) / 1048576.0, double(memory.naive_bytes) / 1048576.0,
-                  double(memory.session_bytes) / 1048576.0);
+                  double(memory.session_bytes) / 1048576.0, double(memory.kv_cache_bytes) / 1048576.0,
+                  graph::dtype_name(kv_dtype));
       j["frame_activation_bytes"] = memory.activation_bytes;
       j["frame_activation_bytes_without_reuse"] = memory.naive_bytes;
       j["session_device_bytes"] = memory.session_bytes;
+      j["kv_cache_bytes"] = memory.kv_cache_bytes;  // of the session's bytes; the dtype is kv_dtype
     }
     if (time_limited)
       std::printf("  stopped by --time-limit %g s after %zu of %lld frames\n", time_limit_s, results.back().samples().size(),

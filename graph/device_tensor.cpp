@@ -1,5 +1,7 @@
 #include "graph/device_tensor.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -14,6 +16,7 @@ DeviceTensor::DeviceTensor(vk::Context& ctx, Shape shape, DType dtype, std::stri
   // f16 tensors (weights, KV caches) are read and written by kernels with 16-bit storage.
   if (dtype_ == DType::F16 && !ctx.device().use_fp16())
     throw vk::DeviceUnsupported("f16 tensor " + name_ + ": " + ctx.device().fp16_unavailable() + "; use f32");
+  if (dtype_ == DType::I8) ctx.device().require_int8("int8 tensor " + name_, "f16 or f32");
   allocation_ = ctx.device_memory().allocate(bytes());
 }
 
@@ -25,6 +28,12 @@ void DeviceTensor::upload(vk::Context& ctx, std::span<const float> values) {
     vk::upload_bytes(ctx, slice(), 0, values.data(), bytes());
     return;
   }
+  if (dtype_ == DType::I8) {
+    std::vector<int8_t> codes(values.size());
+    for (size_t i = 0; i < values.size(); ++i) codes[i] = static_cast<int8_t>(std::clamp(std::nearbyint(values[i]), -127.0f, 127.0f));
+    vk::upload_bytes(ctx, slice(), 0, codes.data(), bytes());
+    return;
+  }
   std::vector<uint16_t> half(values.size());
   for (size_t i = 0; i < values.size(); ++i) half[i] = numeric::float_to_half(values[i]);
   vk::upload_bytes(ctx, slice(), 0, half.data(), bytes());
@@ -34,6 +43,10 @@ std::vector<float> DeviceTensor::download(vk::Context& ctx) const {
   std::vector<float> out(static_cast<size_t>(numel()));
   if (dtype_ == DType::F32) {
     vk::download_bytes(ctx, slice(), 0, out.data(), bytes());
+  } else if (dtype_ == DType::I8) {
+    std::vector<int8_t> codes(out.size());
+    vk::download_bytes(ctx, slice(), 0, codes.data(), bytes());
+    std::copy(codes.begin(), codes.end(), out.begin());
   } else {
     std::vector<uint16_t> half(out.size());
     vk::download_bytes(ctx, slice(), 0, half.data(), bytes());

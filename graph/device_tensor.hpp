@@ -25,7 +25,8 @@ class DeviceTensor {
   const vk::BufferSlice& slice() const { return allocation_.slice(); }
   bool valid() const { return static_cast<bool>(allocation_); }
 
-  // Host float data, converted to the tensor's dtype (f16 rounds to nearest even).
+  // Host float data, converted to the tensor's dtype (f16 rounds to nearest even; int8
+  // takes the codes, rounded and clamped to +-127; their scales are another tensor).
   void upload(vk::Context& ctx, std::span<const float> values);
   std::vector<float> download(vk::Context& ctx) const;
   void zero(vk::Context& ctx);

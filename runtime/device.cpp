@@ -136,6 +136,12 @@ void Device::require_fp16(const std::string& what, const std::string& instead) c
   if (!use_fp16()) throw DeviceUnsupported(what + ": " + fp16_unavailable() + "; use " + instead);
 }
 
+void Device::require_int8(const std::string& what, const std::string& instead) const {
+  if (!caps_.storage_buffer_8bit)
+    throw DeviceUnsupported(what + ": " + caps_.name + " lacks storageBuffer8BitAccess (8-bit storage buffers); use " +
+                            instead);
+}
+
 uint32_t Device::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
                                   VkMemoryPropertyFlags preferred) const {
   for (int pass = 0; pass < 2; ++pass) {

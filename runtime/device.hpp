@@ -46,6 +46,9 @@ class Device {
   // DeviceUnsupported "<what>: <why not>; use <instead>" where the policy has f16 off
   // (switched off, or the device lacks 16-bit storage).
   void require_fp16(const std::string& what, const std::string& instead) const;
+  // The one check of int8 storage (int8 K/V caches, int8 tensors): throws DeviceUnsupported
+  // "<what>: <device> lacks storageBuffer8BitAccess (8-bit storage buffers); use <instead>".
+  void require_int8(const std::string& what, const std::string& instead) const;
   bool is_cpu() const { return caps_.type == VK_PHYSICAL_DEVICE_TYPE_CPU; }
 
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,

@@ -5,8 +5,10 @@
 // come from a K/V buffer through a key table of up to 4 row ranges (anchor + wrapped
 // ring), read as one logical key sequence; key order does not change the result.
 // A query whose keys are all masked writes zeros (not NaN).
-// K and V are f32, or f16 with KV_F16 (an f16 KV cache; the arithmetic stays fp32).
-// variants: f16kv=KV_F16
+// K and V are f32, or f16 with KV_F16 (an f16 KV cache), or int8 codes with KV_I8 (an int8
+// cache: a key's scores and a value's weight take the row's per-head scales); the
+// arithmetic stays fp32.
+// variants: f16kv=KV_F16|i8kv=KV_I8
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -38,6 +40,7 @@ void main() {
       uint kbase = ((start + n) * p.kv_ld + head * D) / 4;
       float s = 0.0;
       for (uint c = 0; c < D4; ++c) s += dot(qv[c], load_kv4(p.k, kbase + c));
+      s *= kv_scale(p.k_scale, start + n, head);
       if (s > m) {
         float correction = exp(m - s);  // exp(-inf) = 0 on the first key
         l *= correction;
@@ -46,7 +49,8 @@ void main() {
       }
       float w = exp(s - m);
       l += w;
-      for (uint c = 0; c < D4; ++c) acc[c] += w * load_kv4(p.v, kbase + c);
+      const float wv = w * kv_scale(p.v_scale, start + n, head);
+      for (uint c = 0; c < D4; ++c) acc[c] += wv * load_kv4(p.v, kbase + c);
     }
   }
   float inv = l > 0.0 ? 1.0 / l : 0.0;

@@ -8,7 +8,8 @@
 //   O = O * corr + P * V   P * V on fragments, added into per-lane f32 registers (each lane
 //                          owns fixed elements of O, so the per-row rescale needs no
 //                          knowledge of the fragments' element layout)
-// Q is rounded to f16 when staged, f32 K/V too (an f16 K/V cache is used as stored); the
+// Q is rounded to f16 when staged, f32 K/V too (an f16 K/V cache is used as stored, an int8
+// one dequantised by its per row and head scales, then rounded); the
 // scale, the softmax and O stay f32. The head dimension is zero-padded to DP (a multiple
 // of the fragment sides) and the last tile's missing keys are zero rows marked invisible.
 // Push constants, masks and K/V loads come from attention_common.glsl; key tables (up to
@@ -16,7 +17,7 @@
 // writes zeros) as attention.comp, the portable path; keep those in step.
 // Only the fragment primitives (coopmat_fragments.glsl) differ between the real variant
 // (GL_NV_cooperative_matrix) and the emulated one (emu), which lavapipe runs in the tests.
-// variants: emu=COOPMAT_EMULATED|khr=COOPMAT_KHR f16kv=KV_F16
+// variants: emu=COOPMAT_EMULATED|khr=COOPMAT_KHR f16kv=KV_F16|i8kv=KV_I8
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
@@ -109,8 +110,8 @@ void main() {
       f16vec4 kv = f16vec4(0.0), vv = f16vec4(0.0);
       if (tile_frame[j] != kNoKey && c4 * 4 < D) {
         const uint at = (tile_row[j] * p.kv_ld + head * D) / 4 + c4;
-        kv = f16vec4(load_kv4(p.k, at));  // exact for an f16 cache
-        vv = f16vec4(load_kv4(p.v, at));
+        kv = f16vec4(load_kv4(p.k, at) * kv_scale(p.k_scale, tile_row[j], head));  // exact for an f16 cache
+        vv = f16vec4(load_kv4(p.v, at) * kv_scale(p.v_scale, tile_row[j], head));
       }
       [[unroll]] for (uint i = 0; i < 4; ++i) {
         k_sh[j * DP + c4 * 4 + i] = kv[i];

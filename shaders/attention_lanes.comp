@@ -11,9 +11,11 @@
 // zeros) as attention.comp; keep those in step.
 // Needs D a multiple of 2*SG and 8-byte aligned K/V rows (graph/ops/attention.cpp).
 // K and V are f32, or f16 with KV_F16 (an f16 KV cache: four values per 64-bit load, D a
-// multiple of 4*SG; the arithmetic stays fp32). The 64-bit loads are uint64_t, or uvec2
-// in the noint64 variant (wide_loads.glsl).
-// variants: f16kv=KV_F16 noint64=NO_INT64
+// multiple of 4*SG; the arithmetic stays fp32), or int8 codes with KV_I8 (an int8 cache:
+// eight codes per 64-bit load, D a multiple of 8*SG; a key's scores and a value's weights
+// take the row's per-head scales). The 64-bit loads are uint64_t, or uvec2 in the noint64
+// variant (wide_loads.glsl).
+// variants: f16kv=KV_F16|i8kv=KV_I8 noint64=NO_INT64
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -32,7 +34,18 @@ layout(constant_id = 5) const uint KB = 8;    // keys per block (one softmax res
 const uint DS = D / SG;  // dimensions of a K/V row each lane loads
 const float kNegInf = -1.0 / 0.0;
 
-#ifdef KV_F16
+#if defined(KV_I8)
+// DS consecutive int8 codes from element index `at` (a multiple of 8), as floats.
+void load_run(uvec2 base, uint at, out float v[DS]) {
+  [[unroll]] for (uint c = 0; c < DS; c += 8) {
+    const ivec2 u = ivec2(load64(base, (at + c) >> 3));
+    [[unroll]] for (uint b = 0; b < 4; ++b) {
+      v[c + b] = float(bitfieldExtract(u.x, int(8 * b), 8));
+      v[c + 4 + b] = float(bitfieldExtract(u.y, int(8 * b), 8));
+    }
+  }
+}
+#elif defined(KV_F16)
 // DS consecutive halves from element index `at` (a multiple of 4), as floats.
 void load_run(uvec2 base, uint at, out float v[DS]) {
   [[unroll]] for (uint c = 0; c < DS; c += 4) {
@@ -94,6 +107,8 @@ void main() {
           const float kd = subgroupShuffle(kr[d % DS], d / DS);
           [[unroll]] for (uint u = 0; u < QL; ++u) score[u] += qv[u][d] * kd;
         }
+        const float ks = kv_scale(p.k_scale, start + min(n0 + j, len - 1), head);
+        [[unroll]] for (uint u = 0; u < QL; ++u) score[u] *= ks;
         const uint key_frame = MASK == 0 ? 0 : (logical + j) / p.k_per_frame;
         [[unroll]] for (uint u = 0; u < QL; ++u)
           s[u][j] = present && (MASK == 0 || key_visible(query_frame[u], key_frame)) ? score[u] : kNegInf;
@@ -117,9 +132,12 @@ void main() {
       [[unroll]] for (uint j = 0; j < KB; ++j) {
         float vr[DS];
         load_run(p.v, (start + min(n0 + j, len - 1)) * p.kv_ld + dim0, vr);
+        const float vs = kv_scale(p.v_scale, start + min(n0 + j, len - 1), head);
+        float wv[QL];
+        [[unroll]] for (uint u = 0; u < QL; ++u) wv[u] = w[u][j] * vs;
         [[unroll]] for (uint d = 0; d < D; ++d) {
           const float vd = subgroupShuffle(vr[d % DS], d / DS);
-          [[unroll]] for (uint u = 0; u < QL; ++u) acc[u][d] += w[u][j] * vd;
+          [[unroll]] for (uint u = 0; u < QL; ++u) acc[u][d] += wv[u] * vd;
         }
       }
     }

@@ -9,8 +9,9 @@
 // Push constants, masks and K/V loads come from attention_common.glsl; key tables (up to
 // 4 row ranges read as one logical key sequence) and the all-masked rule (such a query
 // writes zeros) as attention.comp, the portable path; keep those in step.
-// K and V are f32, or f16 with KV_F16 (an f16 KV cache; staged and computed in fp32).
-// variants: nosg=NO_SUBGROUPS f16kv=KV_F16
+// K and V are f32, or f16 with KV_F16 (an f16 KV cache), or int8 with KV_I8 (an int8 cache,
+// dequantised by the row's per-head scales when staged); staged and computed in fp32.
+// variants: nosg=NO_SUBGROUPS f16kv=KV_F16|i8kv=KV_I8
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS
@@ -91,8 +92,8 @@ void main() {
           logical -= len;
         }
         const uint at = (row * p.kv_ld + head * D) / 4 + c;
-        kv = load_kv4(p.k, at);
-        vv = load_kv4(p.v, at);
+        kv = load_kv4(p.k, at) * kv_scale(p.k_scale, row, head);
+        vv = load_kv4(p.v, at) * kv_scale(p.v_scale, row, head);
       }
       k_tile[e] = kv;
       v_tile[e] = vv;

@@ -11,10 +11,15 @@
 // ring_write pass re-reads them; qkv's k and v are left as the GEMM wrote them. The row
 // is the anchor row `token` for the first frame of a segment (slot mode 0), else ring row
 // anchor_rows + (tail + token) % ring_rows; an f16 cache (RING_F16) takes the values
-// rounded to nearest.
-// variants: f16ring=RING_F16
+// rounded to nearest, an int8 one (RING_I8) their codes at the (token, head, part)'s scale
+// (largest magnitude / 127), written to ring_scales [rows, 2 * heads] at column
+// (part - 1) * heads + head (ring_write.comp's int8 layout).
+// variants: f16ring=RING_F16|i8ring=RING_I8
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#ifdef RING_I8
+#include "int8_storage.glsl"
+#endif
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint D = 64;
@@ -25,6 +30,7 @@ layout(constant_id = 4) const bool RING = false;
 layout(push_constant) uniform Params {
   uvec2 qkv, q_gamma, q_beta, k_gamma, k_beta, positions, cos_table, sin_table;
   uvec2 ring, slot;                     // RING: the cache ([rows, ring_ld]) and its per-run [mode, tail]
+  uvec2 ring_scales;                    // RING_I8: the cache's scales
   uint tokens, heads, ld, part_stride;  // part_stride: channels from q to k (= C)
   uint pos_period;                      // positions repeat every pos_period tokens (one frame)
   float eps;
@@ -73,8 +79,14 @@ void main() {
   Uints slot = Uints(p.slot);
   uint row = slot.v[0] == 0 ? token : p.anchor_rows + (slot.v[1] + token) % p.ring_rows;
   uint at = row * p.ring_ld + (part - 1) * p.part_stride + head * D;
-#ifdef RING_F16
+#if defined(RING_F16)
   for (uint c = 0; c < D; ++c) Halfs(p.ring).v[at + c] = float16_t(v[c]);
+#elif defined(RING_I8)
+  float amax = 0.0;
+  for (uint c = 0; c < D; ++c) amax = max(amax, abs(v[c]));
+  const float scale = int8_scale(amax), inv = int8_inverse(scale);
+  for (uint c = 0; c < D; ++c) Bytes(p.ring).v[at + c] = int8_t(int8_code(v[c], inv));
+  Floats(p.ring_scales).v[row * 2 * p.heads + (part - 1) * p.heads + head] = scale;
 #else
   for (uint c = 0; c < D; ++c) Floats(p.ring).v[at + c] = v[c];
 #endif

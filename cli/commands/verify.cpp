@@ -76,8 +76,10 @@ int run_verify(int argc, char** argv) {
       policy.gemm == vk::GemmKernel::CooperativeMatrix || policy.gemm == vk::GemmKernel::CooperativeMatrixEmulated;
   const bool f16_attention =
       policy.attention == vk::AttentionKernel::Flash || policy.attention == vk::AttentionKernel::FlashEmulated;
+  // Reduced precision: reported against the f32 tolerance, failed only over --max-error.
+  const bool int8_kv = choice.kv_dtype == graph::DType::I8;
   const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm ||
-                   f16_attention;
+                   f16_attention || int8_kv;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false, within_max = true;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -121,12 +123,14 @@ int run_verify(int argc, char** argv) {
     if (choice.kv_dtype == graph::DType::F16) add("K/V caches");
     if (f16_gemm) add("GEMM inputs (cooperative matrices)");
     if (f16_attention) add("flash attention");
+    if (int8_kv) what += (what.empty() ? "" : ", and ") + std::string("int8 K/V caches");
+    const std::string with = what.rfind("int8", 0) == 0 ? what : "f16 " + what;
     if (!within_max) {
-      std::printf("FAIL with f16 %s: an output is over --max-error %g\n", what.c_str(), max_error);
+      std::printf("FAIL with %s: an output is over --max-error %g\n", with.c_str(), max_error);
       return 1;
     }
-    std::printf("%s with f16 %s (errors reported against the f32 tolerance%s)\n", all_ok ? "PASS" : "OUTSIDE",
-                what.c_str(), max_error > 0 ? ", all within --max-error" : "; not a failure");
+    std::printf("%s with %s (errors reported against the f32 tolerance%s)\n", all_ok ? "PASS" : "OUTSIDE",
+                with.c_str(), max_error > 0 ? ", all within --max-error" : "; not a failure");
     return 0;
   }
   all_ok = all_ok && within_max;

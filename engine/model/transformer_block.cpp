@@ -53,6 +53,7 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
       a.ring_ld = kv.append->ring_ld;
       a.anchor_rows = kv.append->anchor_rows;
       a.ring_rows = kv.append->ring_rows;
+      a.ring_scales = kv.append->scales;
     }
     ops::qk_norm_rope(g, a);
   }
@@ -61,7 +62,8 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
     k.offset += uint64_t(C) * 4;
     ops::ring_write(g, {.src = k, .rows = T, .cols = 2 * C, .src_ld = 3 * C, .ring = kv.append->ring,
                         .ring_ld = kv.append->ring_ld, .anchor_rows = kv.append->anchor_rows,
-                        .ring_rows = kv.append->ring_rows, .slot = kv.append->slot});
+                        .ring_rows = kv.append->ring_rows, .slot = kv.append->slot, .scales = kv.append->scales,
+                        .head_dim = d.head_dim});
   }
 
   auto q_of = [&](const Tensor& rows) { return rows; };
@@ -95,6 +97,11 @@ Tensor transformer_block(GraphBuilder& b, const std::string& prefix, const Block
       a.kv_ld = kv.ld;
       a.kv_rows = kv.rows;
       a.key_table = kv.key_table;
+      if (kv.scales.valid()) {
+        a.k_scale = a.v_scale = kv.scales;
+        a.v_scale.offset += uint64_t(d.heads) * 4;
+        a.scale_ld = 2 * d.heads;
+      }
     } else {
       a.k = k_of(qkv);
       a.v = v_of(qkv);

@@ -31,6 +31,7 @@ struct RopeInputs {
 struct KvAppend {
   graph::Tensor ring, slot;
   int64_t ring_ld = 0, anchor_rows = 0, ring_rows = 0;
+  graph::Tensor scales;      // an int8 ring's scales (KvSource::scales)
 };
 
 // Where a block's keys and values come from.
@@ -42,6 +43,9 @@ struct KvSource {
   // Written by the block before attention: in the QK-norm + RoPE kernel where the policy
   // fuses them (fuse-qkv), else by a ring_write pass after it.
   std::optional<KvAppend> append;
+  // An int8 cache's scales: f32 [rows, 2 * heads], row r's k head h at column h, its v
+  // head h at heads + h (invalid for f32 and f16 caches).
+  graph::Tensor scales;
 };
 
 struct AttentionPlan {

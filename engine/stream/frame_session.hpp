@@ -83,6 +83,8 @@ class FrameSession {
   const SessionOptions& options() const { return options_; }
   // Device memory the session holds: caches and its recordings' activations.
   virtual uint64_t device_bytes() const = 0;
+  // Of them, the K/V caches (with an int8 cache's scales); 0 for sessions without rings.
+  virtual uint64_t kv_cache_bytes() const { return 0; }
   // Aggregator cache occupancy in tokens (0 without caches).
   virtual int64_t cached_tokens() const { return 0; }
   // The one recording every frame replays, fixed at session start (its memory plan);

@@ -1,6 +1,7 @@
 #include "engine/stream/session_checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <istream>
 #include <span>
@@ -106,42 +107,71 @@ void read_schedule(pose::KeyframeSchedule& schedule, const CheckpointFile& file)
 
 // --- K/V rings: only the live rows ---------------------------------------------------
 
-// The rows the ring's key table reads (anchor, then the ring pieces), in the ring's dtype.
-void write_live_rows(vk::Context& ctx, const graph::DeviceTensor& ring, const KvRingState& state, ByteWriter& w) {
-  const auto values = ring.download(ctx);
-  const size_t width = size_t(ring.shape()[1]);
+// The live rows of a tensor of rows (those the ring's key table reads: anchor, then the
+// ring pieces), as floats.
+std::vector<float> live_rows(vk::Context& ctx, const graph::DeviceTensor& t, const KvRingState& state) {
+  const auto values = t.download(ctx);
+  const size_t width = size_t(t.shape()[1]);
   std::vector<float> live;
   for (auto [first, count] : state.ranges())
     live.insert(live.end(), values.begin() + long(first * width), values.begin() + long((first + count) * width));
-  if (ring.dtype() == graph::DType::F32) {
-    w.put_array(live.data(), live.size());
-    return;
-  }
-  std::vector<uint16_t> half(live.size());
-  std::transform(live.begin(), live.end(), half.begin(), numeric::float_to_half);
-  w.put_array(half.data(), half.size());
+  return live;
 }
 
-// The rest of the ring is zero, as at session start: kernels read only the live rows.
-void read_live_rows(vk::Context& ctx, graph::DeviceTensor& ring, const KvRingState& state, ByteReader& r) {
-  const size_t width = size_t(ring.shape()[1]);
-  int64_t rows = 0;
-  for (auto range : state.ranges()) rows += range.second;
-  std::vector<float> live;
-  if (ring.dtype() == graph::DType::F32) {
-    live = r.get_array<float>(rows * int64_t(width));
-  } else {
-    const auto half = r.get_array<uint16_t>(rows * int64_t(width));
-    live.resize(half.size());
-    std::transform(half.begin(), half.end(), live.begin(), numeric::half_to_float);
-  }
-  std::vector<float> values(size_t(ring.numel()), 0.0f);
+// The tensor with `live` in its live rows; the rest is zero, as at session start (kernels
+// read only the live rows).
+void put_live_rows(vk::Context& ctx, graph::DeviceTensor& t, const KvRingState& state, const std::vector<float>& live) {
+  const size_t width = size_t(t.shape()[1]);
+  std::vector<float> values(size_t(t.numel()), 0.0f);
   size_t at = 0;
   for (auto [first, count] : state.ranges()) {
     std::copy_n(live.begin() + long(at), size_t(count) * width, values.begin() + long(first * width));
     at += size_t(count) * width;
   }
-  ring.upload(ctx, values);
+  t.upload(ctx, values);
+}
+
+// A ring's live rows in its dtype: f32, f16, or int8 codes followed by their f32 scales
+// (`scales`, the int8 rings' only), so a restored cache holds exactly what was saved.
+void write_live_rows(vk::Context& ctx, const graph::DeviceTensor& ring, const graph::DeviceTensor* scales,
+                     const KvRingState& state, ByteWriter& w) {
+  const std::vector<float> live = live_rows(ctx, ring, state);
+  if (ring.dtype() == graph::DType::F32) {
+    w.put_array(live.data(), live.size());
+  } else if (ring.dtype() == graph::DType::F16) {
+    std::vector<uint16_t> half(live.size());
+    std::transform(live.begin(), live.end(), half.begin(), numeric::float_to_half);
+    w.put_array(half.data(), half.size());
+  } else {
+    std::vector<int8_t> codes(live.begin(), live.end());
+    w.put_array(codes.data(), codes.size());
+    const std::vector<float> live_scales = live_rows(ctx, *scales, state);
+    w.put_array(live_scales.data(), live_scales.size());
+  }
+}
+
+void read_live_rows(vk::Context& ctx, graph::DeviceTensor& ring, graph::DeviceTensor* scales, const KvRingState& state,
+                    ByteReader& r) {
+  int64_t rows = 0;
+  for (auto range : state.ranges()) rows += range.second;
+  const int64_t count = rows * ring.shape()[1];
+  std::vector<float> live;
+  if (ring.dtype() == graph::DType::F32) {
+    live = r.get_array<float>(count);
+  } else if (ring.dtype() == graph::DType::F16) {
+    const auto half = r.get_array<uint16_t>(count);
+    live.resize(half.size());
+    std::transform(half.begin(), half.end(), live.begin(), numeric::half_to_float);
+  } else {
+    const auto codes = r.get_array<int8_t>(count);
+    if (std::any_of(codes.begin(), codes.end(), [](int8_t c) { return c < -127; })) r.fail("holds an int8 code of -128");
+    live.assign(codes.begin(), codes.end());
+    const auto live_scales = r.get_array<float>(rows * scales->shape()[1]);
+    if (std::any_of(live_scales.begin(), live_scales.end(), [](float x) { return !(x >= 0.0f && std::isfinite(x)); }))
+      r.fail("holds an int8 scale that is negative or not finite");
+    put_live_rows(ctx, *scales, state, live_scales);
+  }
+  put_live_rows(ctx, ring, state, live);
 }
 
 void write_occupancy(const KvRingState& ring, ByteWriter& w) {
@@ -215,8 +245,10 @@ void StreamSession::write_state(CheckpointFile& file) const {
   w.put_array(segment.data(), segment.size());
   file.add("stream", w.take());
   ByteWriter agg, pose;
-  for (const auto& ring : agg_rings_) write_live_rows(ctx_, *ring, agg_ring_, agg);
-  for (const auto& ring : pose_rings_) write_live_rows(ctx_, *ring, pose_ring_, pose);
+  auto scales = [](const auto& all, size_t i) { return all.empty() ? nullptr : all[i].get(); };
+  for (size_t i = 0; i < agg_rings_.size(); ++i) write_live_rows(ctx_, *agg_rings_[i], scales(agg_scales_, i), agg_ring_, agg);
+  for (size_t i = 0; i < pose_rings_.size(); ++i)
+    write_live_rows(ctx_, *pose_rings_[i], scales(pose_scales_, i), pose_ring_, pose);
   file.add("aggregator_rings", agg.take());
   file.add("pose_rings", pose.take());
 }
@@ -236,8 +268,10 @@ void StreamSession::read_state(const CheckpointFile& file) {
   segment_.clear();
   for (size_t i = 0; i < segment.size(); i += 2) segment_.emplace_back(segment[i], segment[i + 1]);
   ByteReader agg(file.section("aggregator_rings"), "aggregator_rings"), pose(file.section("pose_rings"), "pose_rings");
-  for (auto& ring : agg_rings_) read_live_rows(ctx_, *ring, agg_ring_, agg);
-  for (auto& ring : pose_rings_) read_live_rows(ctx_, *ring, pose_ring_, pose);
+  auto scales = [](auto& all, size_t i) { return all.empty() ? nullptr : all[i].get(); };
+  for (size_t i = 0; i < agg_rings_.size(); ++i) read_live_rows(ctx_, *agg_rings_[i], scales(agg_scales_, i), agg_ring_, agg);
+  for (size_t i = 0; i < pose_rings_.size(); ++i)
+    read_live_rows(ctx_, *pose_rings_[i], scales(pose_scales_, i), pose_ring_, pose);
   agg.finish();
   pose.finish();
 }
@@ -282,7 +316,8 @@ CheckpointIdentity checkpoint_identity(const CheckpointFile& file) {
   id.height = r.get<int64_t>();
   id.width = r.get<int64_t>();
   r.finish();
-  if (mode > 1 || attention > 1 || kv > 1 || dense > 1 || timestamps > 1) r.fail("holds an unknown setting");
+  if (mode > 1 || attention > 1 || kv > uint8_t(graph::DType::I8) || dense > 1 || timestamps > 1)
+    r.fail("holds an unknown setting");
   o.mode = SessionMode(mode);
   o.attention = AttentionMode(attention);
   o.kv_dtype = graph::DType(kv);

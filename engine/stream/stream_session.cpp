@@ -47,16 +47,20 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
   const uint64_t kv_bytes = graph::element_size(options_.kv_dtype);
   agg_ring_ = KvRingState(P, frames * P);
   pose_ring_ = KvRingState(1, frames);
-  for (int l = 0; l < cfg.depth; ++l) {
-    agg_rings_.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{P + frames * P, 2 * C}, options_.kv_dtype,
-                                                               "kv_ring_" + std::to_string(l)));
-    agg_rings_.back()->zero(ctx);
-  }
-  for (int i = 0; i < cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth; ++i) {
-    pose_rings_.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{1 + frames, 2 * D}, options_.kv_dtype,
-                                                                "pose_ring_" + std::to_string(i)));
-    pose_rings_.back()->zero(ctx);
-  }
+  const bool int8 = options_.kv_dtype == graph::DType::I8;
+  // A ring of `rows` rows of k | v for `heads` heads of `width` channels (and its scales).
+  auto add_ring = [&](auto& rings, auto& scales, int64_t rows, int64_t width, int64_t heads, const std::string& name) {
+    rings.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{rows, 2 * width}, options_.kv_dtype, name));
+    rings.back()->zero(ctx);
+    if (!int8) return;
+    scales.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{rows, 2 * heads}, graph::DType::F32, name + "_scales"));
+    scales.back()->zero(ctx);
+  };
+  for (int l = 0; l < cfg.depth; ++l)
+    add_ring(agg_rings_, agg_scales_, P + frames * P, C, cfg.num_heads, "kv_ring_" + std::to_string(l));
+  for (int i = 0; i < cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth; ++i)
+    add_ring(pose_rings_, pose_scales_, 1 + frames, D, cfg.rel_pose_heads, "pose_ring_" + std::to_string(i));
+  auto scales_of = [&](const auto& scales, size_t i, graph::Graph& g) { return int8 ? g.external(*scales[i]) : Tensor{}; };
 
   auto build = [&](bool heads) {
     auto rec = std::make_unique<Recording>();
@@ -80,8 +84,9 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
       if (qkv.numel() != P * 3 * C) throw std::logic_error("stream session: a global block's qkv is not one frame");
       Tensor v = ring;
       v.offset += uint64_t(C) * kv_bytes;
+      const Tensor scales = scales_of(agg_scales_, size_t(layer), g);
       return model::KvSource{ring, v, 2 * C, P + frames * P, rec->agg_keys,
-                             model::KvAppend{ring, rec->agg_slot, 2 * C, P, frames * P}};
+                             model::KvAppend{ring, rec->agg_slot, 2 * C, P, frames * P, scales}, scales};
     };
     model::AggregatorOutput agg = model::build_aggregator(b, geo_, tables, rec->images, plan);
     const Tensor& z = agg.layers.at(cfg.depth - 1);
@@ -93,8 +98,9 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
       if (qkv.numel() != 3 * Dp) throw std::logic_error("stream session: a pose block's qkv is not one token");
       Tensor v = ring;
       v.offset += uint64_t(Dp) * kv_bytes;
+      const Tensor scales = scales_of(pose_scales_, size_t(it * cfg.rel_pose_trunk_depth + blk), g);
       return model::KvSource{ring, v, 2 * Dp, 1 + frames, rec->pose_keys,
-                             model::KvAppend{ring, rec->pose_slot, 2 * Dp, 1, frames}};
+                             model::KvAppend{ring, rec->pose_slot, 2 * Dp, 1, frames, scales}, scales};
     };
     Tensor pose = model::build_pose_head(b, z, P, scale, pose_plan);
     if (heads) {
@@ -126,9 +132,13 @@ StreamSession::~StreamSession() = default;
 const graph::CompiledGraph* StreamSession::frame_graph() const { return record_->compiled.get(); }
 
 uint64_t StreamSession::device_bytes() const {
-  uint64_t total = record_->compiled->activation_bytes() + seed_->compiled->activation_bytes();
-  for (const auto& r : agg_rings_) total += r->bytes();
-  for (const auto& r : pose_rings_) total += r->bytes();
+  return record_->compiled->activation_bytes() + seed_->compiled->activation_bytes() + kv_cache_bytes();
+}
+
+uint64_t StreamSession::kv_cache_bytes() const {
+  uint64_t total = 0;
+  for (const auto* tensors : {&agg_rings_, &pose_rings_, &agg_scales_, &pose_scales_})
+    for (const auto& t : *tensors) total += t->bytes();
   return total;
 }
 

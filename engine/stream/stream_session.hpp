@@ -27,6 +27,7 @@ class StreamSession final : public FrameSession {
   std::vector<StreamFrame> finish() override { return {}; }
   // Rings + both recordings' activations.
   uint64_t device_bytes() const override;
+  uint64_t kv_cache_bytes() const override;
   int64_t cached_tokens() const override { return agg_ring_.tokens(); }
   const graph::CompiledGraph* frame_graph() const override;
   // The frame recording (a refresh's re-feed of the keyframe is not in its timings).
@@ -43,6 +44,8 @@ class StreamSession final : public FrameSession {
   void after_call();
 
   std::vector<std::unique_ptr<graph::DeviceTensor>> agg_rings_, pose_rings_;
+  // Int8 caches only: each ring's f32 scales [rows, 2 * heads] (model::KvSource::scales).
+  std::vector<std::unique_ptr<graph::DeviceTensor>> agg_scales_, pose_scales_;
   KvRingState agg_ring_, pose_ring_;
   std::vector<std::pair<int, int>> segment_;  // (keyframe, local ref) per cached pose slot frame
   std::unique_ptr<Recording> record_, seed_;

@@ -12,7 +12,11 @@ constexpr int kMaxKeyRanges = 4;
 
 struct AttentionArgs {
   Tensor q;              // Tq rows; head h at columns [h*D, (h+1)*D) of each row
-  Tensor k, v;           // key / value rows, same head layout
+  Tensor k, v;           // key / value rows, same head layout: f32, f16 or int8 codes
+  // Int8 K/V only: f32 scales, head h of key row r at k_scale[r * scale_ld + h] (v_scale
+  // likewise); a row's values are its codes times its head's scale.
+  Tensor k_scale, v_scale;
+  int64_t scale_ld = 0;
   int64_t q_ld = 0, kv_ld = 0, out_ld = 0;  // row strides (0: heads * D)
   int64_t queries = 0, heads = 0, head_dim = 0;
   int64_t kv_rows = 0;   // rows of k / v the key table may address

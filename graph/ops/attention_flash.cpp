@@ -47,7 +47,7 @@ FlashTiling flash_tiling(const vk::DeviceCaps& caps, const vk::FragmentShape& fr
 }
 
 void set_flash_attention_kernel(const Graph& g, uint32_t head_dim, uint32_t mask, int64_t queries, int64_t heads,
-                                bool kv_f16, bool emulated, Node& node) {
+                                DType kv_dtype, bool emulated, Node& node) {
   const auto& caps = g.device().caps();
   // Among the fragments the policy allows (those that passed the start-up self-test, or the
   // emulation's), the shape that pads queries and the head dimension least.
@@ -58,7 +58,7 @@ void set_flash_attention_kernel(const Graph& g, uint32_t head_dim, uint32_t mask
   const bool khr = !emulated && g.policy().fragment_api() == vk::FragmentApi::Khr;
   // Lanes are pinned to the size the fragments were built for (every lane of a full subgroup).
   node.pipeline = vk::pipeline_key<shaders::attention_flash>(
-      {.emu = emulated, .khr = khr, .f16kv = kv_f16},
+      {.emu = emulated, .khr = khr, .f16kv = kv_dtype == DType::F16, .i8kv = kv_dtype == DType::I8},
       {.workgroup_size = wg, .D = head_dim, .MASK = mask, .DP = t.padded_dim, .BK = t.tile_keys, .NSG = t.subgroups,
        .CM_M = t.m, .CM_N = t.n, .CM_K = t.k, .CM_SG = t.lanes},
       caps.subgroup_size_control ? t.lanes : 0, true);

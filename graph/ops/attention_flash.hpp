@@ -25,6 +25,6 @@ FlashTiling flash_tiling(const vk::DeviceCaps& caps, const vk::FragmentShape& fr
 // Sets node.pipeline and node.groups for `queries` x `heads` (the push block is the
 // attention family's, filled by the caller).
 void set_flash_attention_kernel(const Graph& g, uint32_t head_dim, uint32_t mask, int64_t queries, int64_t heads,
-                                bool kv_f16, bool emulated, Node& node);
+                                DType kv_dtype, bool emulated, Node& node);
 
 }  // namespace longstream::graph::ops

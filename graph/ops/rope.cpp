@@ -17,8 +17,9 @@ void qk_norm_rope(Graph& g, const QkNormRopeArgs& a) {
   if (a.rope && !(a.positions.valid() && a.cos_table.valid() && a.sin_table.valid() && a.position_period > 0))
     throw std::invalid_argument("qk_norm_rope: rope needs positions and tables");
   if (ring) {
-    if (a.ring.dtype != DType::F32 && a.ring.dtype != DType::F16)
-      throw std::invalid_argument("qk_norm_rope: the ring must be f32 or f16");
+    if (a.ring.dtype == DType::I8 &&
+        (!a.ring_scales.valid() || a.ring_scales.numel() < (a.anchor_rows + a.ring_rows) * 2 * a.heads))
+      throw std::invalid_argument("qk_norm_rope: an int8 ring needs scales [rows, 2 * heads]");
     if (!a.slot.valid() || a.ring_ld < 2 * C || a.ring_rows < a.tokens || a.anchor_rows < a.tokens ||
         uint64_t(a.anchor_rows + a.ring_rows) * uint64_t(a.ring_ld) > uint64_t(a.ring.numel()))
       throw std::invalid_argument("qk_norm_rope: ring " + a.ring.shape.str() + " does not hold " +
@@ -29,7 +30,7 @@ void qk_norm_rope(Graph& g, const QkNormRopeArgs& a) {
   node.label = ring ? "qk_norm_rope_ring" : "qk_norm_rope";
   using S = shaders::qk_norm_rope;
   node.pipeline = vk::pipeline_key<S>(
-      {.f16ring = ring && a.ring.dtype == DType::F16},
+      {.f16ring = ring && a.ring.dtype == DType::F16, .i8ring = ring && a.ring.dtype == DType::I8},
       {.workgroup_size = 64, .D = static_cast<uint32_t>(a.head_dim), .NORM = a.norm ? 1u : 0u, .ROPE = a.rope ? 1u : 0u,
        .RING = ring ? 1u : 0u});
   const Tensor& none = a.qkv;  // stands in for absent tables (never read)
@@ -44,6 +45,7 @@ void qk_norm_rope(Graph& g, const QkNormRopeArgs& a) {
                         .sin_table = node.address(a.rope ? a.sin_table : none),
                         .ring = node.address(ring ? a.ring : none),
                         .slot = node.address(ring ? a.slot : none),
+                        .ring_scales = node.address(ring && a.ring.dtype == DType::I8 ? a.ring_scales : none),
                         .tokens = u(a.tokens),
                         .heads = u(a.heads),
                         .ld = u(3 * C),
@@ -62,6 +64,7 @@ void qk_norm_rope(Graph& g, const QkNormRopeArgs& a) {
   if (ring) {
     node.reads.push_back(a.slot);
     node.writes.push_back(a.ring);
+    if (a.ring.dtype == DType::I8) node.writes.push_back(a.ring_scales);
   }
   split_groups(static_cast<uint64_t>(a.tokens * a.heads * (ring ? 3 : 2)), 64, node.groups);
   g.add(std::move(node));

@@ -16,9 +16,11 @@ struct QkNormRopeArgs {
   int64_t position_period = 0;  // tokens per frame (positions repeat per frame)
   Tensor cos_table, sin_table;  // [max_pos + 1, head_dim / 4]
   // Fused cache append (kernel policy fuse-qkv): the finished k and the v of every token
-  // go to `ring` ([anchor_rows + ring_rows, ring_ld], f32 or f16, row = k | v) at the row
-  // ops::ring_write would use for `slot`; qkv's k and v are then left unchanged.
-  Tensor ring, slot;
+  // go to `ring` ([anchor_rows + ring_rows, ring_ld], f32, f16 or int8, row = k | v) at the
+  // row ops::ring_write would use for `slot`; qkv's k and v are then left unchanged. An
+  // int8 ring takes one scale per (row, part, head) in ring_scales ([rows, 2 * heads]:
+  // the k heads, then the v heads), as ring_write with head_dim = this head_dim.
+  Tensor ring, slot, ring_scales;
   int64_t ring_ld = 0, anchor_rows = 0, ring_rows = 0;
 };
 

@@ -5,7 +5,10 @@ namespace longstream::io {
 void add_device_options(ArgParser& parser) {
   parser.option("--device", "D", "Vulkan device index or name substring (default: $LONGSTREAM_DEVICE or the best)")
       .option("--weights-dtype", "f32|f16", "storage of weight matrices on the device", false, "f32")
-      .option("--kv-dtype", "f32|f16", "storage of the streaming K/V caches (f16 halves their memory)", false, "f32")
+      .option("--kv-dtype", "f32|f16|int8",
+              "storage of the streaming K/V caches (f16 halves their memory, int8 with per token and head scales "
+              "quarters it)",
+              false, "f32")
       .option("--kernels", "KEY=VALUE,...", "override the kernel policy: " + vk::kernel_override_help())
       .flag("--validation", "enable the Khronos validation layer (also LONGSTREAM_VALIDATION=1)");
 }
@@ -18,7 +21,8 @@ DeviceChoice device_choice(const ParsedArgs& args) {
   else if (dtype != "f32") throw UsageError("--weights-dtype must be f32 or f16, got '" + dtype + "'", args.usage());
   std::string kv = args.get("--kv-dtype", "f32");
   if (kv == "f16") c.kv_dtype = graph::DType::F16;
-  else if (kv != "f32") throw UsageError("--kv-dtype must be f32 or f16, got '" + kv + "'", args.usage());
+  else if (kv == "int8") c.kv_dtype = graph::DType::I8;
+  else if (kv != "f32") throw UsageError("--kv-dtype must be f32, f16 or int8, got '" + kv + "'", args.usage());
   c.validation = args.has("--validation");
   try {
     c.kernels = vk::parse_kernel_overrides(args.get("--kernels"));
@@ -37,6 +41,7 @@ void check_dtypes_supported(const vk::Device& device, const DeviceChoice& choice
                        : choice.kv_dtype == graph::DType::F16    ? "--kv-dtype f16"
                                                                  : nullptr;
   if (option) device.require_fp16(option, "f32");
+  if (choice.kv_dtype == graph::DType::I8) device.require_int8("--kv-dtype int8", "--kv-dtype f16 or f32");
 }
 
 }  // namespace longstream::io

@@ -3,11 +3,14 @@
 // in-process on the same preprocessed frames (which are golden-verified elsewhere).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <sstream>
 
 #include "io/sources/frame_source.hpp"
@@ -254,7 +257,48 @@ TEST(VerifyCommand, ReportsF16KvCaches) {
                                 golden_path("tiny_io.safetensors"),
                             dir);
   EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
-  EXPECT_NE(bad.err.find("--kv-dtype must be f32 or f16"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--kv-dtype must be f32, f16 or int8"), std::string::npos) << bad.err;
+}
+
+// Int8 K/V caches through every golden procedure, with f32 and with f16 weights, within
+// --max-error 2e-2 (the bound of Int8KvProcedureTest; docs/numerics.md, "int8 K/V caches").
+TEST(VerifyCommand, Int8KvCachesWithinTheirBound) {
+  const std::string dir = temp_dir("verify_int8kv");
+  const std::string files =
+      " --weights " + golden_path("tiny_weights.safetensors") + " --io " + golden_path("tiny_io.safetensors");
+  for (const std::string weights : {"f32", "f16"}) {
+    auto r = run_longstream("verify --kv-dtype int8 --weights-dtype " + weights + " --max-error 2e-2" + files, dir);
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find(weights == "f32" ? "with int8 K/V caches" : "with f16 weights, and int8 K/V caches"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("all within --max-error"), std::string::npos) << r.out;
+    for (const char* proc : {"full/", "batch_refresh/", "stream_causal/", "stream_window/"})
+      EXPECT_NE(r.out.find(std::string(proc) + "depth"), std::string::npos) << proc << "\n" << r.out;
+  }
+}
+
+// A device without 8-bit storage buffers (SwiftShader) refuses int8 caches with one line
+// naming the feature, before any work.
+TEST(VerifyCommand, Int8KvWithout8BitStorageIsAClearError) {
+  const char* icd = "/usr/lib/chromium/vk_swiftshader_icd.json";
+  if (access(icd, R_OK) != 0) GTEST_SKIP() << icd << " missing (package chromium-common)";
+  const std::string dir = temp_dir("verify_int8kv_swiftshader");
+  const char* names[] = {"VK_ICD_FILENAMES", "LONGSTREAM_DEVICE"};
+  std::optional<std::string> before[2];
+  for (int i = 0; i < 2; ++i)
+    if (const char* v = std::getenv(names[i])) before[i] = v;
+  setenv(names[0], icd, 1);
+  setenv(names[1], "SwiftShader", 1);
+  auto r = run_longstream("verify --kv-dtype int8 --weights " + golden_path("tiny_weights.safetensors") + " --io " +
+                              golden_path("tiny_io.safetensors"),
+                          dir);
+  for (int i = 0; i < 2; ++i) before[i] ? setenv(names[i], before[i]->c_str(), 1) : unsetenv(names[i]);
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("--kv-dtype int8: SwiftShader"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lacks storageBuffer8BitAccess (8-bit storage buffers); use --kv-dtype f16 or f32"),
+            std::string::npos)
+      << r.err;
 }
 
 // --max-error makes an f16 run decisive: 1e-7 is below what f16 caches cost, so the run fails

@@ -24,10 +24,11 @@ namespace {
 class ProcedureTest : public DeviceTest, public ::testing::WithParamInterface<const char*> {};
 
 // Runs a procedure of the tiny golden case; `worst` gets the largest max abs error /
-// max|ref| over its outputs.
-void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tolerance, double* worst) {
+// max|ref| over its outputs; each output's line also gives the mean abs error / max|ref|.
+void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tolerance, double* worst,
+                graph::DType weights_dtype = graph::DType::F32) {
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
-  model::DeviceWeights weights(shared_context(), set, graph::DType::F32);
+  model::DeviceWeights weights(shared_context(), set, weights_dtype);
   const auto& cfg = weights.config();
   const auto& io = golden_file("tiny_io.safetensors");
   auto images = io.to_f32("images");
@@ -42,13 +43,17 @@ void run_golden(const std::string& proc, graph::DType kv_dtype, bool hold_to_tol
   const int64_t S = io.tensor("images").shape[0];
   auto out = stream::run_procedure(shared_context(), weights, proc, images, S, cfg.image_height, cfg.image_width, s);
   for (const auto& [name, got] : out) {
-    auto cmp = compare(got, io.to_f32(proc + "/" + name));
-    std::printf("  %s/%-24s max abs %.3g  max rel %.3g\n", proc.c_str(), name.c_str(), cmp.max_abs_err, cmp.max_rel_err);
+    const auto ref = io.to_f32(proc + "/" + name);
+    auto cmp = compare(got, ref);
+    double max_ref = 0, sum_err = 0;
+    for (float x : ref) max_ref = std::max(max_ref, double(std::fabs(x)));
+    for (size_t i = 0; i < std::min(got.size(), ref.size()); ++i) sum_err += std::fabs(double(got[i]) - ref[i]);
+    const double mean_rel = ref.empty() || max_ref == 0 ? 0.0 : sum_err / double(ref.size()) / max_ref;
+    std::printf("  %s/%-24s max abs %.3g  max rel %.3g  mean rel %.3g\n", proc.c_str(), name.c_str(), cmp.max_abs_err,
+                cmp.max_rel_err, mean_rel);
     if (hold_to_tolerance) {
       EXPECT_TRUE(cmp.ok()) << cmp.describe(proc + "/" + name);
     }
-    double max_ref = 0;
-    for (float x : io.to_f32(proc + "/" + name)) max_ref = std::max(max_ref, double(std::fabs(x)));
     if (worst && max_ref > 0) *worst = std::max(*worst, cmp.max_abs_err / max_ref);
   }
 }
@@ -67,6 +72,34 @@ TEST_P(F16KvProcedureTest, ErrorReport) {
   EXPECT_LT(worst, 2e-2);
   EXPECT_GT(worst, 3e-5);
 }
+
+// Int8 K/V caches (per token and head scales) with f32 and with f16 weights, on the two
+// procedures that have caches (full/ and batch_refresh/ have none: their outputs do not
+// depend on --kv-dtype). The table in docs/numerics.md ("int8 K/V caches") comes from these
+// lines. Each cached value is off by at most half its scale, 1/254 of its head's largest
+// magnitude; measured worst 5e-3 of max|ref| through the network, held below 2e-2 (and
+// above the float32 bound, which a path that did not quantise would meet).
+class Int8KvProcedureTest : public DeviceTest,
+                            public ::testing::WithParamInterface<std::tuple<const char*, graph::DType>> {};
+
+TEST_P(Int8KvProcedureTest, ErrorReport) {
+  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  const auto [proc, weights_dtype] = GetParam();
+  if (weights_dtype == graph::DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  double worst = 0;
+  run_golden(proc, graph::DType::I8, false, &worst, weights_dtype);
+  std::printf("  int8 K/V, %s weights: worst max abs / max|ref| %.3g\n", graph::dtype_name(weights_dtype), worst);
+  EXPECT_LT(worst, 2e-2);
+  EXPECT_GT(worst, 3e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tiny, Int8KvProcedureTest,
+                         ::testing::Combine(::testing::Values("stream_causal", "stream_window"),
+                                            ::testing::Values(graph::DType::F32, graph::DType::F16)),
+                         [](const auto& info) {
+                           return std::string(std::get<0>(info.param)) + "_" + graph::dtype_name(std::get<1>(info.param)) +
+                                  "_weights";
+                         });
 
 // The fusions switched against the device's default (lavapipe: fuse-qkv on, fuse-ln off),
 // held to the same tolerance: the separate QK-norm + RoPE and ring_write passes, and the

@@ -7,8 +7,10 @@
 // shuffles; the fused cooperative-matrix kernel on its fragment emulation
 // (attention_flash.comp, flash-emulated: f16 fragments, so its inputs are f16-exact and its
 // bound adds the rounding of the softmax weights to f16, see flash_bound); and each
-// kernel's f16kv variant (an f16 K/V cache). The f16 variants and the flash kernel skip
-// where f16 storage is unavailable.
+// kernel's f16kv variant (an f16 K/V cache) and i8kv variant (an int8 K/V cache: codes
+// and per row and head scales, held to the reference over the dequantised K/V and, within
+// int8_bound, over the unquantised ones). The f16 variants and the flash kernel skip
+// where f16 storage is unavailable, the int8 ones without 8-bit storage.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -106,6 +108,16 @@ double flash_bound(double ref_abs, size_t keys, double max_abs_v) {
   return 2 * u * ref_abs + 2 * eta * double(keys) * max_abs_v;
 }
 
+// The int8 cache's error on an attention output: keys and values are off by at most e_k
+// and e_v per element (half their rows' scales: reference::quantize_int8; the flash kernel
+// also rounds the dequantised values to f16, up to 2^-10 of the largest), so each score
+// moves by at most delta = scale * max ||q||_1 * e_k. A softmax over scores moved by at
+// most delta has every weight within a factor exp(+-2 delta), so the weights move by at
+// most exp(2 delta) - 1 in sum and the output by at most e_v + (exp(2 delta) - 1) max|v|.
+double int8_bound(double attn_scale, double max_q_l1, double e_k, double e_v, double max_abs_v) {
+  return e_v + std::expm1(2 * attn_scale * max_q_l1 * e_k) * max_abs_v;
+}
+
 void AttentionVariantTest::expect_near(const std::vector<float>& out, const std::vector<float>& ref,
                                        const std::vector<float>& ref_abs, const std::vector<float>& v, size_t keys,
                                        double a, double r, const char* label) const {
@@ -181,6 +193,12 @@ void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
   const int64_t W = c.heads * c.head_dim;
   auto q = kernel_input(random_values(size_t(c.queries * W), 1)), k = kernel_input(random_values(size_t(c.keys * W), 2)),
        v = kernel_input(random_values(size_t(c.keys * W), 3));
+  const bool int8 = kv_dtype == graph::DType::I8;
+  reference::Int8Rows k8, v8;
+  if (int8) {
+    k8 = reference::quantize_int8(k, size_t(c.keys), size_t(W), size_t(c.head_dim));
+    v8 = reference::quantize_int8(v, size_t(c.keys), size_t(W), size_t(c.head_dim));
+  }
   if (kv_dtype == graph::DType::F16) {
     k = round_to_half(k);
     v = round_to_half(v);
@@ -196,6 +214,12 @@ void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
   if (kv_dtype == graph::DType::F16) {
     a.k = run.constant(Shape{c.keys, W}, k, kv_dtype);
     a.v = run.constant(Shape{c.keys, W}, v, kv_dtype);
+  } else if (int8) {
+    a.k = run.constant(Shape{c.keys, W}, k8.codes, kv_dtype);
+    a.v = run.constant(Shape{c.keys, W}, v8.codes, kv_dtype);
+    a.k_scale = run.input(Shape{c.keys, c.heads}, k8.scales);
+    a.v_scale = run.input(Shape{c.keys, c.heads}, v8.scales);
+    a.scale_ld = c.heads;
   } else {
     a.k = run.input(Shape{c.keys, W}, k);
     a.v = run.input(Shape{c.keys, W}, v);
@@ -213,13 +237,50 @@ void AttentionTest::check(const AttnCase& c, graph::DType kv_dtype) {
     a.visible_cols = kf;
   }
   auto out = run.run({ops::attention(run.graph(), a)});
-  auto reference_over = [&](const std::vector<float>& values) {
-    return reference::attention(q, k, values, size_t(c.queries), size_t(c.keys), size_t(c.heads), size_t(c.head_dim),
+  auto reference_over = [&](const std::vector<float>& keys, const std::vector<float>& values) {
+    return reference::attention(q, keys, values, size_t(c.queries), size_t(c.keys), size_t(c.heads), size_t(c.head_dim),
                                 1.0 / std::sqrt(double(c.head_dim)), reference_mask(c, table));
   };
-  auto ref = reference_over(v);
+  if (int8) {
+    if (!flash_) {  // the kernel's own arithmetic: the f32 bound over the values it was given
+      const auto kd = reference::dequantize_int8(k8, size_t(c.keys), size_t(W), size_t(c.head_dim));
+      const auto vd = reference::dequantize_int8(v8, size_t(c.keys), size_t(W), size_t(c.head_dim));
+      EXPECT_TENSOR_NEAR(out[0], reference_over(kd, vd), 2e-6 * std::sqrt(double(c.head_dim)), 2e-6,
+                         "attention over the dequantised int8 K/V");
+    }
+    // The quantisation: against the unquantised K/V, within int8_bound.
+    const auto ref = reference_over(k, v), ref_abs = reference_over(k, absolute(v));
+    auto largest = [](const std::vector<float>& x) {
+      double m = 0;
+      for (float e : x) m = std::max(m, double(std::fabs(e)));
+      return m;
+    };
+    double max_q_l1 = 0;
+    for (int64_t i = 0; i < c.queries * c.heads; ++i) {
+      double l1 = 0;
+      for (int64_t d = 0; d < c.head_dim; ++d) l1 += std::fabs(q[size_t(i * c.head_dim + d)]);
+      max_q_l1 = std::max(max_q_l1, l1);
+    }
+    const double rounding = flash_ ? std::ldexp(1.0, -10) : 0.0;  // the flash kernel's f16 staging
+    const double e_k = largest(k8.scales) / 2 + rounding * largest(k), e_v = largest(v8.scales) / 2 + rounding * largest(v);
+    const double quantisation = int8_bound(1.0 / std::sqrt(double(c.head_dim)), max_q_l1, e_k, e_v, largest(v));
+    const double max_ref = largest(ref), max_v = largest(v);
+    size_t failures = 0, worst = 0;
+    double worst_ratio = 0;
+    for (size_t i = 0; i < out[0].size(); ++i) {
+      const double bound = 2e-6 * std::sqrt(double(c.head_dim)) * max_ref + quantisation +
+                           (flash_ ? flash_bound(ref_abs[i], size_t(c.keys), max_v) : 0.0);
+      const double ratio = std::fabs(double(out[0][i]) - ref[i]) / bound;
+      if (!(ratio <= 1)) ++failures;
+      if (!(ratio <= worst_ratio)) worst_ratio = ratio, worst = i;
+    }
+    EXPECT_EQ(failures, 0u) << "int8 K/V: worst element " << worst << ": " << out[0][worst] << " vs " << ref[worst] << " ("
+                            << worst_ratio << " of the bound " << quantisation << ")";
+    return;
+  }
+  auto ref = reference_over(k, v);
   // fp32 scores and online softmax: error ~ ulps of the largest contributions.
-  expect_near(out[0], ref, flash_ ? reference_over(absolute(v)) : ref, v, size_t(c.keys),
+  expect_near(out[0], ref, flash_ ? reference_over(k, absolute(v)) : ref, v, size_t(c.keys),
               2e-6 * std::sqrt(double(c.head_dim)), 2e-6, "attention");
   if (c.mask == ops::AttentionMask::FrameTable) {
     for (int64_t i = 0; i < c.per_frame * W; ++i) EXPECT_EQ(out[0][size_t(i)], 0.0f) << "all-masked row must be 0";
@@ -260,6 +321,22 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
                                   std::get<1>(info.param).name;
                          });
 
+// Int8 K/V on the f16 cases and in every family: the lanes kernel reads eight codes per
+// 64-bit load (head dims 64 and 128 here; the others fall back to the portable kernel).
+class AttentionInt8KvTest : public AttentionTest {};
+
+TEST_P(AttentionInt8KvTest, MatchesReference) {
+  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "the device lacks storageBuffer8BitAccess";
+  auto [c, variant] = GetParam();
+  use_variant(variant);
+  if (IsSkipped()) return;
+  check(c, graph::DType::I8);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, AttentionInt8KvTest,
+                         ::testing::Combine(::testing::ValuesIn(kF16KvCases), ::testing::ValuesIn(kVariants)),
+                         case_and_variant_name);
+
 // The flash kernel on shapes of its own (the emulated fragments; the other kernels have
 // these paths covered above): 37-token frames over 1, 10 and 48 cached frames (partial
 // 32-key tiles, masks cutting tiles), head dims 20 (padded to 32), 32, 64 and 128 with
@@ -282,6 +359,7 @@ TEST_P(AttentionFlashTest, MatchesReference) {
   if (IsSkipped()) return;
   check(c, graph::DType::F32);
   check(c, graph::DType::F16);
+  if (ctx().device().caps().storage_buffer_8bit) check(c, graph::DType::I8);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionFlashTest,

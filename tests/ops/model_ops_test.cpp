@@ -1,6 +1,7 @@
 // Small model-specific kernels: image normalisation (per-channel affine into HWC),
 // pose activation (quaternion L2 normalisation, fov ReLU, translation x scale) and the
 // KV ring write (anchor / wrapped ring slots chosen per run).
+#include <algorithm>
 #include <cmath>
 
 #include "graph/ops/image.hpp"
@@ -86,6 +87,53 @@ TEST_P(RingWriteTest, GoesToTheAnchorOrTheWrappedRingTail) {
     }
   }
   EXPECT_EQ(ring_tensor.download(ctx()), expect);
+}
+
+// An int8 ring (--kv-dtype int8): runs of head_dim = 5 columns (odd, so runs straddle
+// 4-byte words), each with its scale, against reference::quantize_int8 of the f32 ring;
+// an all-zero run gets scale 0 and codes 0, a run's largest magnitude the code +-127.
+TEST_F(DeviceTest, RingWriteQuantisesEachHeadOfAnInt8Ring) {
+  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  const int64_t rows = 3, head_dim = 5, cols = 3 * head_dim, ld = 17, anchor = 3, ring = 4, groups = cols / head_dim;
+  auto src = random_values(size_t(rows * ld), 9, 3.0f);
+  for (int64_t c = 0; c < head_dim; ++c) src[size_t(ld + head_dim + c)] = 0.0f;  // row 1, head 1: all zero
+  graph::Graph g(ctx().device());
+  auto ts = g.input("src", Shape{rows, ld});
+  graph::DeviceTensor ring_tensor(ctx(), Shape{anchor + ring, cols}, graph::DType::I8, "ring");
+  graph::DeviceTensor scales(ctx(), Shape{anchor + ring, groups}, graph::DType::F32, "scales");
+  ring_tensor.zero(ctx());
+  scales.zero(ctx());
+  auto slot = g.params("slot", 8);
+  ops::ring_write(g, {.src = ts, .rows = rows, .cols = cols, .src_ld = ld, .ring = g.external(ring_tensor),
+                      .ring_ld = cols, .anchor_rows = anchor, .ring_rows = ring, .slot = slot,
+                      .scales = g.external(scales), .head_dim = head_dim});
+  graph::CompiledGraph compiled(ctx(), std::move(g));
+  compiled.set_input(ts, src);
+  std::vector<float> expect(size_t((anchor + ring) * cols), 0.0f);
+  for (auto [mode, tail] : {std::pair<uint32_t, uint32_t>{0, 0}, {1, 2}}) {  // anchor, a wrapping ring tail
+    uint32_t s[2] = {mode, tail};
+    compiled.set_params(slot, s, sizeof s);
+    compiled.run();
+    for (int64_t r = 0; r < rows; ++r) {
+      const int64_t dst = mode == 0 ? r : anchor + (int64_t(tail) + r) % ring;
+      for (int64_t c = 0; c < cols; ++c) expect[size_t(dst * cols + c)] = src[size_t(r * ld + c)];
+    }
+  }
+  const auto ref = reference::quantize_int8(expect, size_t(anchor + ring), size_t(cols), size_t(head_dim));
+  const auto codes = ring_tensor.download(ctx()), got_scales = scales.download(ctx());
+  EXPECT_TENSOR_NEAR(got_scales, ref.scales, 0.0, 3e-7, "int8 ring scales");
+  EXPECT_EQ(got_scales[size_t(1 * groups + 1)], 0.0f);
+  for (size_t i = 0; i < codes.size(); ++i) {
+    ASSERT_LE(std::fabs(codes[i] - ref.codes[i]), 1.0f) << "code " << i;
+    const float scale = got_scales[i / size_t(head_dim)];
+    ASSERT_LE(std::fabs(codes[i] * scale - expect[i]), 0.5f * scale * (1 + 1e-6f)) << "value " << i;
+  }
+  for (int64_t run = 0; run < (anchor + ring) * groups; ++run) {
+    if (got_scales[size_t(run)] == 0.0f) continue;
+    float amax = 0.0f;
+    for (int64_t c = 0; c < head_dim; ++c) amax = std::max(amax, std::fabs(codes[size_t(run * head_dim + c)]));
+    EXPECT_EQ(amax, 127.0f) << "run " << run;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(DTypes, RingWriteTest, ::testing::Values(graph::DType::F32, graph::DType::F16),

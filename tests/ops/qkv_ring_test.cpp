@@ -1,7 +1,8 @@
 // QK-norm + RoPE fused with the K/V cache append (qk_norm_rope with a ring, kernel policy
 // fuse-qkv) against the C++ references composed (head LayerNorm, 2D RoPE, the ring's row
 // placement), and against the separate path (qk_norm_rope, then ring_write) bit for bit:
-// anchor rows, the ring and a wrapped ring tail, f32 and f16 caches, odd head counts.
+// anchor rows, the ring and a wrapped ring tail, f32, f16 and int8 caches (codes and per
+// row, part and head scales against reference::quantize_int8), odd head counts.
 #include <cmath>
 
 #include "graph/ops/ring_write.hpp"
@@ -27,6 +28,7 @@ const RingCase kRingCases[] = {{1, 1, 4, 0, true, true},    {5, 3, 12, 3, true, 
 struct RingRun {
   std::vector<std::vector<float>> qkv;  // after each run
   std::vector<float> ring;              // after the last run
+  std::vector<float> scales;            // int8: the ring's scales [rows, 2 * heads]
 };
 
 // Runs the op(s) once per slot (anchor, ring, wrapped ring) on one recording.
@@ -45,6 +47,9 @@ RingRun run_ring(vk::Context& ctx, const RingCase& c, DType dtype, bool fused, c
   };
   graph::DeviceTensor ring(ctx, Shape{T + ring_rows, ring_ld}, dtype, "ring");
   ring.zero(ctx);
+  graph::DeviceTensor scales(ctx, Shape{T + ring_rows, 2 * c.heads}, DType::F32, "scales");
+  scales.zero(ctx);
+  const graph::Tensor ring_scales = dtype == DType::I8 ? g.external(scales) : graph::Tensor{};
   auto slot = g.params("slot", 8);
   ops::QkNormRopeArgs a;
   a.qkv = t;
@@ -67,13 +72,15 @@ RingRun run_ring(vk::Context& ctx, const RingCase& c, DType dtype, bool fused, c
     a.ring_ld = ring_ld;
     a.anchor_rows = T;
     a.ring_rows = ring_rows;
+    a.ring_scales = ring_scales;
   }
   ops::qk_norm_rope(g, a);
   if (!fused) {
     graph::Tensor k = t;
     k.offset += uint64_t(C) * 4;
     ops::ring_write(g, {.src = k, .rows = T, .cols = 2 * C, .src_ld = 3 * C, .ring = g.external(ring), .ring_ld = ring_ld,
-                        .anchor_rows = T, .ring_rows = ring_rows, .slot = slot});
+                        .anchor_rows = T, .ring_rows = ring_rows, .slot = slot, .scales = ring_scales,
+                        .head_dim = c.head_dim});
   }
   g.output(t, "qkv");
   graph::CompiledGraph compiled(ctx, std::move(g));
@@ -86,7 +93,30 @@ RingRun run_ring(vk::Context& ctx, const RingCase& c, DType dtype, bool fused, c
     out.qkv.push_back(compiled.read(t));
   }
   out.ring = ring.download(ctx);
+  out.scales = scales.download(ctx);
   return out;
+}
+
+// An int8 ring against the reference quantisation of the f32 cache `ring_ref` (its k | v
+// columns, in runs of head_dim): each scale to float rounding (the device's division may
+// differ by an ulp), each code within one of the reference's (a value on a rounding
+// boundary may go either way), and every value within the stated bound, half a scale.
+void expect_int8_ring(const RingRun& got, const std::vector<float>& ring_ref, int64_t rows, int64_t ring_ld, int64_t C,
+                      int64_t head_dim) {
+  std::vector<float> kv(size_t(rows * 2 * C)), codes(kv.size());
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t j = 0; j < 2 * C; ++j) {
+      kv[size_t(r * 2 * C + j)] = ring_ref[size_t(r * ring_ld + j)];
+      codes[size_t(r * 2 * C + j)] = got.ring[size_t(r * ring_ld + j)];
+    }
+  const auto ref = reference::quantize_int8(kv, size_t(rows), size_t(2 * C), size_t(head_dim));
+  EXPECT_TENSOR_NEAR(got.scales, ref.scales, 0.0, 3e-7, "int8 ring scales");
+  const auto dequantised = reference::dequantize_int8({codes, got.scales}, size_t(rows), size_t(2 * C), size_t(head_dim));
+  for (size_t i = 0; i < kv.size(); ++i) {
+    ASSERT_LE(std::fabs(codes[i] - ref.codes[i]), 1.0f) << "code " << i;
+    const float scale = got.scales[i / size_t(head_dim)];
+    ASSERT_LE(std::fabs(dequantised[i] - kv[i]), 0.5f * scale * (1 + 1e-6f)) << "value " << i;
+  }
 }
 
 class QkvRingTest : public DeviceTest, public ::testing::WithParamInterface<std::tuple<RingCase, DType>> {};
@@ -94,6 +124,7 @@ class QkvRingTest : public DeviceTest, public ::testing::WithParamInterface<std:
 TEST_P(QkvRingTest, FusedAppendMatchesTheReferenceAndTheSeparatePasses) {
   const auto [c, dtype] = GetParam();
   if (dtype == DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
+  if (dtype == DType::I8 && !ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
   const int64_t C = c.heads * c.head_dim, T = c.tokens, quarter = c.head_dim / 4;
   const int64_t ring_ld = 2 * C + 3, ring_rows = T + 2;  // a padded cache row; the last slot wraps
   auto qkv = random_values(size_t(T * 3 * C), 21, 1.5f);
@@ -144,10 +175,15 @@ TEST_P(QkvRingTest, FusedAppendMatchesTheReferenceAndTheSeparatePasses) {
 
   const RingRun fused = run_ring(ctx(), c, dtype, true, qkv, affine, pos_u, cos_t, sin_t, ring_ld, ring_rows, slots);
   const RingRun separate = run_ring(ctx(), c, dtype, false, qkv, affine, pos_u, cos_t, sin_t, ring_ld, ring_rows, slots);
-  // An f16 cache value may round the other way from the reference's: one f16 step (2^-10 relative).
-  const double ring_tol = dtype == DType::F16 ? 1e-3 : 3e-6;
-  EXPECT_TENSOR_NEAR(fused.ring, ring_ref, ring_tol, ring_tol, "fused ring");
+  if (dtype == DType::I8) {
+    expect_int8_ring(fused, ring_ref, T + ring_rows, ring_ld, C, c.head_dim);
+  } else {
+    // An f16 cache value may round the other way from the reference's: one f16 step (2^-10 relative).
+    const double ring_tol = dtype == DType::F16 ? 1e-3 : 3e-6;
+    EXPECT_TENSOR_NEAR(fused.ring, ring_ref, ring_tol, ring_tol, "fused ring");
+  }
   EXPECT_EQ(fused.ring, separate.ring) << "the fused and the separate cache writes differ";
+  EXPECT_EQ(fused.scales, separate.scales) << "the fused and the separate cache writes differ in their scales";
   for (size_t r = 0; r < slots.size(); ++r) {
     // Fused: q rewritten, k and v as the GEMM wrote them.
     EXPECT_TENSOR_NEAR(fused.qkv[r], q_ref, 3e-6, 3e-6, "fused qkv, run " + std::to_string(r));
@@ -188,7 +224,7 @@ TEST_F(QkvRingArgsTest, RefusesACacheTooSmall) {
   EXPECT_NO_THROW(ops::qk_norm_rope(g, a));
 }
 
-INSTANTIATE_TEST_SUITE_P(Shapes, QkvRingTest, ::testing::Combine(::testing::ValuesIn(kRingCases), ::testing::Values(DType::F32, DType::F16)),
+INSTANTIATE_TEST_SUITE_P(Shapes, QkvRingTest, ::testing::Combine(::testing::ValuesIn(kRingCases), ::testing::Values(DType::F32, DType::F16, DType::I8)),
                          [](const auto& info) {
                            const RingCase& c = std::get<0>(info.param);
                            return std::to_string(c.tokens) + "t_" + std::to_string(c.heads) + "h_" +

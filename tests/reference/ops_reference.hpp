@@ -87,6 +87,20 @@ Tensor rope2d(View x, size_t tokens, size_t heads, size_t head_dim,
 // The float32 frequency θ_k of the spec, k < half/2 (shared with tests).
 float rope_inv_freq(size_t k, size_t half, float freq);
 
+// ---- int8_ops.cpp ---------------------------------------------------------------------
+
+// Symmetric int8 codes of x[rows, cols] per run of `group` columns (cols % group == 0), as
+// the int8 K/V caches store them: scale = max|x| / 127 of the run (0 for an all-zero run),
+// code = x · (1/scale) to nearest, ties to even, within ±127 (0 where the scale is 0), all
+// in float as the kernels compute it. So |x − code·scale| ≤ scale/2 (the stated bound).
+struct Int8Rows {
+  Tensor codes;   // [rows, cols], integral values
+  Tensor scales;  // [rows, cols / group]
+};
+Int8Rows quantize_int8(View x, size_t rows, size_t cols, size_t group);
+// code · scale per element.
+Tensor dequantize_int8(const Int8Rows& q, size_t rows, size_t cols, size_t group);
+
 // ---- attention_ops.cpp ----------------------------------------------------------------
 
 enum class MaskKind {
