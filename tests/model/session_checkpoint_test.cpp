@@ -139,21 +139,6 @@ TEST_F(CheckpointTest, StreamingWithInt8KvResumesBitIdentically) {
   check_resumes_bit_identically(ctx(), {"window int8", streaming(stream::AttentionMode::Window, graph::DType::I8), 10, {5}});
 }
 
-// An int8 checkpoint's rings: per ring the live rows' codes (1 byte each), then their
-// scales (4 bytes per row and head of k and of v), each an array with an 8-byte count.
-TEST_F(CheckpointTest, Int8KvCheckpointHoldsCodesAndScales) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
-  const auto& cfg = tiny_weights().config();
-  const int64_t frames = 3, C = cfg.embed_dim, rings = cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth;
-  const auto file =
-      stream::decode_checkpoint(checkpoint_after(ctx(), streaming(stream::AttentionMode::Causal, graph::DType::I8), frames));
-  const int64_t P = model::FrameGeometry::of(cfg, kHeight, kWidth).tokens;
-  const int64_t agg = cfg.depth * (8 + frames * P * 2 * C + 8 + frames * P * 2 * cfg.num_heads * 4);
-  const int64_t pose = rings * (8 + frames * 2 * (2 * C) + 8 + frames * 2 * cfg.rel_pose_heads * 4);
-  EXPECT_EQ(int64_t(file.section("aggregator_rings").size()), agg);
-  EXPECT_EQ(int64_t(file.section("pose_rings").size()), pose);
-}
-
 // Chunks of 5 frames overlapping by one (frames 0-4, 4-8, 8-10): cuts before the first
 // chunk, at both chunk boundaries and one frame after.
 TEST_F(CheckpointTest, BatchRefreshResumesBitIdentically) {
@@ -202,6 +187,21 @@ TEST_F(CheckpointTest, SizeFollowsTheDocumentedFormula) {
   std::printf("  tiny checkpoint after %lld frames at %lldx%lld (P = %lld): %zu bytes, rings %lld, rest %lld\n",
               (long long)frames, (long long)kHeight, (long long)kWidth, (long long)P, bytes.size(),
               (long long)(agg + pose), (long long)rest);
+}
+
+// An int8 checkpoint's rings: per ring the live rows' codes (1 byte each), then their
+// scales (4 bytes per row and head of k and of v), each an array with an 8-byte count.
+TEST_F(CheckpointTest, Int8KvCheckpointHoldsCodesAndScales) {
+  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  const auto& cfg = tiny_weights().config();
+  const int64_t frames = 3, C = cfg.embed_dim, rings = cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth;
+  const auto file =
+      stream::decode_checkpoint(checkpoint_after(ctx(), streaming(stream::AttentionMode::Causal, graph::DType::I8), frames));
+  const int64_t P = model::FrameGeometry::of(cfg, kHeight, kWidth).tokens;
+  const int64_t agg = cfg.depth * (8 + frames * P * 2 * C + 8 + frames * P * 2 * cfg.num_heads * 4);
+  const int64_t pose = rings * (8 + frames * 2 * (2 * C) + 8 + frames * 2 * cfg.rel_pose_heads * 4);
+  EXPECT_EQ(int64_t(file.section("aggregator_rings").size()), agg);
+  EXPECT_EQ(int64_t(file.section("pose_rings").size()), pose);
 }
 
 TEST_F(CheckpointTest, OtherOptionsSizeOrModelAreRefusedNamingWhatDiffers) {

@@ -140,7 +140,9 @@ TEST_F(DeviceTest, Int8KvStreamTrimsAndRefreshesLikeF32) {
     worst_of(b[0].points, a[0].points);
     const uint64_t device = ctx().device_memory().stats().reserved_bytes;
     if (s == 10) device_at_10 = device;
-    if (s > 10) ASSERT_EQ(device, device_at_10) << "device memory grew at frame " << s;
+    if (s > 10) {
+      ASSERT_EQ(device, device_at_10) << "device memory grew at frame " << s;
+    }
   }
   std::printf("  int8 vs f32 K/V over %lld frames: worst max abs / max|f32| %.3g\n", (long long)frames, worst);
   EXPECT_LT(worst, 2e-2);
