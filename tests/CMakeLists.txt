@@ -141,7 +141,7 @@ list(JOIN khr_modules "," khr_modules)
 add_test(NAME Shaders.SpirvValidates
          COMMAND "${CMAKE_COMMAND}" "-DSPIRV_VAL=${SPIRV_VAL}" "-DSPIRV_DIS=${SPIRV_DIS}"
                  "-DDIR=${PROJECT_BINARY_DIR}/shaders/spirv"
-                 "-DREQUIRED=coopmat_selftest,linear_coopmat,linear_coopmat_f16w,attention_flash,attention_flash_f16kv"
+                 "-DREQUIRED=coopmat_selftest,linear_coopmat,linear_coopmat_f16w,attention_flash,attention_flash_f16kv,attention_flash_i8kv"
                  "-DKHR=${khr_modules}" "-DKHR_VAL=${LONGSTREAM_SPIRV_VAL_KHR_FOUND}"
                  -P "${PROJECT_SOURCE_DIR}/cmake/SpirvValidate.cmake")
 
