@@ -30,7 +30,8 @@ void DeviceTensor::upload(vk::Context& ctx, std::span<const float> values) {
   }
   if (dtype_ == DType::I8) {
     std::vector<int8_t> codes(values.size());
-    for (size_t i = 0; i < values.size(); ++i) codes[i] = static_cast<int8_t>(std::clamp(std::nearbyint(values[i]), -127.0f, 127.0f));
+    for (size_t i = 0; i < values.size(); ++i)
+      codes[i] = static_cast<int8_t>(std::clamp(std::nearbyint(values[i]), -127.0f, 127.0f));
     vk::upload_bytes(ctx, slice(), 0, codes.data(), bytes());
     return;
   }

@@ -164,7 +164,8 @@ void read_live_rows(vk::Context& ctx, graph::DeviceTensor& ring, graph::DeviceTe
     std::transform(half.begin(), half.end(), live.begin(), numeric::half_to_float);
   } else {
     const auto codes = r.get_array<int8_t>(count);
-    if (std::any_of(codes.begin(), codes.end(), [](int8_t c) { return c < -127; })) r.fail("holds an int8 code of -128");
+    if (std::any_of(codes.begin(), codes.end(), [](int8_t c) { return c < -127; }))
+      r.fail("holds an int8 code of -128");
     live.assign(codes.begin(), codes.end());
     const auto live_scales = r.get_array<float>(rows * scales->shape()[1]);
     if (std::any_of(live_scales.begin(), live_scales.end(), [](float x) { return !(x >= 0.0f && std::isfinite(x)); }))
@@ -246,7 +247,8 @@ void StreamSession::write_state(CheckpointFile& file) const {
   file.add("stream", w.take());
   ByteWriter agg, pose;
   auto scales = [](const auto& all, size_t i) { return all.empty() ? nullptr : all[i].get(); };
-  for (size_t i = 0; i < agg_rings_.size(); ++i) write_live_rows(ctx_, *agg_rings_[i], scales(agg_scales_, i), agg_ring_, agg);
+  for (size_t i = 0; i < agg_rings_.size(); ++i)
+    write_live_rows(ctx_, *agg_rings_[i], scales(agg_scales_, i), agg_ring_, agg);
   for (size_t i = 0; i < pose_rings_.size(); ++i)
     write_live_rows(ctx_, *pose_rings_[i], scales(pose_scales_, i), pose_ring_, pose);
   file.add("aggregator_rings", agg.take());
@@ -269,7 +271,8 @@ void StreamSession::read_state(const CheckpointFile& file) {
   for (size_t i = 0; i < segment.size(); i += 2) segment_.emplace_back(segment[i], segment[i + 1]);
   ByteReader agg(file.section("aggregator_rings"), "aggregator_rings"), pose(file.section("pose_rings"), "pose_rings");
   auto scales = [](auto& all, size_t i) { return all.empty() ? nullptr : all[i].get(); };
-  for (size_t i = 0; i < agg_rings_.size(); ++i) read_live_rows(ctx_, *agg_rings_[i], scales(agg_scales_, i), agg_ring_, agg);
+  for (size_t i = 0; i < agg_rings_.size(); ++i)
+    read_live_rows(ctx_, *agg_rings_[i], scales(agg_scales_, i), agg_ring_, agg);
   for (size_t i = 0; i < pose_rings_.size(); ++i)
     read_live_rows(ctx_, *pose_rings_[i], scales(pose_scales_, i), pose_ring_, pose);
   agg.finish();

@@ -53,14 +53,17 @@ StreamSession::StreamSession(vk::Context& ctx, const model::DeviceWeights& weigh
     rings.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{rows, 2 * width}, options_.kv_dtype, name));
     rings.back()->zero(ctx);
     if (!int8) return;
-    scales.push_back(std::make_unique<graph::DeviceTensor>(ctx, Shape{rows, 2 * heads}, graph::DType::F32, name + "_scales"));
+    scales.push_back(
+        std::make_unique<graph::DeviceTensor>(ctx, Shape{rows, 2 * heads}, graph::DType::F32, name + "_scales"));
     scales.back()->zero(ctx);
   };
   for (int l = 0; l < cfg.depth; ++l)
     add_ring(agg_rings_, agg_scales_, P + frames * P, C, cfg.num_heads, "kv_ring_" + std::to_string(l));
   for (int i = 0; i < cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth; ++i)
     add_ring(pose_rings_, pose_scales_, 1 + frames, D, cfg.rel_pose_heads, "pose_ring_" + std::to_string(i));
-  auto scales_of = [&](const auto& scales, size_t i, graph::Graph& g) { return int8 ? g.external(*scales[i]) : Tensor{}; };
+  auto scales_of = [&](const auto& scales, size_t i, graph::Graph& g) {
+    return int8 ? g.external(*scales[i]) : Tensor{};
+  };
 
   auto build = [&](bool heads) {
     auto rec = std::make_unique<Recording>();

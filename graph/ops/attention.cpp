@@ -70,7 +70,8 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
   const uint32_t d = static_cast<uint32_t>(D), mask = static_cast<uint32_t>(a.mask);
   const AttentionKernel kernel = attention_kernel(g, a, kv_ld);
   if (kernel == AttentionKernel::Simple) {
-    node.pipeline = vk::pipeline_key<shaders::attention>({.f16kv = kv_f16, .i8kv = kv_i8}, {.workgroup_size = 64, .D = d, .MASK = mask});
+    node.pipeline =
+        vk::pipeline_key<shaders::attention>({.f16kv = kv_f16, .i8kv = kv_i8}, {.workgroup_size = 64, .D = d, .MASK = mask});
     split_groups(static_cast<uint64_t>(a.queries * a.heads), 64, node.groups);
   } else if (kernel == AttentionKernel::Lanes) {
     // Queries per lane: more share each K/V load (at 407 x 19536 keys, d 64: 1 -> 9, 2 -> 14,
@@ -86,7 +87,8 @@ Tensor attention(Graph& g, const AttentionArgs& a) {
     const uint64_t blocks = (static_cast<uint64_t>(a.queries) + lanes * ql - 1) / (lanes * ql);
     split_groups(blocks * static_cast<uint64_t>(a.heads) * lanes, wg, node.groups);
   } else if (kernel == AttentionKernel::Flash || kernel == AttentionKernel::FlashEmulated) {
-    set_flash_attention_kernel(g, d, mask, a.queries, a.heads, a.k.dtype, kernel == AttentionKernel::FlashEmulated, node);
+    set_flash_attention_kernel(g, d, mask, a.queries, a.heads, a.k.dtype, kernel == AttentionKernel::FlashEmulated,
+                               node);
   } else {
     // T invocations per query (a power of 2 up to 8 that leaves each a whole number of
     // vec4s and fits a subgroup), 128 per workgroup; the K and V tiles take at most half
