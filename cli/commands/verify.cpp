@@ -76,10 +76,11 @@ int run_verify(int argc, char** argv) {
       policy.gemm == vk::GemmKernel::CooperativeMatrix || policy.gemm == vk::GemmKernel::CooperativeMatrixEmulated;
   const bool f16_attention =
       policy.attention == vk::AttentionKernel::Flash || policy.attention == vk::AttentionKernel::FlashEmulated;
-  const bool int8_weights = choice.weights_dtype == graph::DType::I8;
   // Reduced precision somewhere: the f32 tolerance is reported, only --max-error fails.
+  const bool int8_weights = choice.weights_dtype == graph::DType::I8;
+  const bool int8_kv = choice.kv_dtype == graph::DType::I8;
   const bool f16 = choice.weights_dtype == graph::DType::F16 || choice.kv_dtype == graph::DType::F16 || f16_gemm ||
-                   f16_attention || int8_weights;
+                   f16_attention || int8_weights || int8_kv;
   weights::SafetensorsWriter dump;
   bool all_ok = true, any = false, within_max = true;
   std::printf("%-40s %12s %12s  %s\n", "output", "max abs err", "max rel err", "result");
@@ -122,6 +123,7 @@ int run_verify(int argc, char** argv) {
     if (choice.weights_dtype == graph::DType::F16) add("f16 weights");
     if (int8_weights) add("int8 weights");
     if (choice.kv_dtype == graph::DType::F16) add("f16 K/V caches");
+    if (int8_kv) add("int8 K/V caches");
     if (f16_gemm) add("f16 GEMM inputs (cooperative matrices)");
     if (f16_attention) add("f16 flash attention");
     if (!within_max) {

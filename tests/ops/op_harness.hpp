@@ -35,6 +35,13 @@ class OpRun {
     externals_.back()->upload(ctx_, values);
     return graph_.external(*externals_.back());
   }
+  // A persistent tensor of bare int8 codes (like a K/V ring; its scales are another tensor).
+  graph::Tensor int8_codes(graph::Shape shape, const std::vector<float>& codes) {
+    externals_.push_back(
+        std::make_unique<graph::DeviceTensor>(ctx_, shape, graph::DType::I8, "codes", graph::Int8Layout::Codes));
+    externals_.back()->upload(ctx_, codes);
+    return graph_.external(*externals_.back());
+  }
   // Compiles, uploads, runs once and returns the named outputs.
   std::vector<std::vector<float>> run(const std::vector<graph::Tensor>& outputs) {
     for (size_t i = 0; i < outputs.size(); ++i) graph_.output(outputs[i], "out" + std::to_string(i));
