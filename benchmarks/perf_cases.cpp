@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -16,6 +17,14 @@
 #include "graph/ops/rope.hpp"
 
 namespace longstream::bench {
+
+namespace {
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+}  // namespace
 
 bool PerfRunner::selected(const std::string& label) const {
   if (filter_.empty()) return true;
@@ -38,16 +47,20 @@ void PerfRunner::measure(const std::string& label, const std::function<void(grap
     bytes += n.bytes_moved;
   }
   graph::CompiledGraph compiled(ctx_, std::move(g), {.timestamps = true});
-  double best = 1e30;
+  // The process's CPU time too (every driver thread's): on a shared machine's CPU device it
+  // is what a run costs, whatever else the cores were doing meanwhile.
+  double best = 1e30, best_cpu = 1e30;
   for (int r = 0; r < (reps > 0 ? reps : reps_); ++r) {
     auto t0 = std::chrono::steady_clock::now();
+    const double c0 = process_cpu_ms();
     compiled.run();
+    best_cpu = std::min(best_cpu, process_cpu_ms() - c0);
     double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     double gpu = compiled.last_gpu_ms() > 0 ? compiled.last_gpu_ms() : wall;
     best = std::min(best, gpu);
   }
-  std::printf("  %-48s %10.3f ms  %8.2f GFLOP/s  %8.2f GB/s\n", label.c_str(), best, flops / (best * 1e6),
-              bytes / (best * 1e6));
+  std::printf("  %-48s %10.3f ms  %8.2f GFLOP/s  %8.2f GB/s  (CPU %.1f ms: %.2f GFLOP per CPU-second)\n", label.c_str(), best,
+              flops / (best * 1e6), bytes / (best * 1e6), best_cpu, flops / (best_cpu * 1e6));
   std::fflush(stdout);
 }
 
@@ -79,6 +92,7 @@ void gemm_cases(PerfRunner& runner) {
   // shaderInt64 (uvec2 loads), timed here too; they need no device support themselves.
   const std::pair<const char*, const char*> strategies[] = {
       {"regblock", "gemm=regblock"},
+      {"regblock-texel", "gemm=regblock-texel"},
       {"regblock-noint64", "gemm=regblock,int64=off"},
       {"regblock-nosubgroups", "gemm=regblock-nosubgroups"},
       {"regblock-nosubgroups-noint64", "gemm=regblock-nosubgroups,int64=off"},

@@ -7,6 +7,7 @@
 #include "numeric/float16.hpp"
 #include "runtime/device.hpp"
 #include "runtime/instance.hpp"
+#include "runtime/vk_error.hpp"
 
 namespace longstream::graph {
 namespace {
@@ -49,6 +50,62 @@ CompiledGraph::CompiledGraph(vk::Context& ctx, Graph graph, ExecutorOptions opti
   }
 }
 
+// run() waits for the device, so no recording that uses the sets is in flight here.
+CompiledGraph::~CompiledGraph() { release_texel_sets(); }
+
+void CompiledGraph::release_texel_sets() {
+  const VkDevice dev = ctx_.device().handle();
+  for (VkBufferView v : texel_views_) vkDestroyBufferView(dev, v, nullptr);
+  texel_views_.clear();
+  if (texel_pool_) vkDestroyDescriptorPool(dev, texel_pool_, nullptr);
+  texel_pool_ = VK_NULL_HANDLE;
+  texel_sets_.clear();
+}
+
+void CompiledGraph::make_texel_sets() {
+  const auto& nodes = graph_.nodes();
+  texel_sets_.assign(nodes.size(), VK_NULL_HANDLE);
+  uint32_t sets = 0;
+  for (const auto& n : nodes) sets += n.texels.empty() ? 0 : 1;
+  if (!sets) return;
+  const VkDevice dev = ctx_.device().handle();
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, sets * vk::kTexelBindings};
+  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pi.maxSets = sets;
+  pi.poolSizeCount = 1;
+  pi.pPoolSizes = &size;
+  vk::check(vkCreateDescriptorPool(dev, &pi, nullptr, &texel_pool_), "vkCreateDescriptorPool");
+  const VkDescriptorSetLayout set_layout = ctx_.pipelines().texel_set_layout();
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].texels.empty()) continue;
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = texel_pool_;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &set_layout;
+    vk::check(vkAllocateDescriptorSets(dev, &ai, &texel_sets_[i]), "vkAllocateDescriptorSets");
+    // Every binding gets a view (a kernel may declare both); unused ones repeat the first.
+    VkBufferView views[vk::kTexelBindings];
+    for (uint32_t b = 0; b < vk::kTexelBindings; ++b) {
+      const TexelView& tv = nodes[i].texels[std::min<size_t>(b, nodes[i].texels.size() - 1)];
+      const Placement p = placement_of(tv.tensor.storage);
+      VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+      vi.buffer = p.slice.buffer;
+      vi.format = tv.format;
+      vi.offset = p.slice.offset + p.offset + tv.tensor.offset;
+      vi.range = tv.tensor.bytes();
+      vk::check(vkCreateBufferView(dev, &vi, nullptr, &views[b]), "vkCreateBufferView");
+      texel_views_.push_back(views[b]);
+    }
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = texel_sets_[i];
+    w.dstBinding = 0;
+    w.descriptorCount = vk::kTexelBindings;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    w.pTexelBufferView = views;
+    vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
+  }
+}
+
 std::vector<vk::PipelineKey> CompiledGraph::pipeline_keys() const {
   std::vector<vk::PipelineKey> keys;
   for (const auto& node : graph_.nodes()) keys.push_back(node.pipeline);
@@ -86,6 +143,7 @@ uint64_t CompiledGraph::address_of(const Tensor& t) const {
 
 void CompiledGraph::record() {
   const auto& nodes = graph_.nodes();
+  if (texel_sets_.size() != nodes.size()) make_texel_sets();
   const auto& storages = graph_.storages();
   commands_.begin(options_.timestamps ? static_cast<uint32_t>(nodes.size() + 1) : 0);
   for (const auto& [s, staging] : staging_in_)
@@ -120,6 +178,7 @@ void CompiledGraph::record() {
       std::memcpy(push + 8 * slot, words, sizeof words);
     }
     const size_t at = node.push.size();
+    if (texel_sets_[i]) commands_.bind_set(ctx_.pipelines().layout(), texel_sets_[i]);
     commands_.dispatch(pipelines_[i], ctx_.pipelines().layout(), push, static_cast<uint32_t>((at + 3) / 4 * 4),
                        node.groups[0], node.groups[1], node.groups[2]);
     commands_.timestamp(static_cast<uint32_t>(i + 1));

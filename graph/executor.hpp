@@ -32,6 +32,9 @@ struct OpTiming {
 class CompiledGraph {
  public:
   CompiledGraph(vk::Context& ctx, Graph graph, ExecutorOptions options = {});
+  ~CompiledGraph();
+  CompiledGraph(const CompiledGraph&) = delete;
+  CompiledGraph& operator=(const CompiledGraph&) = delete;
 
   // Host data for an Input (converted to its dtype) or a Params storage (raw bytes).
   void set_input(const Tensor& input, std::span<const float> values);
@@ -61,6 +64,10 @@ class CompiledGraph {
   std::vector<vk::PipelineKey> pipeline_keys() const;
   void resolve_pipelines_and_record();
   void record();
+  // The texel views and descriptor sets of the nodes that read through texel buffers (one
+  // set per such node, VK_NULL_HANDLE for the others); made at the first record().
+  void make_texel_sets();
+  void release_texel_sets();
 
   vk::Context& ctx_;
   Graph graph_;
@@ -69,6 +76,9 @@ class CompiledGraph {
   vk::Allocation activations_;
   std::map<uint32_t, vk::Allocation> device_inputs_, staging_in_, staging_out_, params_;
   std::vector<VkPipeline> pipelines_;
+  VkDescriptorPool texel_pool_ = VK_NULL_HANDLE;
+  std::vector<VkBufferView> texel_views_;
+  std::vector<VkDescriptorSet> texel_sets_;
   vk::CommandList commands_;
   std::vector<OpTiming> timings_;
   double last_gpu_ms_ = 0;

@@ -84,6 +84,10 @@ void Graph::add(Node node) {
   }
   for (const auto& t : node.addresses)
     if (!t.valid() || t.storage >= storages_.size()) throw std::logic_error("op " + node.label + " uses an invalid tensor");
+  if (node.texels.size() > vk::kTexelBindings) throw std::logic_error("op " + node.label + ": too many texel views");
+  for (const auto& v : node.texels)
+    if (!v.tensor.valid() || v.tensor.storage >= storages_.size())
+      throw std::logic_error("op " + node.label + " reads an invalid tensor through a texel view");
   nodes_.push_back(std::move(node));
 }
 

@@ -37,6 +37,14 @@ struct Storage {
 //   shaders::binary::Push p{.a = node.address(a), .b = node.address(b), .c = node.address(c), .n = n, .nb = nb};
 //   node.set_push(p);
 // The slots become device addresses when the graph is compiled.
+// A tensor a kernel reads through a uniform texel buffer (set 0, binding = its index in
+// Node::texels) in `format`; its offset must be a multiple of the device's
+// minTexelBufferOffsetAlignment and its texels within maxTexelBufferElements (ops check).
+struct TexelView {
+  Tensor tensor;
+  VkFormat format = VK_FORMAT_R32G32B32A32_SFLOAT;
+};
+
 struct Node {
   std::string label;  // op name for the timing breakdown
   vk::PipelineKey pipeline;
@@ -44,6 +52,7 @@ struct Node {
   std::vector<uint8_t> push;
   uint32_t address_slots = 0;         // the first address_slots * 8 bytes of push
   std::vector<Tensor> reads, writes;  // for barriers and lifetimes (addresses may be both)
+  std::vector<TexelView> texels;      // at most vk::kTexelBindings, also listed in reads
   uint32_t groups[3] = {1, 1, 1};
   double flops = 0;        // for the perf mode
   double bytes_moved = 0;  // for the perf mode

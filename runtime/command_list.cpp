@@ -54,6 +54,10 @@ void CommandList::dispatch(VkPipeline pipeline, VkPipelineLayout layout, const v
   vkCmdDispatch(cmd_, gx, gy, gz);
 }
 
+void CommandList::bind_set(VkPipelineLayout layout, VkDescriptorSet set) {
+  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, nullptr);
+}
+
 void CommandList::barrier() {
   VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;

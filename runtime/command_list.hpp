@@ -23,6 +23,8 @@ class CommandList {
   void begin(uint32_t timestamp_slots = 0);
   void dispatch(VkPipeline pipeline, VkPipelineLayout layout, const void* push, uint32_t push_size,
                 uint32_t gx, uint32_t gy, uint32_t gz);
+  // Binds `set` as set 0 of `layout` for the dispatches that follow.
+  void bind_set(VkPipelineLayout layout, VkDescriptorSet set);
   // Makes every earlier shader/transfer write visible to every later read or write.
   void barrier();
   void copy(const BufferSlice& src, VkDeviceSize src_offset, const BufferSlice& dst, VkDeviceSize dst_offset,

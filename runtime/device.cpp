@@ -7,6 +7,7 @@
 #include "runtime/device_catalog.hpp"
 #include "runtime/fragment_self_test.hpp"
 #include "runtime/fragment_timing.hpp"
+#include "runtime/load_timing.hpp"
 #include "runtime/vk_error.hpp"
 #include "runtime/vulkan_khr_cooperative_matrix.hpp"
 
@@ -103,6 +104,13 @@ Device::Device(DeviceOptions options) {
         state.timing_detail = timing.detail;
       }
       caps_.fragments(api) = std::move(state);
+    }
+    // The CPU GEMM's loads: timed unless the overrides name the GEMM.
+    if (caps_.type == VK_PHYSICAL_DEVICE_TYPE_CPU && !overrides.get(&KernelPolicy::gemm)) {
+      const LoadTiming timing = time_texel_against_address_loads(*this, caps_.shader_int64);
+      caps_.texel_loads_timed = timing.timed;
+      caps_.texel_loads_faster = timing.texel_faster;
+      caps_.load_timing_detail = timing.detail;
     }
     policy_ = resolve_kernel_policy(caps_, overrides);
   } catch (...) {

@@ -27,11 +27,13 @@ std::string lower(std::string s) {
   return s;
 }
 
-// The real fragments are self-tested when a device is created with them enabled: do that
-// for a device that could use them, so that its report and kernel choices include the
-// result.
+// The real fragments are self-tested when a device is created with them enabled, and a CPU
+// device times its GEMM's loads (runtime/load_timing.hpp): create the device where either
+// applies, so that its report and kernel choices include the result.
 DeviceCaps with_fragment_self_test(const DeviceCaps& d) {
-  if (usable_fragment_shapes(d, FragmentApi::Nv).empty() && usable_fragment_shapes(d, FragmentApi::Khr).empty()) return d;
+  if (usable_fragment_shapes(d, FragmentApi::Nv).empty() && usable_fragment_shapes(d, FragmentApi::Khr).empty() &&
+      d.type != VK_PHYSICAL_DEVICE_TYPE_CPU)
+    return d;
   try {
     DeviceOptions options;
     options.selector = std::to_string(d.index);
@@ -41,6 +43,7 @@ DeviceCaps with_fragment_self_test(const DeviceCaps& d) {
     DeviceCaps c = d;
     for (FragmentApi api : {FragmentApi::Nv, FragmentApi::Khr})
       if (c.offers(api)) c.fragments(api).self_test_detail = std::string("could not create the device: ") + e.what();
+    if (c.type == VK_PHYSICAL_DEVICE_TYPE_CPU) c.load_timing_detail = std::string("could not create the device: ") + e.what();
     return c;
   }
 }

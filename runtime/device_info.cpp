@@ -145,6 +145,8 @@ std::string DeviceCaps::describe() const {
   o << "    maxStorageBufferRange: " << max_storage_buffer_range << " (" << mib(max_storage_buffer_range) << ")\n"
     << "    maxMemoryAllocationSize: " << max_memory_allocation_size << " (" << mib(max_memory_allocation_size) << ")\n"
     << "    maxBufferSize: " << max_buffer_size << "\n"
+    << "    maxTexelBufferElements: " << max_texel_buffer_elements << ", minTexelBufferOffsetAlignment: "
+    << min_texel_buffer_offset_alignment << "\n"
     << "    maxComputeSharedMemorySize: " << max_shared_memory << "\n"
     << "    maxComputeWorkGroupSize: " << max_workgroup_size[0] << " x " << max_workgroup_size[1] << " x "
     << max_workgroup_size[2] << ", invocations " << max_workgroup_invocations << "\n"
@@ -174,6 +176,9 @@ std::string DeviceCaps::describe() const {
     o << "\n";
   }
   o << describe_fragments(FragmentApi::Khr, khr_fragments) << describe_fragments(FragmentApi::Nv, nv_fragments);
+  if (!load_timing_detail.empty())
+    o << "    CPU GEMM loads: " << load_timing_detail
+      << (texel_loads_faster ? "; texel fetches used" : "; address loads used") << "\n";
   o
     << "    timestamps: period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " valid bits\n";
   return o.str();
@@ -200,6 +205,8 @@ DeviceCaps query_device(VkInstance instance, VkPhysicalDevice pd, uint32_t index
   c.driver_id = driver.driverID;
   c.driver_info = driver.driverInfo;
   c.max_storage_buffer_range = p.limits.maxStorageBufferRange;
+  c.max_texel_buffer_elements = p.limits.maxTexelBufferElements;
+  c.min_texel_buffer_offset_alignment = p.limits.minTexelBufferOffsetAlignment;
   c.max_memory_allocation_size = m3_props.maxMemoryAllocationSize;
   c.max_buffer_size = m4_props.maxBufferSize;
   c.max_shared_memory = p.limits.maxComputeSharedMemorySize;

@@ -64,6 +64,9 @@ struct DeviceCaps {
   uint32_t api_version = 0;
 
   uint64_t max_storage_buffer_range = 0;
+  // Texel buffers (the CPU GEMM's texel-fetch loads, linear_regblock's texel variant).
+  uint64_t max_texel_buffer_elements = 0;
+  uint64_t min_texel_buffer_offset_alignment = 0;
   uint64_t max_memory_allocation_size = 0;
   uint64_t max_buffer_size = 0;
   uint32_t max_shared_memory = 0;
@@ -91,6 +94,10 @@ struct DeviceCaps {
   bool offers(FragmentApi api) const { return api == FragmentApi::Nv ? nv_cooperative_matrix : khr_cooperative_matrix; }
   const FragmentApiState& fragments(FragmentApi api) const { return api == FragmentApi::Nv ? nv_fragments : khr_fragments; }
   FragmentApiState& fragments(FragmentApi api) { return api == FragmentApi::Nv ? nv_fragments : khr_fragments; }
+  // A CPU Device's timing of texel fetches against address loads (runtime/load_timing.hpp):
+  // the default CPU GEMM reads through texels where they were faster.
+  bool texel_loads_timed = false, texel_loads_faster = false;
+  std::string load_timing_detail;  // one line, once timed (or why not)
   float timestamp_period_ns = 0;
   uint32_t timestamp_valid_bits = 0;
   uint32_t compute_queue_family = UINT32_MAX;

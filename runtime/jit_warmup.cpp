@@ -18,7 +18,8 @@ JitWarmup::JitWarmup(const Device& real) {
   device_ = real.create_sibling();
   try {
     vkGetDeviceQueue(device_, real.caps().compute_queue_family, 0, &queue_);
-    layout_ = create_pipeline_layout(device_);
+    texel_set_ = create_texel_set_layout(device_);
+    layout_ = create_pipeline_layout(device_, texel_set_);
     VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pi.queueFamilyIndex = real.caps().compute_queue_family;
@@ -46,6 +47,7 @@ void JitWarmup::release() {  // handles still null are skipped
   if (fence_) vkDestroyFence(device_, fence_, nullptr);
   if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
   if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
+  if (texel_set_) vkDestroyDescriptorSetLayout(device_, texel_set_, nullptr);
   vkDestroyDevice(device_, nullptr);
   device_ = VK_NULL_HANDLE;
 }

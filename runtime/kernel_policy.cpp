@@ -73,7 +73,7 @@ std::string coopmat_refusal(const DeviceCaps& c, const KernelPolicy& p) {
 // Why the device cannot run this choice ("" when it can).
 std::string gemm_problem(const DeviceCaps& c, const KernelPolicy& p) {
   if (p.gemm == GemmKernel::CooperativeMatrixEmulated) return emulated_fragments_problem(c, p);
-  if (p.gemm != GemmKernel::RegisterBlocked) return "";
+  if (p.gemm != GemmKernel::RegisterBlocked && p.gemm != GemmKernel::RegisterBlockedTexel) return "";
   const uint32_t n = c.subgroup_size;
   if (!shuffles(c, p) || !fixed_subgroup_size(c)) return "needs subgroup shuffles at a fixed subgroup size";
   if (n < 2 || n > 64 || (n & (n - 1))) return "needs a power-of-two subgroup size from 2 to 64";
@@ -241,8 +241,11 @@ KernelPolicy resolve_kernel_policy(const DeviceCaps& c, const KernelOverrides& o
                                                                         : CoopmatApi::Nv);
   const bool tensor_cores = p.cooperative_matrix != CoopmatApi::Off;
   const bool cpu = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-  p.gemm = tensor_cores ? GemmKernel::CooperativeMatrix : cpu ? GemmKernel::RegisterBlocked : GemmKernel::SharedTiled;
-  if (p.gemm == GemmKernel::RegisterBlocked && !gemm_problem(c, p).empty()) p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
+  // On a CPU device texel fetches where the start-up timing found them faster (runtime/load_timing.hpp).
+  const GemmKernel cpu_gemm = c.texel_loads_faster ? GemmKernel::RegisterBlockedTexel : GemmKernel::RegisterBlocked;
+  p.gemm = tensor_cores ? GemmKernel::CooperativeMatrix : cpu ? cpu_gemm : GemmKernel::SharedTiled;
+  if ((p.gemm == GemmKernel::RegisterBlocked || p.gemm == GemmKernel::RegisterBlockedTexel) && !gemm_problem(c, p).empty())
+    p.gemm = GemmKernel::RegisterBlockedNoSubgroups;
   p.attention = cpu ? AttentionKernel::Lanes : tensor_cores ? AttentionKernel::Flash : AttentionKernel::Tiled;
   if (p.attention == AttentionKernel::Flash && !attention_problem(c, p).empty()) p.attention = AttentionKernel::Tiled;
   if (!attention_problem(c, p).empty())

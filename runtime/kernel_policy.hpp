@@ -31,7 +31,16 @@
 
 namespace longstream::vk {
 
-enum class GemmKernel { RegisterBlocked, RegisterBlockedNoSubgroups, SharedTiled, CooperativeMatrix, CooperativeMatrixEmulated };
+// RegisterBlockedTexel: the register-blocked kernel reading x and W through texel buffers
+// where a GEMM's shapes allow (others fall back to RegisterBlocked's loads).
+enum class GemmKernel {
+  RegisterBlocked,
+  RegisterBlockedTexel,
+  RegisterBlockedNoSubgroups,
+  SharedTiled,
+  CooperativeMatrix,
+  CooperativeMatrixEmulated
+};
 // Flash: the fused cooperative-matrix kernel (attention_flash.comp) on tensor cores;
 // FlashEmulated: the same kernel on the plain-GLSL fragment emulation (any device with f16
 // storage and subgroup shuffles; slow, for tests and for checking a device's real variant).
@@ -110,6 +119,7 @@ struct KernelKey {
 };
 
 inline constexpr KernelValue<GemmKernel> kGemmKernels[] = {{"regblock", GemmKernel::RegisterBlocked},
+                                                           {"regblock-texel", GemmKernel::RegisterBlockedTexel},
                                                            {"regblock-nosubgroups", GemmKernel::RegisterBlockedNoSubgroups},
                                                            {"tiled", GemmKernel::SharedTiled},
                                                            {"coopmat", GemmKernel::CooperativeMatrix},

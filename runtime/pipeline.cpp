@@ -41,9 +41,23 @@ std::string cache_directory() {
   return ec ? "" : dir.string();
 }
 
-VkPipelineLayout create_pipeline_layout(VkDevice device) {
+VkDescriptorSetLayout create_texel_set_layout(VkDevice device) {
+  VkDescriptorSetLayoutBinding bindings[kTexelBindings];
+  for (uint32_t b = 0; b < kTexelBindings; ++b)
+    bindings[b] = {b, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  ci.bindingCount = kTexelBindings;
+  ci.pBindings = bindings;
+  VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+  check(vkCreateDescriptorSetLayout(device, &ci, nullptr, &layout), "vkCreateDescriptorSetLayout");
+  return layout;
+}
+
+VkPipelineLayout create_pipeline_layout(VkDevice device, VkDescriptorSetLayout texel_set) {
   VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, kPushConstantBytes};
   VkPipelineLayoutCreateInfo li{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  li.setLayoutCount = 1;
+  li.pSetLayouts = &texel_set;
   li.pushConstantRangeCount = 1;
   li.pPushConstantRanges = &range;
   VkPipelineLayout layout = VK_NULL_HANDLE;
@@ -55,7 +69,8 @@ PipelineLibrary::PipelineLibrary(const Device& device)
     : device_(device), warm_up_(jit_warmup_helps(device.caps())) {
   if (device.caps().max_push_constants < kPushConstantBytes)
     throw DeviceUnsupported(device.caps().name + " offers fewer than 128 push-constant bytes");
-  layout_ = create_pipeline_layout(device.handle());
+  texel_set_ = create_texel_set_layout(device.handle());
+  layout_ = create_pipeline_layout(device.handle(), texel_set_);
 
   // The cache file is per device and driver; the driver validates the header itself.
   std::vector<char> initial;
@@ -88,6 +103,7 @@ PipelineLibrary::~PipelineLibrary() {
   for (auto& [k, m] : modules_) vkDestroyShaderModule(device_.handle(), m, nullptr);
   vkDestroyPipelineCache(device_.handle(), cache_, nullptr);
   vkDestroyPipelineLayout(device_.handle(), layout_, nullptr);
+  vkDestroyDescriptorSetLayout(device_.handle(), texel_set_, nullptr);
 }
 
 void PipelineLibrary::save_cache() {

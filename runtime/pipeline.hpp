@@ -2,7 +2,10 @@
 // Compute pipelines built from the embedded SPIR-V, keyed by shader id and
 // specialization constants, kept in a VkPipelineCache persisted under
 // $XDG_CACHE_HOME/longstream-vk (or ~/.cache/longstream-vk). Every pipeline shares one
-// layout: no descriptor sets, a 128-byte push-constant block (tensor addresses + sizes).
+// layout: a 128-byte push-constant block (tensor addresses + sizes) and one descriptor set
+// of kTexelBindings uniform texel buffers, which only the kernels that read through texel
+// views declare (graph::TexelView; on llvmpipe a texel fetch is an unrolled gather, every
+// other load a loop over the lanes: docs/performance.md).
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
@@ -22,6 +25,7 @@ namespace longstream::vk {
 class Device;
 
 constexpr uint32_t kPushConstantBytes = shaders::kPushConstantBytes;
+constexpr uint32_t kTexelBindings = 2;  // set 0, bindings 0 and 1
 
 struct PipelineKey {
   shaders::ShaderId shader{};
@@ -59,8 +63,10 @@ std::vector<uint32_t> shader_capabilities(shaders::ShaderId id);
 std::string shader_unsupported(const DeviceCaps& caps, shaders::ShaderId id);
 
 // The pieces of a pipeline on any logical device (the library's, or a JitWarmup's): the
-// shared layout, a module of the embedded SPIR-V, and the key's pipeline.
-VkPipelineLayout create_pipeline_layout(VkDevice device);
+// texel set's layout, the shared layout over it, a module of the embedded SPIR-V, and the
+// key's pipeline.
+VkDescriptorSetLayout create_texel_set_layout(VkDevice device);
+VkPipelineLayout create_pipeline_layout(VkDevice device, VkDescriptorSetLayout texel_set);
 VkShaderModule create_shader_module(VkDevice device, shaders::ShaderId id);
 VkPipeline create_compute_pipeline(VkDevice device, VkPipelineCache cache, VkPipelineLayout layout,
                                    VkShaderModule module, const PipelineKey& key);
@@ -94,6 +100,7 @@ class PipelineLibrary {
   void prepare_in_background(const std::vector<PipelineKey>& keys);
 
   VkPipelineLayout layout() const { return layout_; }
+  VkDescriptorSetLayout texel_set_layout() const { return texel_set_; }
   const std::string& cache_path() const { return cache_path_; }
   size_t size() const;
   size_t threads() const;
@@ -108,6 +115,7 @@ class PipelineLibrary {
   void save_cache();
 
   const Device& device_;
+  VkDescriptorSetLayout texel_set_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipelineCache cache_ = VK_NULL_HANDLE;
   std::string cache_path_;

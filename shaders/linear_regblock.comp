@@ -15,9 +15,16 @@
 //   - with WIDE every load is 64 bits: two f32 of x or W, or four f16 of W (uint64_t
 //     loads, or uvec2 ones in the noint64 variant: wide_loads.glsl);
 //   - X_MODE 2 (LayerNorm fused): a lane keeps its rows' (mean, rstd) in registers and
-//     loads the affine of its KV k once per chunk for all its rows.
+//     loads the affine of its KV k once per chunk for all its rows;
+//   - the texel variant (TEXEL_LOADS) reads x and W through uniform texel buffers, four
+//     consecutive k per fetch: llvmpipe (Mesa 22.3 at least) compiles a buffer-address,
+//     storage-buffer or shared load to a run-time loop over the lanes whose every step
+//     reloads the result vector from a just-written stack slot (a failed store-to-load
+//     forward: ~22 cycles a lane on AMD Zen 3), a texel fetch to an unrolled gather
+//     (~6 cycles a lane for 16 bytes). The host binds W at set 0 binding 0 (RGBA32F, or
+//     RGBA16F for f16 W) and x at binding 1 (RGBA32F).
 // Measured on lavapipe, see docs/performance.md.
-// variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS noint64=NO_INT64
+// variants: f16w=WEIGHT_F16 nosg=NO_SUBGROUPS noint64=NO_INT64 texel=TEXEL_LOADS
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #ifndef NO_SUBGROUPS
@@ -38,11 +45,19 @@ layout(constant_id = 4) const bool WIDE = false; // 64-bit loads (conditions in 
 layout(constant_id = 5) const uint SG = 8;       // lanes sharing a tile: the subgroup size (1: NO_SUBGROUPS)
 layout(constant_id = 6) const uint XR = 2;       // row groups of the x loads (divides SG and BM)
 
+#ifdef TEXEL_LOADS
+layout(set = 0, binding = 0) uniform samplerBuffer w_texels;
+layout(set = 0, binding = 1) uniform samplerBuffer x_texels;
+const uint KV = 4;  // K, the x row stride (or Cin) and the offsets allow quads (graph/ops/gemm.cpp)
+#else
 const uint KV = WIDE ? 2 : 1;  // k per lane per x load
+#endif
 const uint LK = SG / XR;       // lanes along k in the x loads
 const uint KC = LK * KV;       // k per chunk
 const uint RB = BM / XR;       // rows per row group
-#ifdef WEIGHT_F16
+#ifdef TEXEL_LOADS
+const uint WR = 4;
+#elif defined(WEIGHT_F16)
 const uint WR = WIDE ? (KC >= 4 ? 4 : 2) : 1;  // k per W load
 #else
 const uint WR = WIDE ? 2 : 1;
@@ -56,6 +71,10 @@ const uint WR = WIDE ? 2 : 1;
 
 // KV consecutive x values from element index `at` (a multiple of KV); zero where `pad`.
 void load_x_run(uint at, bool pad, out float v[KV]) {
+#ifdef TEXEL_LOADS
+  vec4 q = texelFetch(x_texels, int(at >> 2));
+  [[unroll]] for (uint c = 0; c < KV; ++c) v[c] = q[c % 4];
+#else
   if (WIDE) {
     uvec2 u = load64(p.x, at >> 1);
     v[0] = uintBitsToFloat(u.x);
@@ -63,6 +82,7 @@ void load_x_run(uint at, bool pad, out float v[KV]) {
   } else {
     v[0] = Floats(p.x).v[at];
   }
+#endif
   [[unroll]] for (uint c = 0; c < KV; ++c) {
     if (pad) v[c] = 0.0;
     if (X_RELU) v[c] = max(v[c], 0.0);
@@ -71,6 +91,15 @@ void load_x_run(uint at, bool pad, out float v[KV]) {
 
 // The LayerNorm affine (X_MODE 2) at KV consecutive k from k (a multiple of KV).
 void load_affine_run(uint k, out float lw[KV], out float lb[KV]) {
+#ifdef TEXEL_LOADS
+  [[unroll]] for (uint c = 0; c < KV; c += 2) {
+    uvec2 a = load64(p.ln_w, (k + c) >> 1), b = load64(p.ln_b, (k + c) >> 1);
+    lw[c] = uintBitsToFloat(a.x);
+    lw[c + 1] = uintBitsToFloat(a.y);
+    lb[c] = uintBitsToFloat(b.x);
+    lb[c + 1] = uintBitsToFloat(b.y);
+  }
+#else
   if (WIDE) {
     uvec2 a = load64(p.ln_w, k >> 1), b = load64(p.ln_b, k >> 1);
     lw[0] = uintBitsToFloat(a.x);
@@ -81,11 +110,15 @@ void load_affine_run(uint k, out float lw[KV], out float lb[KV]) {
     lw[0] = Floats(p.ln_w).v[k];
     lb[0] = Floats(p.ln_b).v[k];
   }
+#endif
 }
 
 // WR consecutive weights from element index i (a multiple of WR).
 void load_w_run(uint i, out float v[WR]) {
-#ifdef WEIGHT_F16
+#ifdef TEXEL_LOADS
+  vec4 q = texelFetch(w_texels, int(i >> 2));  // RGBA16F views convert f16 W
+  [[unroll]] for (uint c = 0; c < WR; ++c) v[c] = q[c % 4];
+#elif defined(WEIGHT_F16)
   if (WR == 4) {
     uvec2 u = load64(p.w, i >> 2);
     vec2 a = unpackHalf2x16(u.x), b = unpackHalf2x16(u.y);

@@ -86,7 +86,8 @@ def device(out):
                                    "apis": coop.get("apis"),
                                    "shapes": [f"{s['m']}x{s['n']}x{s['k']} {s['a']}*{s['b']}+{s['c']}->{s['result']} "
                                               f"({s['scope']}, {s['api']})" for s in coop.get("shapes", [])]},
-            "kernels": d.get("kernels"), "max_shared_memory": d.get("max_shared_memory")}
+            "kernels": d.get("kernels"), "gemm_load_probe": d.get("gemm_load_probe"),
+            "max_shared_memory": d.get("max_shared_memory")}
 
 
 def tests(out):
@@ -243,6 +244,9 @@ def main():
                           + (f"; not used: {a['problem']}" if a.get("problem") else ""))
         if d["kernels"]:
             md.append("- kernel policy: " + " ".join(f"{k}={v}" for k, v in d["kernels"].items()))
+        probe = d.get("gemm_load_probe") or {}
+        if probe.get("detail"):
+            md.append(f"- CPU GEMM loads: {probe['detail']}; texel fetches {'used' if probe.get('texel_faster') else 'not used'}")
     md.append(f"- validation layer: {env.get('validation', '?')}")
     md.append(f"- settings: {env.get('config', '?')} architecture, sizes {env.get('sizes', '?')}, {env.get('frames', '?')} "
               f"frames per run, {env.get('settings', '?')}")

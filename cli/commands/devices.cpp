@@ -96,6 +96,9 @@ nlohmann::ordered_json device_json(const vk::DeviceCaps& d, const vk::KernelOver
                              {"self_test", {{"state", self_test_state(d.fragments(shown).self_test)},
                                             {"detail", d.fragments(shown).self_test_detail}}},
                              {"apis", apis}};
+  j["gemm_load_probe"] = {{"timed", d.texel_loads_timed},
+                          {"texel_faster", d.texel_loads_faster},
+                          {"detail", d.load_timing_detail}};
   j["timestamp_period_ns"] = d.timestamp_period_ns;
   try {
     for (const auto& [key, value] : vk::resolve_kernel_policy(d, overrides).fields()) j["kernels"][key] = value;

@@ -24,6 +24,24 @@ uint32_t columns_per_lane(uint64_t N, uint32_t lanes) {
   return 1;
 }
 
+// The x elements a GEMM reads: dense rows up to the last one's K, or the whole conv input.
+Tensor x_extent(const GemmArgs& a, int64_t x_ld) {
+  Tensor x = a.x;
+  if (!a.conv) x.shape = Shape{(a.M - 1) * x_ld + a.K};
+  return x;
+}
+
+// Whether linear_regblock's texel variant can read this GEMM: quads of k (K, the x row
+// stride or Cin multiples of 4), both views at the device's offset alignment (storages
+// start 256-aligned) and within its texel count, and a fused LayerNorm's affine in pairs.
+bool texel_loads_fit(const vk::DeviceCaps& caps, const GemmArgs& a, int64_t run, bool f16) {
+  if (a.ln_stats.valid() && (a.ln_gamma.offset % 8 || a.ln_beta.offset % 8)) return false;
+  const uint64_t align = std::max<uint64_t>(caps.min_texel_buffer_offset_alignment, 1);
+  const uint64_t w_texels = a.w.bytes() / (f16 ? 8 : 16), x_texels = x_extent(a, a.x_ld ? a.x_ld : a.K).bytes() / 16;
+  return a.K % 4 == 0 && run % 4 == 0 && align <= 256 && a.x.offset % align == 0 && a.w.offset % align == 0 &&
+         w_texels <= caps.max_texel_buffer_elements && x_texels <= caps.max_texel_buffer_elements;
+}
+
 }  // namespace
 
 void gemm(Graph& g, const GemmArgs& a) {
@@ -67,11 +85,15 @@ void gemm(Graph& g, const GemmArgs& a) {
     node.choice = std::string(emulated ? "emulated" : khr ? "khr" : "nv") + " " + t.describe();
   } else if (kernel != vk::GemmKernel::SharedTiled) {
     // Tile shape measured on lavapipe (docs/performance.md): a subgroup owns 24 rows x
-    // (lanes * tn) columns; fewer rows when M is small. The policy admits RegisterBlocked
-    // only where shuffles work at a fixed power-of-two subgroup size.
-    const uint32_t lanes = kernel == vk::GemmKernel::RegisterBlocked ? g.device().caps().subgroup_size : 1;
+    // (lanes * tn) columns, its x loads in 2 row groups (16 rows in 4 with texel loads,
+    // whose 4 k per lane need fewer lanes along k); fewer rows when M is small. The policy
+    // admits the subgroup kernels only where shuffles work at a fixed power-of-two size.
+    const bool subgroups = kernel != vk::GemmKernel::RegisterBlockedNoSubgroups;
+    const uint32_t lanes = subgroups ? g.device().caps().subgroup_size : 1;
     const uint32_t wg = 64;
-    uint32_t bm = lanes > 1 ? 24 : 8, xr = lanes > 1 ? 2 : 1;
+    const int64_t run = a.conv ? a.cin : x_ld;  // consecutive k in x: a row, or a pixel's channels
+    const bool texel = kernel == vk::GemmKernel::RegisterBlockedTexel && texel_loads_fit(g.device().caps(), a, run, f16);
+    uint32_t bm = lanes == 1 ? 8 : texel ? 16 : 24, xr = lanes == 1 ? 1 : texel && lanes % 4 == 0 ? 4 : 2;
     if (M < bm) {
       bm = static_cast<uint32_t>(M);
       if (bm % xr) xr = 1;
@@ -79,11 +101,15 @@ void gemm(Graph& g, const GemmArgs& a) {
     const uint32_t tn = columns_per_lane(N, lanes);
     // 64-bit loads: pairs of consecutive k of x (rows, or conv pixels' channels) and of W
     // (quads for f16 W), so K, the x row stride (or Cin) and both base offsets must allow them.
-    const int64_t run = a.conv ? a.cin : x_ld;
     const bool wide = a.K % (f16 ? 4 : 2) == 0 && run % 2 == 0 && a.x.offset % 8 == 0 && a.w.offset % 8 == 0 &&
                       (!ln || (a.ln_gamma.offset % 8 == 0 && a.ln_beta.offset % 8 == 0));
+    if (texel) {
+      node.texels = {{a.w, f16 ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT},
+                     {x_extent(a, x_ld), VK_FORMAT_R32G32B32A32_SFLOAT}};
+      node.choice = "texel";
+    }
     node.pipeline = vk::pipeline_key<shaders::linear_regblock>(
-        {.f16w = f16, .nosg = lanes == 1, .noint64 = !g.policy().int64},
+        {.f16w = f16, .nosg = lanes == 1, .noint64 = !g.policy().int64, .texel = texel},
         {.workgroup_size = wg, .BM = bm, .TN = tn, .EPILOGUE = epilogue, .WIDE = wide ? 1u : 0u, .SG = lanes,
          .XR = xr, .X_MODE = x_mode, .X_RELU = relu, .OUT_MODE = out_mode},
         lanes > 1 && g.device().caps().subgroup_size_control ? lanes : 0);
@@ -122,8 +148,7 @@ void gemm(Graph& g, const GemmArgs& a) {
                                           .stride_pad = u(a.stride | (a.pad << 16))});
 
   // Strided views touch a wider footprint than their shape; barriers must see all of it.
-  Tensor x_span = a.x, y_span = a.y;
-  if (!a.conv) x_span.shape = Shape{(a.M - 1) * x_ld + a.K};
+  Tensor x_span = x_extent(a, x_ld), y_span = a.y;
   if (!a.shuffle) y_span.shape = Shape{(a.M - 1) * y_ld + a.N};
   node.reads = {x_span, a.w};
   if (a.b.valid()) node.reads.push_back(a.b);

@@ -207,7 +207,7 @@ TEST(VerifyCommand, PassesWithForcedKernelFamilies) {
                                 golden_path("tiny_io.safetensors"),
                             dir);
   EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
-  EXPECT_NE(bad.err.find("unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)"),
+  EXPECT_NE(bad.err.find("unknown value 'fast' (allowed: regblock, regblock-texel, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)"),
             std::string::npos)
       << bad.err;
   // The tensor-core GEMM: on a device without it (every CI device) one line naming what is

@@ -33,6 +33,7 @@ struct LnStrategy {
   bool tensor_cores = false;
 };
 const LnStrategy kLnStrategies[] = {{"regblock", "gemm=regblock"},
+                                    {"regblock_texel", "gemm=regblock-texel"},
                                     {"regblock_noint64", "gemm=regblock,int64=off"},
                                     {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
                                     {"tiled", "gemm=tiled"},

@@ -1,4 +1,4 @@
-// linear: register-blocked (with and without subgroup shuffles, with 64-bit integer loads
+// linear: register-blocked (with and without subgroup shuffles, with texel-buffer loads, with 64-bit integer loads
 // and with their no-int64 variants, as on devices without shaderInt64), shared-tiled and
 // cooperative-matrix GEMMs (the emulated fragments; f16-representable inputs, so that only
 // the kernel's f32 error is measured: the rounding of f32 inputs is tested in
@@ -47,6 +47,7 @@ struct Strategy {
   bool tensor_cores = false;
 };
 const Strategy kStrategies[] = {{"regblock", "gemm=regblock"},
+                                {"regblock_texel", "gemm=regblock-texel"},
                                 {"regblock_noint64", "gemm=regblock,int64=off"},
                                 {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
                                 {"regblock_nosubgroups_noint64", "gemm=regblock-nosubgroups,int64=off"},

@@ -153,9 +153,23 @@ TEST(KernelPolicy, OverridesChooseAKernel) {
   EXPECT_EQ(resolve_kernel_policy(lavapipe_like(), both).gemm, GemmKernel::RegisterBlocked);
 }
 
+// The CPU default follows the start-up load timing (runtime/load_timing.hpp); an override wins.
+TEST(KernelPolicy, CpuGemmReadsThroughTexelsWhereTheTimingSaysSo) {
+  DeviceCaps c = lavapipe_like();
+  EXPECT_EQ(resolve_kernel_policy(c).gemm, GemmKernel::RegisterBlocked);
+  c.texel_loads_timed = c.texel_loads_faster = true;
+  EXPECT_EQ(resolve_kernel_policy(c).gemm, GemmKernel::RegisterBlockedTexel);
+  EXPECT_EQ(resolve_kernel_policy(c, parse_kernel_overrides("gemm=regblock")).gemm, GemmKernel::RegisterBlocked);
+  // Without pinned shuffles neither register-blocked kernel with subgroups can run.
+  c.subgroup_size_control = false;
+  c.min_subgroup_size = 4;
+  EXPECT_EQ(resolve_kernel_policy(c).gemm, GemmKernel::RegisterBlockedNoSubgroups);
+  EXPECT_THROW(resolve_kernel_policy(c, parse_kernel_overrides("gemm=regblock-texel")), KernelPolicyError);
+}
+
 TEST(KernelPolicy, UnknownKeysAndValuesNameWhatIsAllowed) {
   EXPECT_EQ(error_of(lavapipe_like(), "gemm=fast"),
-            "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)");
+            "--kernels gemm: unknown value 'fast' (allowed: regblock, regblock-texel, regblock-nosubgroups, tiled, coopmat, coopmat-emulated)");
   EXPECT_EQ(error_of(lavapipe_like(), "attention=fast"),
             "--kernels attention: unknown value 'fast' (allowed: simple, lanes, tiled, tiled-nosubgroups, flash, flash-emulated)");
   EXPECT_NE(error_of(lavapipe_like(), "gem=tiled").find("unknown key 'gem' (keys: gemm, attention, norm"), std::string::npos);
@@ -380,7 +394,7 @@ TEST(KernelPolicy, EveryTableRowRoundTrips) {
   readme << readme_file.rdbuf();
   const std::string help = kernel_override_help();
   EXPECT_EQ(help,
-            "gemm=regblock, regblock-nosubgroups, tiled, coopmat, coopmat-emulated; attention=simple, lanes, tiled, "
+            "gemm=regblock, regblock-texel, regblock-nosubgroups, tiled, coopmat, coopmat-emulated; attention=simple, lanes, tiled, "
             "tiled-nosubgroups, flash, flash-emulated; norm=subgroup, shared; coopmat=khr, nv, on, off; subgroups, f16, "
             "int64, fuse-qkv, fuse-ln=on|off");
   size_t readme_at = 0;

@@ -1,0 +1,126 @@
+#include "runtime/load_timing.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+#include "runtime/command_list.hpp"
+#include "runtime/device.hpp"
+#include "runtime/memory.hpp"
+#include "runtime/pipeline.hpp"
+#include "runtime/vk_error.hpp"
+#include "shaders/shader_interface.hpp"
+
+namespace longstream::vk {
+namespace {
+
+constexpr uint32_t kLanes = 1024, kWorkgroup = 64;
+
+shaders::Address raw_address(VkDeviceAddress a) { return {static_cast<uint32_t>(a), static_cast<uint32_t>(a >> 32)}; }
+
+// The best of three timed dispatches (after one to warm up), in ms; 0 without timestamps.
+double best_ms(const Device& device, const PipelineLibrary& pipelines, VkPipeline pipeline,
+               const shaders::load_probe_push& push, VkDescriptorSet set) {
+  constexpr uint32_t kRuns = 4;
+  CommandList cmd(device);
+  cmd.begin(2 * kRuns);
+  if (set) cmd.bind_set(pipelines.layout(), set);
+  for (uint32_t r = 0; r < kRuns; ++r) {
+    cmd.timestamp(2 * r);
+    cmd.dispatch(pipeline, pipelines.layout(), &push, sizeof(push), kLanes / kWorkgroup, 1, 1);
+    cmd.timestamp(2 * r + 1);
+    cmd.barrier();
+  }
+  cmd.end();
+  cmd.submit_and_wait();
+  const std::vector<double> ns = cmd.timestamps_ns();
+  if (ns.size() < 2 * kRuns) return 0;
+  double best = 0;
+  for (uint32_t r = 1; r < kRuns; ++r) {
+    const double ms = (ns[2 * r + 1] - ns[2 * r]) / 1e6;
+    if (r == 1 || ms < best) best = ms;
+  }
+  return best;
+}
+
+// A one-set pool whose set views `buffer` as RGBA32F texels; released by the destructor.
+struct TexelSet {
+  VkDevice dev;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkBufferView view = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  TexelSet(VkDevice d, VkDescriptorSetLayout layout, const BufferSlice& buffer, VkDeviceSize bytes) : dev(d) {
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kTexelBindings};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.maxSets = 1;
+    pi.poolSizeCount = 1;
+    pi.pPoolSizes = &size;
+    check(vkCreateDescriptorPool(dev, &pi, nullptr, &pool), "vkCreateDescriptorPool");
+    VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    vi.buffer = buffer.buffer;
+    vi.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    vi.offset = buffer.offset;
+    vi.range = bytes;
+    check(vkCreateBufferView(dev, &vi, nullptr, &view), "vkCreateBufferView");
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = pool;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &layout;
+    check(vkAllocateDescriptorSets(dev, &ai, &set), "vkAllocateDescriptorSets");
+    const VkBufferView views[kTexelBindings] = {view, view};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set;
+    w.descriptorCount = kTexelBindings;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    w.pTexelBufferView = views;
+    vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
+  }
+  ~TexelSet() {
+    if (view) vkDestroyBufferView(dev, view, nullptr);
+    if (pool) vkDestroyDescriptorPool(dev, pool, nullptr);
+  }
+  TexelSet(const TexelSet&) = delete;
+  TexelSet& operator=(const TexelSet&) = delete;
+};
+
+}  // namespace
+
+LoadTiming time_texel_against_address_loads(const Device& device, bool int64, uint32_t words) {
+  LoadTiming t;
+  const DeviceCaps& caps = device.caps();
+  std::ostringstream detail;
+  detail << kLanes << " lanes x " << words << " floats: ";
+  try {
+    if (caps.timestamp_valid_bits == 0) {
+      t.detail = detail.str() + "not timed (no timestamps on the compute queue)";
+      return t;
+    }
+    const VkDeviceSize bytes = VkDeviceSize(kLanes) * words * 4;
+    MemoryPool memory(device, MemoryKind::Readback, bytes + kLanes * 4 + (1u << 20));
+    Allocation x = memory.allocate(bytes), y = memory.allocate(kLanes * 4);
+    std::memset(x.slice().mapped, 0, bytes);
+    const shaders::load_probe_push push{.x = raw_address(x.slice().address), .y = raw_address(y.slice().address),
+                                        .n = words};
+    PipelineLibrary pipelines(device);
+    const VkPipeline address = pipelines.get(
+        pipeline_key<shaders::load_probe>({.noint64 = !int64, .texel = false}, {.workgroup_size = kWorkgroup}));
+    const VkPipeline texel = pipelines.get(
+        pipeline_key<shaders::load_probe>({.noint64 = !int64, .texel = true}, {.workgroup_size = kWorkgroup}));
+    TexelSet set(device.handle(), pipelines.texel_set_layout(), x.slice(), bytes);
+    t.address_ms = best_ms(device, pipelines, address, push, VK_NULL_HANDLE);
+    t.texel_ms = best_ms(device, pipelines, texel, push, set.set);
+    t.timed = t.address_ms > 0 && t.texel_ms > 0;
+    t.texel_faster = t.timed && t.texel_ms < t.address_ms;
+    detail.precision(3);
+    detail << (int64 ? "64-bit" : "2x32-bit") << " address loads " << t.address_ms << " ms, texel fetches " << t.texel_ms
+           << " ms";
+    if (!t.timed) detail << " (no usable timestamps)";
+  } catch (const std::exception& e) {
+    detail << "not timed (" << e.what() << ")";
+  }
+  t.detail = detail.str();
+  return t;
+}
+
+}  // namespace longstream::vk
