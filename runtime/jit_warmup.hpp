@@ -42,14 +42,21 @@ class JitWarmup {
 
  private:
   void release();
+  // A texel set for the kernels that declare one (a 16-byte view: no workgroup reads it).
+  void make_texel_set();
 
   VkDevice device_ = VK_NULL_HANDLE;
   VkQueue queue_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout texel_set_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout texel_set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkCommandPool pool_ = VK_NULL_HANDLE;
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
+  VkBuffer texel_buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory texel_memory_ = VK_NULL_HANDLE;
+  VkBufferView texel_view_ = VK_NULL_HANDLE;
+  VkDescriptorPool texel_pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet texel_set_ = VK_NULL_HANDLE;
   std::map<shaders::ShaderId, VkShaderModule> modules_;
 };
 

@@ -121,6 +121,9 @@ TEST_F(DeviceTest, WarmUpDevicesOnlyForADriverThatCompilesAtFirstDispatch) {
   EXPECT_GE(library.threads(), 1u);
   JitWarmup warmup(ctx().device());
   EXPECT_NO_THROW(warmup.compile(pipeline_key<shaders::binary>({}, {.workgroup_size = 64, .OP = 2})));
+  // A kernel reading through texel views gets the warm-up's texel set (validation checks it).
+  EXPECT_NO_THROW(
+      warmup.compile(pipeline_key<shaders::load_probe>({.noint64 = true, .texel = true}, {.workgroup_size = 64})));
   EXPECT_THROW(warmup.compile({shaders::binary::id(), {64, 0, 7}}), std::logic_error);
 }
 

@@ -51,8 +51,8 @@ TEST_F(DeviceTest, EveryEmbeddedShaderBuildsAPipeline) {
 }
 
 // Addresses are uvec2 everywhere: only the int64 variants of the 64-bit-load kernels (and of
-// the start-up probe of their loads) declare Int64, so a device without shaderInt64 runs
-// every family.
+// the start-up probe of their loads, whose texel variant loads none) declare Int64, so a
+// device without shaderInt64 runs every family.
 TEST(ShaderInterface, OnlyTheInt64VariantsDeclareInt64) {
   constexpr uint32_t kInt64 = 11;
   for (size_t i = 0; i < shaders::kShaderTableSize; ++i) {
@@ -60,7 +60,7 @@ TEST(ShaderInterface, OnlyTheInt64VariantsDeclareInt64) {
     const auto caps = shader_capabilities(shaders::ShaderId(i));
     const bool int64 = std::find(caps.begin(), caps.end(), kInt64) != caps.end();
     const bool int64_variant = (name.rfind("linear_regblock", 0) == 0 || name.rfind("attention_lanes", 0) == 0 ||
-                                name.rfind("load_probe", 0) == 0) &&
+                                (name.rfind("load_probe", 0) == 0 && name.find("texel") == std::string::npos)) &&
                                name.find("noint64") == std::string::npos;
     EXPECT_EQ(int64, int64_variant) << name;
   }
