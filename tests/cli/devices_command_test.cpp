@@ -32,6 +32,15 @@ TEST(DevicesCommand, JsonListsCapabilitiesPolicyAndKernelChoices) {
     ASSERT_TRUE(d["kernel_choices"][key].contains(chosen)) << key << "=" << chosen;
     EXPECT_EQ(d["kernel_choices"][key][chosen], "ok") << key << "=" << chosen;
   }
+  // A CPU device's start-up load timing, and the default GEMM it chose (runtime/load_timing.hpp).
+  ASSERT_TRUE(d.contains("gemm_load_probe"));
+  if (d["type"] == "CPU") {
+    EXPECT_FALSE(std::string(d["gemm_load_probe"]["detail"]).empty());
+    const std::string expected = d["gemm_load_probe"]["texel_faster"] ? "regblock-texel" : "regblock";
+    if (d["kernels"]["gemm"] != "regblock-nosubgroups") {
+      EXPECT_EQ(d["kernels"]["gemm"], expected);
+    }
+  }
   // The real cooperative-matrix kernels only behind the extension and its self-test; the
   // emulated ones wherever f16 and pinned shuffles are (lavapipe: yes).
   const auto& cm = d["cooperative_matrix"];
