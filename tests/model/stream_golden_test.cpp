@@ -219,7 +219,10 @@ INSTANTIATE_TEST_SUITE_P(Tiny, Int8WeightsProcedureTest,
                                            std::tuple{"stream_causal", graph::DType::F32},
                                            std::tuple{"stream_causal", graph::DType::F16},
                                            std::tuple{"stream_window", graph::DType::F32},
-                                           std::tuple{"stream_window", graph::DType::F16}),
+                                           std::tuple{"stream_window", graph::DType::F16},
+                                           // int8 weights with int8 K/V: both quantisations at once
+                                           std::tuple{"stream_causal", graph::DType::I8},
+                                           std::tuple{"stream_window", graph::DType::I8}),
                          [](const auto& info) {
                            return std::string(std::get<0>(info.param)) + "_kv_" + graph::dtype_name(std::get<1>(info.param));
                          });

@@ -16,6 +16,7 @@ struct Strategy {
   bool tensor_cores = false;
 };
 inline constexpr Strategy kStrategies[] = {{"regblock", "gemm=regblock"},
+                                           {"regblock_texel", "gemm=regblock-texel"},
                                            {"regblock_noint64", "gemm=regblock,int64=off"},
                                            {"regblock_nosubgroups", "gemm=regblock-nosubgroups"},
                                            {"regblock_nosubgroups_noint64", "gemm=regblock-nosubgroups,int64=off"},
