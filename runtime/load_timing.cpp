@@ -89,8 +89,17 @@ struct TexelSet {
 LoadTiming time_texel_against_address_loads(const Device& device, bool int64, uint32_t words) {
   LoadTiming t;
   const DeviceCaps& caps = device.caps();
+  // One texel view covers the whole probe buffer: keep it within maxTexelBufferElements
+  // (SwiftShader: 65,536 texels), in whole texels of 4 floats.
+  const uint64_t fit = uint64_t(caps.max_texel_buffer_elements) * 4 / kLanes / 4 * 4;
+  words = uint32_t(std::min<uint64_t>(words, fit));
   std::ostringstream detail;
   detail << kLanes << " lanes x " << words << " floats: ";
+  if (words < 16) {
+    t.detail = detail.str() + "not timed (maxTexelBufferElements " + std::to_string(caps.max_texel_buffer_elements) +
+               " is too small for the probe)";
+    return t;
+  }
   try {
     if (caps.timestamp_valid_bits == 0) {
       t.detail = detail.str() + "not timed (no timestamps on the compute queue)";

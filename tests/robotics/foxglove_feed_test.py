@@ -298,8 +298,12 @@ async def subscribe_case(args, run, jpegs_unused):
         # Live source: capture stamps (Unix time).
         check(abs(frame_stamps[-1] / 1e9 - time.time()) < 120, "stamps are capture times")
         for t in ("/camera/pose", "/camera/camera_info", "/camera/image/compressed", "/camera/depth",
-                  "/camera/confidence", "/trajectory"):
+                  "/camera/confidence"):
             check(counts.get(t, 0) >= 5, f"{t}: {counts}")
+        # /trajectory goes out at most once a second of stamp time (and with the first frame),
+        # so how many arrived depends on how fast the frames were made.
+        span_s = (frame_stamps[-1] - frame_stamps[0]) / 1e9
+        check(1 <= counts.get("/trajectory", 0) <= span_s + 2, f"/trajectory over {span_s:.1f} s: {counts}")
         # Ctrl-C: the run stops cleanly and closes the client ("going away").
         run.proc.send_signal(signal.SIGINT)
         try:
