@@ -97,6 +97,17 @@ void CommandList::submit_and_wait() {
   check(vkWaitForFences(device_.handle(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
 }
 
+double CommandList::fastest_run_ms(uint32_t runs) const {
+  const std::vector<double> ns = timestamps_ns();
+  if (ns.size() < 2 * size_t(runs)) return 0;
+  double best = 0;
+  for (uint32_t r = 1; r < runs; ++r) {
+    const double ms = (ns[2 * r + 1] - ns[2 * r]) / 1e6;
+    if (r == 1 || ms < best) best = ms;
+  }
+  return best;
+}
+
 std::vector<double> CommandList::timestamps_ns() const {
   std::vector<double> out;
   if (!query_count_) return out;

@@ -37,6 +37,9 @@ class CommandList {
   void submit_and_wait();
   // Timestamps of the last run in nanoseconds (empty if none were recorded).
   std::vector<double> timestamps_ns() const;
+  // The shortest of `runs` timed runs but the first (a warm-up), each between timestamps
+  // 2r and 2r + 1, in ms; 0 when they were not recorded.
+  double fastest_run_ms(uint32_t runs) const;
   bool recorded() const { return recorded_; }
 
  private:

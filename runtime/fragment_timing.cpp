@@ -35,14 +35,7 @@ double best_ms(const Device& device, const PipelineLibrary& pipelines, VkPipelin
   }
   cmd.end();
   cmd.submit_and_wait();
-  const std::vector<double> ns = cmd.timestamps_ns();
-  if (ns.size() < 2 * kRuns) return 0;
-  double best = 0;
-  for (uint32_t r = 1; r < kRuns; ++r) {
-    const double ms = (ns[2 * r + 1] - ns[2 * r]) / 1e6;
-    if (r == 1 || ms < best) best = ms;
-  }
-  return best;
+  return cmd.fastest_run_ms(kRuns);
 }
 
 }  // namespace

@@ -52,29 +52,7 @@ void JitWarmup::make_texel_set() {
   while (ai.memoryTypeIndex < 32 && !(req.memoryTypeBits & (1u << ai.memoryTypeIndex))) ++ai.memoryTypeIndex;
   check(vkAllocateMemory(device_, &ai, nullptr, &texel_memory_), "vkAllocateMemory");
   check(vkBindBufferMemory(device_, texel_buffer_, texel_memory_, 0), "vkBindBufferMemory");
-  VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-  vi.buffer = texel_buffer_;
-  vi.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-  vi.range = 16;
-  check(vkCreateBufferView(device_, &vi, nullptr, &texel_view_), "vkCreateBufferView");
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kTexelBindings};
-  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pi.maxSets = 1;
-  pi.poolSizeCount = 1;
-  pi.pPoolSizes = &size;
-  check(vkCreateDescriptorPool(device_, &pi, nullptr, &texel_pool_), "vkCreateDescriptorPool");
-  VkDescriptorSetAllocateInfo si{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  si.descriptorPool = texel_pool_;
-  si.descriptorSetCount = 1;
-  si.pSetLayouts = &texel_set_layout_;
-  check(vkAllocateDescriptorSets(device_, &si, &texel_set_), "vkAllocateDescriptorSets");
-  const VkBufferView views[kTexelBindings] = {texel_view_, texel_view_};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = texel_set_;
-  w.descriptorCount = kTexelBindings;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-  w.pTexelBufferView = views;
-  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+  texel_set_ = std::make_unique<TexelSet>(device_, texel_set_layout_, texel_buffer_, 0, 16);
 }
 
 void JitWarmup::release() {  // handles still null are skipped
@@ -83,8 +61,7 @@ void JitWarmup::release() {  // handles still null are skipped
   for (auto& [id, m] : modules_) vkDestroyShaderModule(device_, m, nullptr);
   modules_.clear();
   if (fence_) vkDestroyFence(device_, fence_, nullptr);
-  if (texel_pool_) vkDestroyDescriptorPool(device_, texel_pool_, nullptr);
-  if (texel_view_) vkDestroyBufferView(device_, texel_view_, nullptr);
+  texel_set_.reset();
   if (texel_buffer_) vkDestroyBuffer(device_, texel_buffer_, nullptr);
   if (texel_memory_) vkFreeMemory(device_, texel_memory_, nullptr);
   if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
@@ -104,7 +81,8 @@ void JitWarmup::compile(const PipelineKey& key) {
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     check(vkBeginCommandBuffer(cmd_, &bi), "vkBeginCommandBuffer");
     vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-    vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &texel_set_, 0, nullptr);
+    const VkDescriptorSet texels = texel_set_->set();
+    vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &texels, 0, nullptr);
     // No workgroup runs, so the push block's addresses are never read.
     const uint8_t push[kPushConstantBytes] = {};
     vkCmdPushConstants(cmd_, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, kPushConstantBytes, push);

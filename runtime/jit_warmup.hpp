@@ -13,8 +13,10 @@
 #include <vulkan/vulkan.h>
 
 #include <map>
+#include <memory>
 
 #include "runtime/pipeline.hpp"
+#include "runtime/texel_set.hpp"
 
 namespace longstream::vk {
 
@@ -54,9 +56,7 @@ class JitWarmup {
   VkFence fence_ = VK_NULL_HANDLE;
   VkBuffer texel_buffer_ = VK_NULL_HANDLE;
   VkDeviceMemory texel_memory_ = VK_NULL_HANDLE;
-  VkBufferView texel_view_ = VK_NULL_HANDLE;
-  VkDescriptorPool texel_pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet texel_set_ = VK_NULL_HANDLE;
+  std::unique_ptr<TexelSet> texel_set_;
   std::map<shaders::ShaderId, VkShaderModule> modules_;
 };
 

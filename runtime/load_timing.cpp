@@ -9,6 +9,7 @@
 #include "runtime/device.hpp"
 #include "runtime/memory.hpp"
 #include "runtime/pipeline.hpp"
+#include "runtime/texel_set.hpp"
 #include "runtime/vk_error.hpp"
 #include "shaders/shader_interface.hpp"
 
@@ -34,55 +35,9 @@ double best_ms(const Device& device, const PipelineLibrary& pipelines, VkPipelin
   }
   cmd.end();
   cmd.submit_and_wait();
-  const std::vector<double> ns = cmd.timestamps_ns();
-  if (ns.size() < 2 * kRuns) return 0;
-  double best = 0;
-  for (uint32_t r = 1; r < kRuns; ++r) {
-    const double ms = (ns[2 * r + 1] - ns[2 * r]) / 1e6;
-    if (r == 1 || ms < best) best = ms;
-  }
-  return best;
+  return cmd.fastest_run_ms(kRuns);
 }
 
-// A one-set pool whose set views `buffer` as RGBA32F texels; released by the destructor.
-struct TexelSet {
-  VkDevice dev;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkBufferView view = VK_NULL_HANDLE;
-  VkDescriptorSet set = VK_NULL_HANDLE;
-  TexelSet(VkDevice d, VkDescriptorSetLayout layout, const BufferSlice& buffer, VkDeviceSize bytes) : dev(d) {
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kTexelBindings};
-    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pi.maxSets = 1;
-    pi.poolSizeCount = 1;
-    pi.pPoolSizes = &size;
-    check(vkCreateDescriptorPool(dev, &pi, nullptr, &pool), "vkCreateDescriptorPool");
-    VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-    vi.buffer = buffer.buffer;
-    vi.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-    vi.offset = buffer.offset;
-    vi.range = bytes;
-    check(vkCreateBufferView(dev, &vi, nullptr, &view), "vkCreateBufferView");
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = pool;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &layout;
-    check(vkAllocateDescriptorSets(dev, &ai, &set), "vkAllocateDescriptorSets");
-    const VkBufferView views[kTexelBindings] = {view, view};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = set;
-    w.descriptorCount = kTexelBindings;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-    w.pTexelBufferView = views;
-    vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
-  }
-  ~TexelSet() {
-    if (view) vkDestroyBufferView(dev, view, nullptr);
-    if (pool) vkDestroyDescriptorPool(dev, pool, nullptr);
-  }
-  TexelSet(const TexelSet&) = delete;
-  TexelSet& operator=(const TexelSet&) = delete;
-};
 
 }  // namespace
 
@@ -116,9 +71,9 @@ LoadTiming time_texel_against_address_loads(const Device& device, bool int64, ui
         pipeline_key<shaders::load_probe>({.noint64 = !int64, .texel = false}, {.workgroup_size = kWorkgroup}));
     const VkPipeline texel = pipelines.get(
         pipeline_key<shaders::load_probe>({.noint64 = !int64, .texel = true}, {.workgroup_size = kWorkgroup}));
-    TexelSet set(device.handle(), pipelines.texel_set_layout(), x.slice(), bytes);
+    TexelSet set(device.handle(), pipelines.texel_set_layout(), x.slice().buffer, x.slice().offset, bytes);
     t.address_ms = best_ms(device, pipelines, address, push, VK_NULL_HANDLE);
-    t.texel_ms = best_ms(device, pipelines, texel, push, set.set);
+    t.texel_ms = best_ms(device, pipelines, texel, push, set.set());
     t.timed = t.address_ms > 0 && t.texel_ms > 0;
     t.texel_faster = t.timed && t.texel_ms < t.address_ms;
     detail.precision(3);

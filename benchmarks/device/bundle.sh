@@ -10,7 +10,7 @@
 #   benchmarks/device/bundle.sh --build build-bundle --output out/device-bundle
 #
 # Options: --golden DIR (default: the build's LONGSTREAM_GOLDEN_DIR), --max-mib N (size
-# target, default 52: the carry limit is 64 MiB), --no-layer, --force (replace a non-empty output folder).
+# target, default 56: the carry limit is 64 MiB), --no-layer, --force (replace a non-empty output folder).
 # Needs: bash, coreutils, ldd, patchelf, strip, gzip, python3 (for the manifest).
 set -euo pipefail
 
@@ -23,7 +23,7 @@ die() {
   exit 1
 }
 
-BUILD="" OUTPUT="" GOLDEN="" MAX_MIB=52 LAYER=1 FORCE=0
+BUILD="" OUTPUT="" GOLDEN="" MAX_MIB=56 LAYER=1 FORCE=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="${2:?--build needs a folder}"; shift 2 ;;

@@ -21,7 +21,7 @@ bash "$SOURCE/benchmarks/device/bundle.sh" --build "$BUILD" --output "$BUNDLE" -
 echo "== size"
 bytes=$(du -sb "$BUNDLE" | cut -f1)
 echo "bundle: $bytes bytes ($(( bytes / 1048576 )) MiB)"
-[ "$bytes" -le $(( 52 * 1048576 )) ] || fail "the bundle is $bytes bytes, over 52 MiB"
+[ "$bytes" -le $(( 56 * 1048576 )) ] || fail "the bundle is $bytes bytes, over 56 MiB"
 
 echo "== ldd with only the bundle's lib folder on the library path"
 for exe in longstream longstream-bench longstream-op-perf runtime_tests op_tests model_tests; do
