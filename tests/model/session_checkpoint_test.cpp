@@ -134,7 +134,7 @@ TEST_F(CheckpointTest, StreamingWindowWithF16KvResumesBitIdentically) {
 // Int8 caches: the codes and their per row and head scales are saved and restored, so a
 // resumed run is bit-identical too (causal across a refresh; window across the ring's wrap).
 TEST_F(CheckpointTest, StreamingWithInt8KvResumesBitIdentically) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   check_resumes_bit_identically(ctx(), {"causal int8", streaming(stream::AttentionMode::Causal, graph::DType::I8), 10, {3, 6}});
   check_resumes_bit_identically(ctx(), {"window int8", streaming(stream::AttentionMode::Window, graph::DType::I8), 10, {5}});
 }
@@ -192,7 +192,7 @@ TEST_F(CheckpointTest, SizeFollowsTheDocumentedFormula) {
 // An int8 checkpoint's rings: per ring the live rows' codes (1 byte each), then their
 // scales (4 bytes per row and head of k and of v), each an array with an 8-byte count.
 TEST_F(CheckpointTest, Int8KvCheckpointHoldsCodesAndScales) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   const auto& cfg = tiny_weights().config();
   const int64_t frames = 3, C = cfg.embed_dim, rings = cfg.rel_pose_iterations * cfg.rel_pose_trunk_depth;
   const auto file =

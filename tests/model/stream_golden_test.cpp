@@ -97,7 +97,7 @@ class Int8KvProcedureTest : public DeviceTest,
                             public ::testing::WithParamInterface<std::tuple<const char*, graph::DType>> {};
 
 TEST_P(Int8KvProcedureTest, ErrorReport) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   const auto [proc, weights_dtype] = GetParam();
   if (weights_dtype == graph::DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
   double worst = 0;

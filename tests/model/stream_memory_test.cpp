@@ -80,7 +80,7 @@ TEST_F(DeviceTest, F16KvCachesTakeHalfTheRingMemory) {
 // --kv-dtype int8 quarters the K/V rings and adds their scales: 4 bytes per row and head
 // of k and of v (kv_cache_bytes reports the rings with their scales).
 TEST_F(DeviceTest, Int8KvCachesTakeAQuarterOfTheRingMemoryPlusTheirScales) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(ctx(), set, graph::DType::F32);
   stream::SessionOptions o;
@@ -104,7 +104,7 @@ TEST_F(DeviceTest, Int8KvCachesTakeAQuarterOfTheRingMemoryPlusTheirScales) {
 // largest (the golden procedures' bound, Int8KvProcedureTest), the cache stays bounded and
 // device memory flat.
 TEST_F(DeviceTest, Int8KvStreamTrimsAndRefreshesLikeF32) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   auto set = weights::WeightSet::bind(golden_file("tiny_weights.safetensors"));
   model::DeviceWeights weights(ctx(), set, graph::DType::F32);
   stream::SessionOptions o;

@@ -326,7 +326,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionF16KvTest,
 class AttentionInt8KvTest : public AttentionTest {};
 
 TEST_P(AttentionInt8KvTest, MatchesReference) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "the device lacks storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   auto [c, variant] = GetParam();
   use_variant(variant);
   if (IsSkipped()) return;

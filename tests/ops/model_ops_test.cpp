@@ -93,7 +93,7 @@ TEST_P(RingWriteTest, GoesToTheAnchorOrTheWrappedRingTail) {
 // 4-byte words), each with its scale, against reference::quantize_int8 of the f32 ring;
 // an all-zero run gets scale 0 and codes 0, a run's largest magnitude the code +-127.
 TEST_F(DeviceTest, RingWriteQuantisesEachHeadOfAnInt8Ring) {
-  if (!ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   const int64_t rows = 3, head_dim = 5, cols = 3 * head_dim, ld = 17, anchor = 3, ring = 4, groups = cols / head_dim;
   auto src = random_values(size_t(rows * ld), 9, 3.0f);
   for (int64_t c = 0; c < head_dim; ++c) src[size_t(ld + head_dim + c)] = 0.0f;  // row 1, head 1: all zero

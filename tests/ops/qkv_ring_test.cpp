@@ -124,7 +124,7 @@ class QkvRingTest : public DeviceTest, public ::testing::WithParamInterface<std:
 TEST_P(QkvRingTest, FusedAppendMatchesTheReferenceAndTheSeparatePasses) {
   const auto [c, dtype] = GetParam();
   if (dtype == DType::F16) LONGSTREAM_SKIP_WITHOUT_F16(ctx());
-  if (dtype == DType::I8 && !ctx().device().caps().storage_buffer_8bit) GTEST_SKIP() << "no storageBuffer8BitAccess";
+  if (dtype == DType::I8) LONGSTREAM_SKIP_WITHOUT_INT8(ctx());
   const int64_t C = c.heads * c.head_dim, T = c.tokens, quarter = c.head_dim / 4;
   const int64_t ring_ld = 2 * C + 3, ring_rows = T + 2;  // a padded cache row; the last slot wraps
   auto qkv = random_values(size_t(T * 3 * C), 21, 1.5f);

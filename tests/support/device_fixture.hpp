@@ -48,7 +48,7 @@ inline vk::Context& shared_context() {
         << "needs f16 storage: " << why;                                                      \
   } while (0)
 
-// Int8 weights need 8-bit storage buffers (SwiftShader has none).
+// Int8 weights and K/V caches need 8-bit storage buffers (SwiftShader has none).
 #define LONGSTREAM_SKIP_WITHOUT_INT8(ctx)                                                                 \
   do {                                                                                                    \
     if (!(ctx).device().caps().storage_buffer_8bit) GTEST_SKIP()                                          \
